@@ -1,0 +1,58 @@
+"""The ``mp-ompl`` console script.
+
+Each subcommand lives in the package it belongs to and exposes two names:
+``register(subparsers)``, which adds its parser and sets ``run`` (``args -> exit code``)
+as the parser default, and ``ERRORS``, the tuple of exception types that are the
+user's fault (bad input) and become a one-line message with exit code 2.
+Subcommand modules must import cheaply: heavy imports go inside ``run``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+#: Modules providing subcommands, in the order ``--help`` lists them.
+SUBCOMMAND_MODULES: tuple[str, ...] = ("mp_ompl.cli.plan",)
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr, not usage plus message."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, tuple[type[BaseException], ...]]:
+    """The full parser and the exception types every subcommand reports as user errors."""
+    parser = _Parser(prog="mp-ompl", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    errors: list[type[BaseException]] = []
+    for name in SUBCOMMAND_MODULES:
+        module = importlib.import_module(name)
+        module.register(sub)
+        errors.extend(module.ERRORS)
+    return parser, tuple(errors)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the process exit code (0 success, 1 failure, 2 bad input)."""
+    parser, user_errors = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.run(args))
+    except user_errors as exc:
+        print(f"mp-ompl {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
+
+
+def console_main() -> None:
+    """Entry point of the installed ``mp-ompl`` script."""
+    sys.exit(main())

@@ -1,0 +1,101 @@
+"""``mp-ompl plan``: search a shipped motion primitive graph problem."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+from mp_ompl.errors import InvalidParameterError, MpOmplError
+
+ERRORS = (MpOmplError,)
+
+#: Exit code when planning ran but found no exact path (0 = exact, 2 = bad input).
+EXIT_NOT_EXACT = 1
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "plan",
+        help="plan a path through a shipped motion primitive graph problem",
+        description="Plan a chain of motion primitives from the problem's start to its goal "
+        "primitive. Exit code 0 for an exact path, 1 for any other status, 2 for bad input.",
+    )
+    parser.add_argument("--problem", required=True, help="problem name: chain, unreachable")
+    parser.add_argument(
+        "--planner", default="mpg", help="mpg (ours, Algorithm 1), rrt, kpiece or est"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument(
+        "--time-limit", type=float, default=0.5, metavar="S", help="planning time (s)"
+    )
+    parser.add_argument(
+        "--p",
+        type=float,
+        default=None,
+        help="mpg: probability of expanding the cheapest node (default: the planner's)",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from mp_ompl.ompl import PLANNERS, plan, seed_ompl
+    from mp_ompl.ompl.planner import DEFAULT_P
+    from mp_ompl.problems import load_problem
+
+    problem = load_problem(args.problem)
+    if args.planner not in PLANNERS:
+        from mp_ompl.errors import UnknownNameError
+
+        raise UnknownNameError("planner", args.planner, PLANNERS)
+    if not (math.isfinite(args.time_limit) and 0.0 < args.time_limit <= 3600.0):
+        raise InvalidParameterError("--time-limit", args.time_limit, "(0, 3600] s")
+    p = DEFAULT_P if args.p is None else args.p
+    # OMPL honours a seed only before its first RNG exists: seed before building anything.
+    seed_ompl(args.seed)
+    result = plan(
+        problem.graph,
+        problem.start,
+        planner=args.planner,
+        seed=args.seed,
+        time_limit_s=args.time_limit,
+        p=p,
+    )
+    graph = problem.graph
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "problem": problem.name,
+                    "status": result.status,
+                    "primitives": list(result.primitives),
+                    "steps": [
+                        {
+                            "primitive": s.primitive,
+                            "args": dict(
+                                zip(graph.primitive(s.primitive).args.names, s.args, strict=True)
+                            ),
+                            "t0_s": s.t0_s,
+                            "dt_s": s.dt_s,
+                        }
+                        for s in result.steps
+                    ],
+                    "cost": result.cost,
+                    "time_s": result.time_s,
+                    "planner": result.planner,
+                    "seed": args.seed,
+                }
+            )
+        )
+    else:
+        print(
+            f"{problem.name}: {result.status} in {result.time_s * 1e3:.2f} ms "
+            f"({result.planner}), {len(result.steps)} transfers, cost {result.cost:.4f}"
+        )
+        for i, s in enumerate(result.steps, 1):
+            box = graph.primitive(s.primitive).args
+            print(
+                f"  {i}. {s.primitive}({box.format(s.args)})  t0={s.t0_s:.3f} s  dt={s.dt_s:.3f} s"
+            )
+    return 0 if result.status == "exact" else EXIT_NOT_EXACT

@@ -1,0 +1,49 @@
+"""Differentiable transition costs J(x_a, x_b) of a motion primitive graph."""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+
+import numpy as np
+
+from mp_ompl.errors import InvalidParameterError
+from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
+
+
+class Cost(ABC):
+    """J(x_a, x_b) >= 0, smooth in both states; either backend."""
+
+    @abstractmethod
+    def __call__(self, xa: Vector, xb: Vector, ops: Ops = NUMPY) -> Scalar:
+        """Cost of moving from state x_a (n,) to state x_b (n,)."""
+
+
+class WeightedDistanceCost(Cost):
+    """J = sqrt(Σ w_i (x_b,i - x_a,i)² + δ²) - δ: a weighted Euclidean distance, smoothed.
+
+    A distance (not its square) so that splitting a move into two never makes it cheaper,
+    which is what lets pruning a node lower the cost. δ > 0 makes J differentiable at
+    x_a = x_b; J <= the distance, and differs from it by less than δ.
+
+    Args:
+        weights: (n,) non-negative weights.
+        smoothing: δ > 0, in state units.
+    """
+
+    def __init__(self, weights: Sequence[float], smoothing: float = 1e-3) -> None:
+        w = np.asarray(weights, dtype=float)
+        if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w < 0):
+            raise InvalidParameterError("cost weights", weights, "a 1-D vector of numbers >= 0")
+        if not (math.isfinite(smoothing) and smoothing > 0):
+            raise InvalidParameterError("cost smoothing", smoothing, "(0, inf)")
+        self.weights = w
+        self.smoothing = float(smoothing)
+        self._delta_sq = self.smoothing**2
+
+    def __call__(self, xa: Vector, xb: Vector, ops: Ops = NUMPY) -> Scalar:
+        d = xb - xa
+        if ops.symbolic:
+            return ops.sqrt(ops.dot(self.weights, d * d) + self._delta_sq) - self.smoothing
+        return math.sqrt(float(d.dot(self.weights * d)) + self._delta_sq) - self.smoothing

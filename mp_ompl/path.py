@@ -1,0 +1,80 @@
+"""Paths through a motion primitive graph: chains of transfers (the Remark after Def. 2)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from itertools import pairwise
+from typing import NamedTuple
+
+import numpy as np
+
+from mp_ompl.graph import MotionPrimitiveGraph
+from mp_ompl.validation import check_state
+
+
+class Step(NamedTuple):
+    """One transfer of a path: F_primitive(·, ξ, t0, Δt).
+
+    Attributes:
+        primitive: the primitive's name.
+        args: ξ (a,).
+        t0_s: initial time t0 (s).
+        dt_s: duration Δt (s).
+    """
+
+    primitive: str
+    args: tuple[float, ...]
+    t0_s: float
+    dt_s: float
+
+
+class Rollout(NamedTuple):
+    """The states a chain of transfers visits.
+
+    Attributes:
+        states: (len(steps) + 1, n): x0, then the state after every step.
+        applied: (len(steps),) whether each transfer applied (else it returned its input).
+    """
+
+    states: np.ndarray
+    applied: np.ndarray
+
+    @property
+    def all_applied(self) -> bool:
+        return bool(np.all(self.applied))
+
+
+def rollout(graph: MotionPrimitiveGraph, x0: object, steps: Sequence[Step]) -> Rollout:
+    """Compose the transfer functions of ``steps`` from ``x0``.
+
+    Raises:
+        InvalidStateError, UnknownNameError, ArgumentOutOfRangeError: malformed input.
+    """
+    x = check_state(x0, graph.state_dim, "x0")
+    states = [x]
+    applied = []
+    for step in steps:
+        p = graph.primitive(step.primitive)
+        xi = p.args.check(step.args, p.name)
+        nxt = p.try_transfer(x, xi, float(step.t0_s), float(step.dt_s))
+        applied.append(nxt is not None)
+        x = x if nxt is None else nxt
+        states.append(x)
+    return Rollout(np.array(states), np.array(applied, dtype=bool))
+
+
+def path_cost(graph: MotionPrimitiveGraph, states: np.ndarray) -> float:
+    """Σ J(x_{i-1}, x_i) along a rollout's states (n_steps + 1, n)."""
+    return float(sum(graph.cost(a, b) for a, b in pairwise(states)))
+
+
+def reaches_goal(graph: MotionPrimitiveGraph, x0: object, steps: Sequence[Step]) -> bool:
+    """Every transfer applies and the last one is the goal primitive with ξ_d."""
+    if not steps:
+        return False
+    last = steps[-1]
+    if last.primitive != graph.goal.primitive:
+        return False
+    if not np.allclose(np.asarray(last.args, dtype=float), graph.goal_args, atol=1e-12):
+        return False
+    return rollout(graph, x0, steps).all_applied

@@ -1,0 +1,172 @@
+"""Motion primitives (Definition 1) and their transfer functions (Definition 2).
+
+A primitive is the tuple (Ξ, x*, k, Ω, C, S): the argument box, the setpoint, an optional
+control law, the region of attraction, the safe set and the estimate of the safe region of
+attraction. Its transfer function
+
+    F(x0, ξ, t0, Δt) = x*(x0, ξ, t0 + Δt)   if x0 ∈ S(ξ) and Δt >= Δt_min(x0, ξ, t0)
+                       x0                    otherwise
+
+abstracts its closed loop. Subclasses write the setpoint once against ``ops`` (see
+:mod:`mp_ompl.ops`); the same code runs in NumPy for planning and in CasADi for refinement.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from mp_ompl.arguments import EMPTY, ArgumentBox
+from mp_ompl.convergence import ExponentialConvergence
+from mp_ompl.errors import InvalidParameterError, InvalidStateError, NoControlLawError
+from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
+from mp_ompl.sets.base import StateSet
+from mp_ompl.validation import check_finite_scalar, check_state
+
+#: ``k(x, xi, t) -> u``: a control-law handle (robot-specific shapes).
+ControlLaw = Callable[[np.ndarray, np.ndarray, float], np.ndarray]
+
+
+class MotionPrimitive(ABC):
+    """Base class of motion primitives over a state x ∈ R^n.
+
+    Args:
+        name: unique within a graph.
+        state_dim: n.
+        args: Ξ (``EMPTY`` for none).
+        safe_set: C(ξ).
+        safe_roa: S(ξ), the estimate of the safe region of attraction (⊆ C ∩ Ω).
+        roa: Ω(ξ); defaults to ``safe_roa``, an inner estimate.
+        convergence: the closed loop's exponential convergence (gives Δt_min).
+        t0_range_s: [t_min, t_max] of the initial time t0 (s); (0, 0) for a setpoint that
+            does not depend on time.
+        dt_extra_max_s: Δt is sampled in [Δt_min, Δt_min + dt_extra_max_s] (s).
+        deviation_weights: per-coordinate weights of the deviation norm d = ||W (x0 - x*)||
+            used by Δt_min (None: all 1; 0 ignores a coordinate, e.g. a position that the
+            primitive does not regulate).
+        control_law: optional k(x, ξ, t).
+
+    Raises:
+        InvalidParameterError: a malformed parameter (named in the message).
+    """
+
+    def __init__(
+        self,
+        name: str,
+        state_dim: int,
+        args: ArgumentBox = EMPTY,
+        *,
+        safe_set: StateSet,
+        safe_roa: StateSet,
+        roa: StateSet | None = None,
+        convergence: ExponentialConvergence | None = None,
+        t0_range_s: tuple[float, float] = (0.0, 0.0),
+        dt_extra_max_s: float = 1.0,
+        deviation_weights: Sequence[float] | None = None,
+        control_law: ControlLaw | None = None,
+    ) -> None:
+        if not isinstance(name, str) or not name:
+            raise InvalidParameterError("primitive name", name, "non-empty strings")
+        if not isinstance(state_dim, int) or state_dim < 1:
+            raise InvalidParameterError(f"{name}: state_dim", state_dim, "integers >= 1")
+        if not isinstance(args, ArgumentBox):
+            raise InvalidParameterError(f"{name}: args", type(args).__name__, "ArgumentBox")
+        t_lo = check_finite_scalar(f"{name}: t0_range_s[0]", t0_range_s[0], 0.0, math.inf)
+        t_hi = check_finite_scalar(f"{name}: t0_range_s[1]", t0_range_s[1], t_lo, math.inf)
+        self.name = name
+        self.state_dim = state_dim
+        self.args = args
+        self.safe_set = safe_set
+        self.safe_roa = safe_roa
+        self.roa = safe_roa if roa is None else roa
+        self.convergence = convergence or ExponentialConvergence()
+        self.t0_range_s = (t_lo, t_hi)
+        self.dt_extra_max_s = check_finite_scalar(
+            f"{name}: dt_extra_max_s", dt_extra_max_s, 0.0, math.inf
+        )
+        if deviation_weights is None:
+            self.deviation_weights = np.ones(state_dim)
+        else:
+            w = np.asarray(deviation_weights, dtype=float)
+            if w.shape != (state_dim,) or not np.all(np.isfinite(w)) or np.any(w < 0):
+                raise InvalidParameterError(
+                    f"{name}: deviation_weights", deviation_weights, f"({state_dim},) >= 0"
+                )
+            self.deviation_weights = w
+        self._w_sq = self.deviation_weights**2
+        self._control_law = control_law
+
+    # -- Definition 1 ---------------------------------------------------------------------
+
+    @abstractmethod
+    def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
+        """x*(x0, ξ, t) (n,): the desired state at primitive time t (s), either backend."""
+
+    @property
+    def time_varying(self) -> bool:
+        """Whether t0 is sampled (the setpoint depends on time)."""
+        return self.t0_range_s[1] > self.t0_range_s[0]
+
+    @property
+    def has_control_law(self) -> bool:
+        return self._control_law is not None
+
+    def control(self, x: np.ndarray, xi: np.ndarray, t: float) -> np.ndarray:
+        """u = k(x, ξ, t).
+
+        Raises:
+            NoControlLawError: the primitive was built without a control law.
+        """
+        if self._control_law is None:
+            raise NoControlLawError(self.name)
+        return self._control_law(x, xi, t)
+
+    # -- Proposition 1 ----------------------------------------------------------------------
+
+    def deviation_sq(self, x0: Vector, xi: Vector, t0: Scalar, ops: Ops = NUMPY) -> Scalar:
+        """d² = ||W (x0 - x*(x0, ξ, t0))||², the initial tracking error squared."""
+        e = x0 - self.setpoint(x0, xi, t0, ops)
+        if ops.symbolic:
+            return ops.dot(self._w_sq, e * e)
+        return float(e.dot(self._w_sq * e))
+
+    def dt_min(self, x0: Vector, xi: Vector, t0: Scalar = 0.0, ops: Ops = NUMPY) -> Scalar:
+        """Δt_min(x0, ξ, t0) (s) of Proposition 1 (smooth bound, see ExponentialConvergence)."""
+        return self.convergence.dt_min_from_sq(self.deviation_sq(x0, xi, t0, ops), ops)
+
+    # -- Definition 2 -----------------------------------------------------------------------
+
+    def try_transfer(
+        self, x0: np.ndarray, xi: np.ndarray, t0: float, dt: float
+    ) -> np.ndarray | None:
+        """x*(x0, ξ, t0 + Δt) when the transfer applies, else None. Unchecked (hot path)."""
+        if self.safe_roa.margin(x0, xi) < 0.0:
+            return None
+        if dt < self.dt_min(x0, xi, t0):
+            return None
+        return self.setpoint(x0, xi, t0 + dt)
+
+    def transfer(self, x0: object, xi: object, t0_s: float, dt_s: float) -> np.ndarray:
+        """F(x0, ξ, t0, Δt) (n,) of Definition 2, with its inputs checked.
+
+        Raises:
+            InvalidStateError: x0 malformed or not finite.
+            ArgumentOutOfRangeError / ArgumentCountError: ξ not in Ξ.
+            InvalidParameterError: t0 or Δt negative or not finite.
+        """
+        x = check_state(x0, self.state_dim, f"{self.name}: x0")
+        arg = self.args.check(xi, self.name)
+        t0 = check_finite_scalar(f"{self.name}: t0_s", t0_s, 0.0, math.inf)
+        dt = check_finite_scalar(f"{self.name}: dt_s", dt_s, 0.0, math.inf)
+        out = self.try_transfer(x, arg, t0, dt)
+        if out is None:
+            return x
+        if not np.all(np.isfinite(out)):
+            raise InvalidStateError(f"{self.name}: setpoint", f"not finite: {out}")
+        return out
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r}, n={self.state_dim}, args={self.args.names})"

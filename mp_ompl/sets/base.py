@@ -1,0 +1,43 @@
+"""Base class of the state sets a motion primitive carries: C, Ω and the safe RoA S."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from mp_ompl.ops import NUMPY, Ops, Vector
+
+
+class StateSet(ABC):
+    """A set of states x (n,) that may depend on the primitive's arguments ξ (a,).
+
+    Membership is given by a vector of margins, each a smooth function of (x, ξ) that is
+    >= 0 inside the set and < 0 outside; the set is their intersection. Smooth margins
+    let the refinement NLP use them as constraints ``margins(x, ξ) >= 0``.
+    """
+
+    #: Number of entries of :meth:`margins`.
+    n_margins: int
+
+    @abstractmethod
+    def margins(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
+        """Signed margins (n_margins,): all >= 0 exactly when x is in the set."""
+
+    def margin(self, x: np.ndarray, xi: np.ndarray) -> float:
+        """Smallest margin (numeric); ``+inf`` for a set without constraints."""
+        if self.n_margins == 0:
+            return float("inf")
+        return float(np.min(self.margins(x, xi)))
+
+    def contains(self, x: np.ndarray, xi: np.ndarray) -> bool:
+        """Whether x (n,) lies in the set for arguments ξ (a,)."""
+        return self.margin(x, xi) >= 0.0
+
+    def excludes_for_all_args(self, x: np.ndarray) -> bool:
+        """True only if x lies outside the set for every ξ (a sound, possibly weak test).
+
+        The default knows nothing and returns False; sets whose margins don't depend on ξ
+        answer exactly. The planner uses it to prove a problem infeasible.
+        """
+        return False

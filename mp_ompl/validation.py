@@ -1,0 +1,43 @@
+"""Checks applied where input enters the package (never in the planner's inner loop)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mp_ompl.errors import InvalidParameterError, InvalidStateError
+
+
+def check_state(x: object, dim: int, field: str = "state") -> np.ndarray:
+    """A finite float64 copy of ``x`` with shape (dim,).
+
+    Raises:
+        InvalidStateError: wrong shape, or NaN/Inf in it (naming the first bad entry).
+    """
+    try:
+        arr = np.array(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidStateError(field, f"not a numeric vector ({exc})") from exc
+    if arr.shape != (dim,):
+        raise InvalidStateError(field, f"shape {arr.shape}, expected ({dim},)")
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        i = int(bad[0])
+        raise InvalidStateError(field, f"x[{i}]={arr[i]} is not finite")
+    return arr
+
+
+def check_finite_scalar(name: str, value: object, low: float, high: float) -> float:
+    """``value`` as a float in [low, high].
+
+    Raises:
+        InvalidParameterError: not a number, NaN/Inf, or out of range.
+    """
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as exc:
+        raise InvalidParameterError(name, value, f"[{low:g}, {high:g}]") from exc
+    if not (math.isfinite(v) and low <= v <= high):
+        raise InvalidParameterError(name, value, f"[{low:g}, {high:g}]")
+    return v

@@ -1,0 +1,143 @@
+"""The graph-search planner (Algorithm 1) and OMPL's planners through one SimpleSetup."""
+
+import time
+
+import numpy as np
+import pytest
+
+from mp_ompl import reaches_goal, rollout
+from mp_ompl.errors import InvalidParameterError, InvalidStateError, UnknownNameError
+from mp_ompl.ompl import FeasiblePathSearch, PlannerSetupError, PlanningSetup, plan
+from mp_ompl.problems import load_problem
+
+CHAIN = load_problem("chain")
+UNREACHABLE = load_problem("unreachable")
+
+
+def test_chain_100_seeds_solve_exactly_and_repropagate():
+    exact = 0
+    for seed in range(100):
+        result = plan(CHAIN.graph, CHAIN.start, seed=seed, time_limit_s=0.5)
+        if result.status != "exact":
+            continue
+        exact += 1
+        assert result.steps[-1].primitive == "dock"
+        assert result.steps[-1].args == (2.0,)
+        assert len(result.steps) >= 4  # the chain needs settle, rise, move, dock
+        assert reaches_goal(CHAIN.graph, CHAIN.start, result.steps)
+        np.testing.assert_allclose(
+            rollout(CHAIN.graph, CHAIN.start, result.steps).states, result.states
+        )
+    assert exact >= 99
+
+
+@pytest.mark.parametrize("p", [0.0, 0.3, 0.7])
+def test_cheapest_node_probability_still_solves(p):
+    results = [plan(CHAIN.graph, CHAIN.start, seed=s, p=p, time_limit_s=0.5) for s in range(10)]
+    assert sum(r.status == "exact" for r in results) >= 9
+
+
+def test_unreachable_ends_within_limit_and_is_not_exact():
+    limit = 0.2
+    t0 = time.perf_counter()
+    result = plan(UNREACHABLE.graph, UNREACHABLE.start, seed=0, time_limit_s=limit)
+    wall = time.perf_counter() - t0
+    assert result.status in ("approximate", "timeout")
+    assert wall < limit + 0.5  # terminates at its limit (plus setup), not later
+    assert not reaches_goal(UNREACHABLE.graph, UNREACHABLE.start, result.steps)
+
+
+def test_same_seed_same_path_other_seed_other_path():
+    a = plan(CHAIN.graph, CHAIN.start, seed=11)
+    b = plan(CHAIN.graph, CHAIN.start, seed=11)
+    c = plan(CHAIN.graph, CHAIN.start, seed=12)
+    assert a.steps == b.steps
+    np.testing.assert_array_equal(a.states, b.states)
+    assert a.steps != c.steps
+
+
+def test_ompl_planners_solve_through_the_same_simple_setup():
+    setup = PlanningSetup(CHAIN.graph)
+    x0 = setup.set_start(CHAIN.start)
+    ss = setup.simple_setup
+    # Alternate ours and OMPL's in one SimpleSetup (a Python planner's state handling
+    # used to crash the next planner; see mp_ompl.ompl.planner).
+    for name in ("mpg", "rrt", "mpg", "kpiece", "est", "mpg"):
+        ss.clear()
+        planner = setup.make_planner(name, seed=3)
+        ss.setPlanner(planner)
+        status = ss.solve(5.0)
+        result = setup.result(status, x0, planner.getName())
+        assert result.status == "exact", name
+        assert reaches_goal(CHAIN.graph, CHAIN.start, result.steps), name
+        assert ss.haveExactSolutionPath()
+
+
+def test_approximate_is_never_reported_exact():
+    result = plan(UNREACHABLE.graph, UNREACHABLE.start, planner="rrt", time_limit_s=0.2)
+    assert result.status != "exact"
+
+
+def test_infeasible_start_is_proved():
+    # No primitive's safe RoA can contain (4, 2.5): not near the origin, above every band.
+    result = plan(CHAIN.graph, np.array([4.0, 2.5]), time_limit_s=0.5)
+    assert result.status == "infeasible"
+    assert result.steps == ()
+    assert result.time_s < 0.5
+
+
+def test_start_outside_bounds_is_invalid_start():
+    result = plan(CHAIN.graph, np.array([10.0, 0.0]), time_limit_s=0.2)
+    assert result.status == "invalid_start"
+
+
+def test_start_already_in_goal_region():
+    result = plan(CHAIN.graph, np.array([2.1, 1.5]), time_limit_s=0.2)
+    assert result.status == "exact"
+    assert result.primitives == ("dock",)
+
+
+@pytest.mark.parametrize(
+    ("x0", "message"),
+    [
+        ([0.0, float("nan")], r"^start state: x\[1\]=nan is not finite$"),
+        ([float("inf"), 0.0], r"^start state: x\[0\]=inf is not finite$"),
+        ([0.0, 0.0, 0.0], r"^start state: shape \(3,\), expected \(2,\)$"),
+    ],
+)
+def test_bad_start_states(x0, message):
+    with pytest.raises(InvalidStateError, match=message):
+        plan(CHAIN.graph, x0)
+
+
+def test_bad_planner_and_parameters():
+    with pytest.raises(UnknownNameError, match=r"^unknown planner 'prm'; choose one of: mpg, rrt"):
+        plan(CHAIN.graph, CHAIN.start, planner="prm")
+    with pytest.raises(InvalidParameterError, match=r"^p=1.5 not in \[0, 1\]$"):
+        plan(CHAIN.graph, CHAIN.start, p=1.5)
+    with pytest.raises(InvalidParameterError, match=r"^time_limit_s=nan not in"):
+        plan(CHAIN.graph, CHAIN.start, time_limit_s=float("nan"))
+
+
+def test_planner_parameters_are_settable():
+    setup = PlanningSetup(CHAIN.graph)
+    planner = FeasiblePathSearch(setup.si, p=0.3, seed=5)
+    planner.p = 0.7
+    assert planner.p == 0.7
+    with pytest.raises(InvalidParameterError):
+        planner.p = -0.1
+
+
+def test_planner_refuses_foreign_spaces():
+    from ompl import base as ob
+    from ompl import control as oc
+
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(-1)
+    bounds.setHigh(1)
+    space.setBounds(bounds)
+    controls = oc.RealVectorControlSpace(space, 1)
+    si = oc.SpaceInformation(space, controls)
+    with pytest.raises(PlannerSetupError, match=r"build the SimpleSetup with"):
+        FeasiblePathSearch(si)
