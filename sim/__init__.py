@@ -1,5 +1,136 @@
-"""The Unitree A1 hosted in MuJoCo through dm-control (never imports OMPL)."""
+"""The Unitree A1 hosted in MuJoCo through dm-control (never imports OMPL).
 
-from sim.errors import SimError
+The model is built at run time from example-robot-data's A1 URDF (:mod:`sim.model`), in
+one of three arenas (:mod:`sim.arenas`): ``"flat"``, ``"stones"`` (seeded loose box
+stones a few cm high) and ``"ledge"`` (a 0.5 m platform). Physics step: 1 ms.
 
-__all__ = ["SimError"]
+Contract for controllers (names are stable):
+
+``A1Sim(arena, random_state, *, initial_state="standing", disturbances=(), params=None,
+passive_damping_nms_per_rad=0.0)``
+    The fast host for a 1 kHz loop, no dm_env overhead.
+
+    - ``reset(initial_state=None, random_state=None, disturbances=None)``: back to t = 0.
+    - ``step(tau_nm)``: one 1 ms step with 12 joint torques (N·m) in pinocchio joint order
+      (``control.description.JOINT_NAMES``). NaN, Inf or ``|tau| > torque_limit_nm``
+      (33.5 N·m, from the URDF) raises :class:`InvalidTorqueError` naming the joint, the
+      value and the limit; nothing is clipped.
+    - ``step_passive()``: zero motor torque, plus ``passive_damping_nms_per_rad`` joint
+      damping (settable).
+    - ``q`` (19,): base position (world, m), base quaternion **x, y, z, w**, 12 joint
+      angles (rad). ``v`` (18,): base linear velocity **in the base frame** (m/s), base
+      angular velocity in the base frame (rad/s), 12 joint velocities (rad/s) — exactly
+      pinocchio's ``JointModelFreeFlyer`` convention for the same URDF (tested against
+      pinocchio). ``foot_contacts`` (4,) bool in ``LEG_NAMES`` order, from MuJoCo contacts
+      of the foot spheres. ``foot_pos_world`` (4, 3).
+      **These are preallocated buffers/views that the next step overwrites**; use
+      ``state()`` for copies.
+    - ``time_s``, ``step_count``, ``dt_s``, ``tau_nm`` (last applied), ``torque_limit_nm``.
+    - ``fell`` (trunk, a hip or a thigh touches the environment now), ``has_fallen`` and
+      ``fall_time_s`` (latched since reset), ``mujoco_warnings`` (count since reset).
+    - ``physics``: the dm_control ``Physics`` (its ``step`` is this simulator's); ``model``
+      and ``data`` (raw MuJoCo). After editing ``data`` by hand call ``forward()``.
+    - ``named_state(name, **kw)``: a named initial state on this arena's spawn surface.
+    - A diverged simulation raises :class:`PhysicsDivergedError` (MuJoCo's silent
+      auto-reset is disabled).
+
+Initial states (pinocchio convention, ``InitialState(q, v)``): ``standing_state()``,
+``lying_state()``, ``airborne_state(height_m=0.5, velocity_world_mps=...)``; by name with
+``initial_state("lying" | "standing" | "airborne", **kw)`` (``INITIAL_STATES``).
+
+Disturbances, scheduled in sim time after reset: ``TrunkKick(impulse_ns, start_s,
+duration_s=0.01)`` and ``LegPull(leg, segment="foot" | "calf", force_n, start_s,
+duration_s)``; ``TrunkKick.random(random_state, ...)`` draws a seeded kick.
+
+``A1Env(arena, random_state, *, initial_state="standing", control_timestep_s=0.001,
+time_limit_s=inf, ...)``: a dm_env ``Environment`` (dm_control ``control.Environment``)
+over the same model, with observation specs ``q``, ``v``, ``foot_contacts`` and a
+(12,) torque action spec bounded by the limits.
+
+Rendering: ``rendering_unavailable_reason()`` (``None`` when offscreen rendering works,
+otherwise one line), ``OffscreenRenderer`` (frames from the tracking camera), ``Mp4Writer``
+(ffmpeg). The renderer creates its own GL context for ``MUJOCO_GL`` — or OSMesa when it is
+unset and there is no display — so it works whatever was imported first; importing
+:mod:`sim` also exports that choice as ``MUJOCO_GL`` for dm_control (see :mod:`sim._gl`).
+
+Names are exported lazily, so ``import sim`` (and the CLI) stays cheap until one is used.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from sim._gl import choose_gl_backend
+
+choose_gl_backend()
+
+from sim.errors import (  # noqa: E402  (after the GL choice, by design)
+    InvalidArgumentError,
+    InvalidStateError,
+    InvalidTorqueError,
+    ModelBuildError,
+    PhysicsDivergedError,
+    RenderingUnavailableError,
+    SimError,
+    UnknownNameError,
+)
+
+_LAZY: dict[str, str] = {
+    "A1Sim": "sim.a1_sim",
+    "A1Env": "sim.env",
+    "A1Task": "sim.task",
+    "A1Physics": "sim.physics",
+    "A1Params": "sim.model",
+    "JointLimits": "sim.model",
+    "a1_joint_limits": "sim.model",
+    "build_a1_spec": "sim.model",
+    "foot_radius_m": "sim.model",
+    "Arena": "sim.arenas",
+    "ARENAS": "sim.arenas",
+    "FlatArena": "sim.arenas",
+    "StonesArena": "sim.arenas",
+    "LedgeArena": "sim.arenas",
+    "make_arena": "sim.arenas",
+    "Disturbance": "sim.disturbances",
+    "TrunkKick": "sim.disturbances",
+    "LegPull": "sim.disturbances",
+    "InitialState": "sim.initial_states",
+    "INITIAL_STATES": "sim.initial_states",
+    "initial_state": "sim.initial_states",
+    "standing_state": "sim.initial_states",
+    "lying_state": "sim.initial_states",
+    "airborne_state": "sim.initial_states",
+    "NOMINAL_STANCE_RAD": "sim.initial_states",
+    "LYING_RAD": "sim.initial_states",
+    "rendering_unavailable_reason": "sim.render",
+    "OffscreenRenderer": "sim.render",
+    "Mp4Writer": "sim.video",
+    "run_episode": "sim.runner",
+    "EpisodeResult": "sim.runner",
+    "EpisodeLog": "sim.runner",
+}
+
+__all__ = [
+    "InvalidArgumentError",
+    "InvalidStateError",
+    "InvalidTorqueError",
+    "ModelBuildError",
+    "PhysicsDivergedError",
+    "RenderingUnavailableError",
+    "SimError",
+    "UnknownNameError",
+    *_LAZY,
+]
+
+
+def __getattr__(name: str) -> object:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'sim' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

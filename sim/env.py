@@ -1,0 +1,73 @@
+"""The A1 as a dm_env environment (dm_control ``control.Environment``)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from dm_control.rl import control
+
+from sim.a1_sim import A1Sim, as_random_state
+from sim.arenas import Arena
+from sim.disturbances import Disturbance
+from sim.errors import InvalidArgumentError
+from sim.initial_states import InitialState
+from sim.model import A1Params
+from sim.task import A1Task
+
+
+class A1Env(control.Environment):
+    """dm_env ``Environment`` over the same model and simulator as :class:`~sim.A1Sim`.
+
+    ``reset()`` starts an episode (arena layout drawn from ``random_state``), ``step(tau)``
+    holds the torques for ``control_timestep_s`` (an integer number of 1 ms physics steps,
+    disturbances applied in each). Specs: see :class:`~sim.task.A1Task`. The simulator is
+    available as :attr:`sim` for anything beyond the dm_env interface.
+
+    Args:
+        arena: ``"flat"``, ``"stones"``, ``"ledge"`` or an Arena.
+        random_state: int seed or ``np.random.RandomState`` (required).
+        initial_state: as for :class:`~sim.A1Sim`.
+        disturbances: scheduled forces (times after each reset).
+        control_timestep_s: time between actions, s (multiple of the 1 ms physics step).
+        time_limit_s: episode length, s.
+        params: model parameters.
+
+    Raises:
+        InvalidArgumentError: bad timestep or time limit, or any A1Sim argument error.
+    """
+
+    def __init__(
+        self,
+        arena: str | Arena = "flat",
+        random_state: np.random.RandomState | int | None = None,
+        *,
+        initial_state: str | InitialState | tuple[np.ndarray, np.ndarray] = "standing",
+        disturbances: Sequence[Disturbance] = (),
+        control_timestep_s: float = 0.001,
+        time_limit_s: float = float("inf"),
+        params: A1Params | None = None,
+    ) -> None:
+        random = as_random_state(random_state)  # type: ignore[arg-type]
+        sim = A1Sim(
+            arena, random, initial_state=initial_state, disturbances=disturbances, params=params
+        )
+        ratio = control_timestep_s / sim.dt_s
+        if not (np.isfinite(ratio) and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) < 1e-9):
+            raise InvalidArgumentError(
+                "control_timestep_s", control_timestep_s, f"multiples of {sim.dt_s} s"
+            )
+        if not time_limit_s > 0.0:
+            raise InvalidArgumentError("time_limit_s", time_limit_s, "(0, inf] s")
+        self._sim = sim
+        super().__init__(
+            sim.physics,
+            A1Task(sim, random),
+            time_limit=time_limit_s,
+            n_sub_steps=round(ratio),
+        )
+
+    @property
+    def sim(self) -> A1Sim:
+        """The simulator stepping this environment's physics."""
+        return self._sim

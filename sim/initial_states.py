@@ -1,0 +1,189 @@
+"""Initial states of the A1 in pinocchio's convention (see :mod:`sim.state`).
+
+Three named starts, looked up with :func:`initial_state` (the control CLI's
+``--start lying|standing|airborne``):
+
+- ``standing``: nominal stance, all four feet touching flat ground, zero velocity;
+- ``lying``: unactuated on the ground — trunk box resting on the ground, legs folded and
+  splayed beside the body (every leg geom at or above the ground);
+- ``airborne``: nominal stance in the air (default base height 0.5 m) with an optional
+  linear and angular velocity — a drop, or a toss when the velocity is horizontal.
+
+Heights are of the base (trunk) frame origin above ``ground_z_m``; arenas whose spawn
+surface is raised (the ledge) pass their ``spawn_height_m`` as ``ground_z_m``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from functools import cache
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from sim.errors import InvalidArgumentError, UnknownNameError
+from sim.model import FOOT_SITES, build_a1_spec, foot_radius_m, trunk_half_extents_m
+from sim.state import q_to_qpos, validate_state
+
+#: Nominal stance per leg (hip, thigh, calf), rad: mujoco_menagerie's A1 "home" keyframe,
+#: base height 0.2686 m on flat ground with the URDF's link lengths.
+NOMINAL_STANCE_RAD: tuple[float, float, float] = (0.0, 0.9, -1.8)
+#: Folded legs for lying (left legs; right legs mirror the hip), rad. Chosen so that, with
+#: the trunk box on the ground, the lowest leg geom (the foot) is 1 mm above it and the
+#: pose is nearly at rest without torque (calf 6.5 mrad inside its -2.6965 rad limit).
+LYING_RAD: tuple[float, float, float] = (0.5, 1.6, -2.69)
+#: How far the standing feet start inside the ground, m. MuJoCo's soft contacts hold the
+#: standing A1 at 1.0-1.4 mm penetration (measured under a joint PD hold), so starting at
+#: 1 mm means the foot contacts exist at t = 0 and the robot neither drops nor bounces.
+STANDING_PENETRATION_M = 0.001
+
+
+class InitialState(NamedTuple):
+    """A robot state in pinocchio's convention: ``q`` (19,), ``v`` (18,)."""
+
+    q: np.ndarray
+    v: np.ndarray
+
+
+def leg_joints(per_leg_rad: Sequence[float]) -> np.ndarray:
+    """All 12 joint angles (12,) from one leg's (hip, thigh, calf), mirroring the hip.
+
+    Left legs (FL, RL) take ``hip``, right legs (FR, RR) take ``-hip`` so a positive hip
+    angle splays every leg outwards.
+    """
+    hip, thigh, calf = (float(x) for x in per_leg_rad)
+    return np.array([hip, thigh, calf, -hip, thigh, calf, hip, thigh, calf, -hip, thigh, calf])
+
+
+@cache
+def _kinematics() -> tuple[mujoco.MjModel, mujoco.MjData, np.ndarray]:
+    model = build_a1_spec().compile()
+    sites = np.array([model.site(name).id for name in FOOT_SITES])
+    return model, mujoco.MjData(model), sites
+
+
+def _quat_xyzw_from_rpy(rpy_rad: Sequence[float]) -> np.ndarray:
+    roll, pitch, yaw = (float(a) for a in rpy_rad)
+    wxyz = np.empty(4)
+    mujoco.mju_euler2Quat(wxyz, np.array([roll, pitch, yaw]), "XYZ")
+    return np.array([wxyz[1], wxyz[2], wxyz[3], wxyz[0]])
+
+
+def foot_heights_m(joints_rad: np.ndarray) -> np.ndarray:
+    """Foot-frame heights (4,) below the base origin (base level at z = 0), m."""
+    model, data, sites = _kinematics()
+    q = np.zeros(19)
+    q[6] = 1.0
+    q[7:] = joints_rad
+    q_to_qpos(q, out=data.qpos)
+    mujoco.mj_kinematics(model, data)
+    return data.site_xpos[sites, 2].copy()
+
+
+def _pose(
+    base_pos_world_m: Sequence[float], rpy_rad: Sequence[float], joints_rad: np.ndarray
+) -> np.ndarray:
+    q = np.empty(19)
+    q[0:3] = base_pos_world_m
+    q[3:7] = _quat_xyzw_from_rpy(rpy_rad)
+    q[7:] = joints_rad
+    return q
+
+
+def standing_state(
+    *,
+    ground_z_m: float = 0.0,
+    stance_rad: Sequence[float] = NOMINAL_STANCE_RAD,
+    base_xy_m: Sequence[float] = (0.0, 0.0),
+    yaw_rad: float = 0.0,
+) -> InitialState:
+    """Standing still, level, all feet on flat ground at height ``ground_z_m``.
+
+    The base height follows from the leg kinematics: the lowest foot sphere touches the
+    ground, :data:`STANDING_PENETRATION_M` deep (base at 0.2676 m for the nominal stance).
+
+    Raises:
+        InvalidStateError: a stance angle outside the joint range.
+    """
+    joints = leg_joints(stance_rad)
+    base_z = (
+        ground_z_m + foot_radius_m() - STANDING_PENETRATION_M - float(foot_heights_m(joints).min())
+    )
+    q = _pose((base_xy_m[0], base_xy_m[1], base_z), (0.0, 0.0, yaw_rad), joints)
+    return InitialState(*validate_state(q, np.zeros(18)))
+
+
+def lying_state(
+    *,
+    ground_z_m: float = 0.0,
+    folded_rad: Sequence[float] = LYING_RAD,
+    base_xy_m: Sequence[float] = (0.0, 0.0),
+    yaw_rad: float = 0.0,
+) -> InitialState:
+    """Lying still, unactuated: trunk box on the ground, legs folded beside the body.
+
+    Raises:
+        InvalidStateError: a folded angle outside the joint range.
+    """
+    base_z = ground_z_m + trunk_half_extents_m()[2]
+    q = _pose((base_xy_m[0], base_xy_m[1], base_z), (0.0, 0.0, yaw_rad), leg_joints(folded_rad))
+    return InitialState(*validate_state(q, np.zeros(18)))
+
+
+def airborne_state(
+    *,
+    height_m: float = 0.5,
+    ground_z_m: float = 0.0,
+    velocity_world_mps: Sequence[float] = (0.0, 0.0, 0.0),
+    angular_velocity_world_radps: Sequence[float] = (0.0, 0.0, 0.0),
+    rpy_rad: Sequence[float] = (0.0, 0.0, 0.0),
+    stance_rad: Sequence[float] = NOMINAL_STANCE_RAD,
+    base_xy_m: Sequence[float] = (0.0, 0.0),
+) -> InitialState:
+    """In the air: base ``height_m`` above the ground, given world-frame velocities.
+
+    Velocities are given in the world frame (how a toss is described) and converted to
+    pinocchio's base-frame ``v``.
+
+    Raises:
+        InvalidArgumentError: the feet would start below the ground.
+        InvalidStateError: a stance angle outside the joint range.
+    """
+    joints = leg_joints(stance_rad)
+    q = _pose((base_xy_m[0], base_xy_m[1], ground_z_m + height_m), rpy_rad, joints)
+    model, data, sites = _kinematics()
+    q_to_qpos(q, out=data.qpos)
+    mujoco.mj_kinematics(model, data)
+    lowest_foot = float(data.site_xpos[sites, 2].min()) - foot_radius_m()
+    if lowest_foot < ground_z_m:
+        min_height = height_m + ground_z_m - lowest_foot
+        raise InvalidArgumentError(
+            "height_m", height_m, f"[{min_height:.4f}, inf) m for this pose (feet below ground)"
+        )
+    rot = data.xmat[model.body("trunk").id].reshape(3, 3)
+    v = np.zeros(18)
+    v[0:3] = rot.T @ np.asarray(velocity_world_mps, dtype=np.float64)
+    v[3:6] = rot.T @ np.asarray(angular_velocity_world_radps, dtype=np.float64)
+    return InitialState(*validate_state(q, v))
+
+
+#: Name-based lookup of the initial-state builders (the control CLI's ``--start``).
+INITIAL_STATES: dict[str, Callable[..., InitialState]] = {
+    "standing": standing_state,
+    "lying": lying_state,
+    "airborne": airborne_state,
+}
+
+
+def initial_state(name: str, **kwargs: object) -> InitialState:
+    """Build the named initial state; keyword arguments go to its builder.
+
+    Raises:
+        UnknownNameError: ``name`` is not one of :data:`INITIAL_STATES`.
+    """
+    try:
+        builder = INITIAL_STATES[name]
+    except KeyError:
+        raise UnknownNameError("initial state", name, INITIAL_STATES) from None
+    return builder(**kwargs)

@@ -1,0 +1,281 @@
+"""The Unitree A1 as a MuJoCo model, built at run time from example-robot-data's URDF.
+
+MuJoCo parses the URDF itself (collision primitives only: the visual meshes are ``.dae``,
+which MuJoCo cannot read, and URDF import discards visuals anyway); :func:`build_a1_spec`
+then edits the resulting :class:`mujoco.MjSpec`:
+
+- the legs' URDF elements are reordered to FL, FR, RL, RR before parsing, so MuJoCo's joint,
+  dof and actuator order is pinocchio's (``control.description.JOINT_NAMES``) and the joint
+  part of ``qpos``/``qvel`` maps one to one onto pinocchio's ``q[7:]``/``v[6:]``;
+- a free joint on ``trunk`` (the URDF's ``base`` link is an empty frame fixed at the trunk
+  origin, which is also pinocchio's free-flyer frame);
+- 12 torque motors, limits from the URDF (``effort``), joint ranges from the URDF;
+- joint damping, rotor armature and friction loss, foot friction (sources below);
+- names for the collision geoms, a site on each foot frame, contact sensors for the feet
+  and for the "fall" bodies (trunk, hips, thighs), a tracking camera;
+- robot geoms collide with the environment only, never with each other (``contype=1``,
+  ``conaffinity=0``): the URDF's boxes overlap at every joint.
+
+Joint velocity limits (URDF ``velocity``) are not enforced by MuJoCo; they are exposed in
+:func:`a1_joint_limits` for safe sets.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from functools import cache
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from control.description import FOOT_FRAMES, JOINT_NAMES, LEG_NAMES, a1_urdf_path
+from sim.errors import InvalidArgumentError
+
+#: The free-floating body; its frame is pinocchio's free-flyer (``root_joint``) frame.
+TRUNK_BODY = "trunk"
+#: Name of the free joint in MuJoCo.
+ROOT_JOINT = "root"
+#: Foot sites and foot collision geoms, pinocchio leg order (same names as the URDF frames).
+FOOT_SITES: tuple[str, ...] = FOOT_FRAMES
+FOOT_GEOMS: tuple[str, ...] = FOOT_FRAMES
+#: Bodies whose contact with the environment means the robot fell: the trunk, each hip
+#: (it carries the URDF's thigh-shoulder cylinder) and each thigh.
+FALL_BODIES: tuple[str, ...] = (
+    TRUNK_BODY,
+    *(f"{leg}_hip" for leg in LEG_NAMES),
+    *(f"{leg}_thigh" for leg in LEG_NAMES),
+)
+#: Contact sensors (MuJoCo ``contact`` sensors, data "found"), in sensordata order.
+FOOT_CONTACT_SENSORS: tuple[str, ...] = tuple(f"{leg}_foot_contact" for leg in LEG_NAMES)
+FALL_CONTACT_SENSORS: tuple[str, ...] = tuple(f"{body}_contact" for body in FALL_BODIES)
+#: Camera following the robot's centre of mass, for videos.
+TRACKING_CAMERA = "track"
+#: Bit in ``geom_contype`` of every robot geom; environment geoms set it in ``conaffinity``.
+ROBOT_CONTYPE = 1
+#: Bits in ``contype``/``conaffinity`` of environment geoms (floor, stones, ledge).
+WORLD_CONTYPE = 1
+WORLD_CONAFFINITY = 1
+
+_ROBOT_RGBA = {
+    "trunk": (0.70, 0.75, 0.84, 1.0),  # URDF material "silver"
+    "hip": (0.70, 0.75, 0.84, 1.0),
+    "thigh_shoulder": (0.70, 0.75, 0.84, 1.0),
+    "thigh": (0.70, 0.75, 0.84, 1.0),
+    "calf": (0.20, 0.20, 0.20, 1.0),  # URDF material "grey"
+    "foot": (0.10, 0.10, 0.10, 1.0),
+}
+
+
+@dataclass(frozen=True)
+class A1Params:
+    """Physical parameters the URDF does not give, and simulation options.
+
+    Attributes:
+        timestep_s: physics time step, s (1 ms: the paper's control loop runs at 1 kHz).
+        joint_damping_nms_per_rad: viscous damping per leg joint (hip, thigh, calf),
+            N·m·s/rad. Unitree's own MuJoCo model ``unitree_mujoco/unitree_robots/a1/a1.xml``
+            uses 0 on the abduction (hip) joints and 0.1 on thigh and calf.
+        armature_kgm2: reflected rotor inertia per joint, kg·m². 0.01, as in Unitree's
+            ``a1.xml`` and mujoco_menagerie's ``unitree_a1/a1.xml``.
+        frictionloss_nm: dry joint friction (gearbox), N·m. 0.2, as in Unitree's ``a1.xml``.
+        foot_friction: (sliding, torsional, rolling) friction of the foot spheres, with
+            ``condim=6`` and contact priority 1 so they override the ground's: (0.8, 0.02,
+            0.01) from mujoco_menagerie's ``unitree_a1/a1.xml`` foot class.
+        body_friction: sliding friction of the other robot geoms, 0.6 (menagerie's ``a1``
+            class default).
+        impratio: friction-to-normal impedance ratio of the elliptic cones; 100 as in
+            menagerie's and Unitree's A1 models (it reduces foot slip).
+    """
+
+    timestep_s: float = 0.001
+    joint_damping_nms_per_rad: tuple[float, float, float] = (0.0, 0.1, 0.1)
+    armature_kgm2: float = 0.01
+    frictionloss_nm: float = 0.2
+    foot_friction: tuple[float, float, float] = (0.8, 0.02, 0.01)
+    body_friction: float = 0.6
+    impratio: float = 100.0
+
+    def __post_init__(self) -> None:
+        if not 1e-4 <= self.timestep_s <= 0.01:
+            raise InvalidArgumentError("timestep_s", self.timestep_s, "[0.0001, 0.01] s")
+        if len(self.joint_damping_nms_per_rad) != 3:
+            raise InvalidArgumentError(
+                "joint_damping_nms_per_rad", self.joint_damping_nms_per_rad, "3 values"
+            )
+        for value in self.joint_damping_nms_per_rad:
+            if not 0.0 <= value <= 100.0:
+                raise InvalidArgumentError("joint_damping_nms_per_rad", value, "[0, 100] N·m·s/rad")
+        if not 0.0 <= self.armature_kgm2 <= 1.0:
+            raise InvalidArgumentError("armature_kgm2", self.armature_kgm2, "[0, 1] kg·m²")
+        if not 0.0 <= self.frictionloss_nm <= 10.0:
+            raise InvalidArgumentError("frictionloss_nm", self.frictionloss_nm, "[0, 10] N·m")
+        if len(self.foot_friction) != 3 or not all(0.0 <= f <= 5.0 for f in self.foot_friction):
+            raise InvalidArgumentError("foot_friction", self.foot_friction, "3 values in [0, 5]")
+        if not 0.0 <= self.body_friction <= 5.0:
+            raise InvalidArgumentError("body_friction", self.body_friction, "[0, 5]")
+        if not 1.0 <= self.impratio <= 1000.0:
+            raise InvalidArgumentError("impratio", self.impratio, "[1, 1000]")
+
+
+class JointLimits(NamedTuple):
+    """Limits of the 12 leg joints from the URDF, pinocchio order; read-only arrays (12,)."""
+
+    lower_rad: np.ndarray
+    upper_rad: np.ndarray
+    velocity_radps: np.ndarray
+    effort_nm: np.ndarray
+
+
+def _leg_index(element: ET.Element) -> int:
+    name = element.get("name", "")
+    for index, leg in enumerate(LEG_NAMES):
+        if name.startswith(f"{leg}_"):
+            return index
+    return -1
+
+
+@cache
+def _urdf_tree() -> ET.Element:
+    return ET.parse(a1_urdf_path()).getroot()
+
+
+@cache
+def _urdf_in_pinocchio_order() -> str:
+    """The A1 URDF text with the legs' links and joints moved into LEG_NAMES order.
+
+    MuJoCo builds its body tree in the order the URDF lists the joints (FR, FL, RR, RL);
+    pinocchio's is FL, FR, RL, RR. The move is stable, so each leg's own elements keep
+    their relative order.
+    """
+    root = ET.fromstring(ET.tostring(_urdf_tree()))
+    legs = [element for element in root if _leg_index(element) >= 0]
+    for element in legs:
+        root.remove(element)
+    for element in sorted(legs, key=_leg_index):
+        root.append(element)
+    return ET.tostring(root, encoding="unicode")
+
+
+@cache
+def a1_joint_limits() -> JointLimits:
+    """Position, velocity and effort limits of the leg joints, read from the URDF."""
+    joints = {j.get("name"): j for j in _urdf_tree().iter("joint")}
+    rows = []
+    for name in JOINT_NAMES:
+        limit = joints[name].find("limit")
+        rows.append([float(limit.get(key)) for key in ("lower", "upper", "velocity", "effort")])
+    table = np.array(rows, dtype=np.float64)  # (12, 4)
+    columns = [np.ascontiguousarray(table[:, i]) for i in range(4)]
+    for column in columns:
+        column.setflags(write=False)
+    return JointLimits(*columns)
+
+
+@cache
+def foot_radius_m() -> float:
+    """Radius of the URDF's foot collision spheres, m."""
+    link = next(link for link in _urdf_tree().iter("link") if link.get("name") == FOOT_FRAMES[0])
+    return float(link.find("collision/geometry/sphere").get("radius"))
+
+
+@cache
+def trunk_half_extents_m() -> tuple[float, float, float]:
+    """Half sizes (x, y, z) of the URDF's trunk collision box, m."""
+    link = next(link for link in _urdf_tree().iter("link") if link.get("name") == TRUNK_BODY)
+    size = link.find("collision/geometry/box").get("size").split()
+    return tuple(0.5 * float(s) for s in size)  # type: ignore[return-value]
+
+
+def _name_robot_geoms(spec: mujoco.MjSpec) -> None:
+    spec.delete(spec.body("imu_link").geoms[0])  # a 1 mm box inside the trunk box
+    (trunk_geom,) = spec.body(TRUNK_BODY).geoms
+    trunk_geom.name = TRUNK_BODY
+    trunk_geom.rgba = _ROBOT_RGBA["trunk"]
+    for leg in LEG_NAMES:
+        for part in ("hip", "thigh_shoulder", "thigh", "calf", "foot"):
+            (geom,) = spec.body(f"{leg}_{part}").geoms
+            geom.name = f"{leg}_{part}"
+            geom.rgba = _ROBOT_RGBA[part]
+
+
+def build_a1_spec(params: A1Params | None = None) -> mujoco.MjSpec:
+    """An editable spec of the A1 alone (no ground), ready for an arena to add to.
+
+    Raises:
+        control.errors.RobotDescriptionNotFoundError: example-robot-data is not installed.
+    """
+    params = params or A1Params()
+    spec = mujoco.MjSpec.from_string(_urdf_in_pinocchio_order())
+    spec.modelname = "a1"
+    spec.compiler.alignfree = False  # keep the trunk frame = pinocchio's free-flyer frame
+    spec.compiler.fusestatic = True  # base, imu, shoulders, feet merge into their parents
+    # The URDF's visuals were dropped while parsing; keeping discardvisual on would also
+    # strip the arenas' materials and textures at compile time.
+    spec.compiler.discardvisual = False
+
+    option = spec.option
+    option.timestep = params.timestep_s
+    # implicitfast treats joint damping implicitly (stable for any passive damping).
+    option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    option.impratio = params.impratio
+    # MuJoCo would otherwise reset a diverged state silently; we raise instead.
+    option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+
+    trunk = spec.body(TRUNK_BODY)
+    trunk.add_freejoint(name=ROOT_JOINT)
+    trunk.sleep = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
+    _name_robot_geoms(spec)
+
+    for body in spec.bodies:
+        for geom in body.geoms:
+            geom.contype = ROBOT_CONTYPE
+            geom.conaffinity = 0
+            geom.friction = [params.body_friction, 0.005, 0.0001]
+    for leg, site in zip(LEG_NAMES, FOOT_SITES, strict=True):
+        foot = spec.body(f"{leg}_foot")
+        foot.add_site(name=site, size=[0.005, 0.0, 0.0], rgba=[1.0, 0.2, 0.2, 1.0])
+        (geom,) = foot.geoms
+        geom.condim = 6
+        geom.priority = 1
+        geom.friction = list(params.foot_friction)
+
+    limits = a1_joint_limits()
+    for index, name in enumerate(JOINT_NAMES):
+        joint = spec.joint(name)
+        joint.damping = [params.joint_damping_nms_per_rad[index % 3], 0.0, 0.0]
+        joint.armature = params.armature_kgm2
+        joint.frictionloss = params.frictionloss_nm
+        effort = float(limits.effort_nm[index])
+        actuator = spec.add_actuator(name=name.removesuffix("_joint"), target=name)
+        actuator.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        actuator.set_to_motor()
+        actuator.ctrlrange = [-effort, effort]
+        actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        actuator.forcerange = [-effort, effort]
+        actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+
+    for sensor_name, geom_name in zip(FOOT_CONTACT_SENSORS, FOOT_GEOMS, strict=True):
+        _add_contact_sensor(spec, sensor_name, mujoco.mjtObj.mjOBJ_GEOM, geom_name)
+    for sensor_name, body_name in zip(FALL_CONTACT_SENSORS, FALL_BODIES, strict=True):
+        _add_contact_sensor(spec, sensor_name, mujoco.mjtObj.mjOBJ_BODY, body_name)
+
+    camera = trunk.add_camera(name=TRACKING_CAMERA)
+    camera.mode = mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM
+    camera.pos = [0.0, -1.3, 0.45]
+    camera.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
+    camera.alt.xyaxes = [1.0, 0.0, 0.0, 0.0, 0.33, 1.0]
+    return spec
+
+
+def _add_contact_sensor(spec: mujoco.MjSpec, name: str, objtype: int, objname: str) -> None:
+    sensor = spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_CONTACT)
+    sensor.objtype = objtype
+    sensor.objname = objname
+    # intprm = (dataspec bits, reduce, num): data "found" (bit 0), no reduction, 1 slot:
+    # the sensor reads the number of contacts involving the object.
+    sensor.intprm[0] = 1
+    sensor.intprm[1] = 0
+    sensor.intprm[2] = 1

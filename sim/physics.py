@@ -1,0 +1,32 @@
+"""dm_control's Physics for the A1, stepping through the simulator that owns it."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from dm_control import mujoco as dm_mujoco
+
+if TYPE_CHECKING:
+    from sim.a1_sim import A1Sim
+
+
+class A1Physics(dm_mujoco.Physics):
+    """A dm_control ``Physics`` whose :meth:`step` is the owning :class:`~sim.A1Sim`'s.
+
+    Every physics step then applies the scheduled disturbances, keeps MuJoCo's derived
+    quantities (kinematics, contacts, sensors) in sync with the new state, counts warnings
+    and raises :class:`~sim.errors.PhysicsDivergedError` on a diverged state — whether it
+    is driven by :class:`~sim.A1Sim` or by a dm_control ``Environment``
+    (:class:`~sim.A1Env`).
+    """
+
+    _host: A1Sim | None = None
+
+    def step(self, nstep: int = 1) -> None:
+        """Advance ``nstep`` physics steps holding the current controls."""
+        host = self._host
+        if host is None:
+            super().step(nstep)
+            return
+        for _ in range(nstep):
+            host._advance()
