@@ -21,11 +21,13 @@ class Cost(ABC):
 
 
 class WeightedDistanceCost(Cost):
-    """J = sqrt(Σ w_i (x_b,i - x_a,i)² + δ²) - δ: a weighted Euclidean distance, smoothed.
+    """J = sqrt(Σ w_i (x_b,i - x_a,i)² + δ²): a weighted Euclidean distance, smoothed.
 
-    A distance (not its square) so that splitting a move into two never makes it cheaper,
-    which is what lets pruning a node lower the cost. δ > 0 makes J differentiable at
-    x_a = x_b; J <= the distance, and differs from it by less than δ.
+    A distance (not its square), and the smoothing keeps the triangle inequality (it is
+    the length of the vector (d, δ)): splitting a transfer into two never makes it
+    cheaper, so bypassing a node lowers the cost, which is what pruning relies on. δ > 0
+    makes J differentiable at x_a = x_b and acts as a fee of δ per transfer; J exceeds
+    the distance by at most δ.
 
     Args:
         weights: (n,) non-negative weights.
@@ -45,5 +47,5 @@ class WeightedDistanceCost(Cost):
     def __call__(self, xa: Vector, xb: Vector, ops: Ops = NUMPY) -> Scalar:
         d = xb - xa
         if ops.symbolic:
-            return ops.sqrt(ops.dot(self.weights, d * d) + self._delta_sq) - self.smoothing
-        return math.sqrt(float(d.dot(self.weights * d)) + self._delta_sq) - self.smoothing
+            return ops.sqrt(ops.dot(self.weights, d * d) + self._delta_sq)
+        return math.sqrt(float(d.dot(self.weights * d)) + self._delta_sq)

@@ -121,6 +121,10 @@ class FeasiblePathSearch(ob.Planner):
             tuple(h - lo for lo, h in zip(p.args.low, p.args.high, strict=True)) for p in prims
         ]
         no_args = np.empty(0)
+        # Safe RoAs that ignore ξ give the same verdict for every ξ at a node: memoised per
+        # (node, primitive), so a repeated draw costs a list lookup. The draws themselves
+        # are unchanged, so the search is still Algorithm 1's, only cheaper.
+        args_free = [not p.safe_roa.depends_on_args for p in prims]
         arg_dim = [p.args.dim for p in prims]
         max_args = max(arg_dim)
         t_lo = [p.t0_range_s[0] for p in prims]
@@ -136,6 +140,7 @@ class FeasiblePathSearch(ob.Planner):
         steps: list[tuple[int, np.ndarray, float, float] | None] = [None]
         come = [0.0]
         seen = {x0.tobytes()}
+        verdicts: list[list[bool | None]] = [[None] * n_prims]
         cheapest = 0
         cheapest_cost = cost_to_go(x0)
         found = goal_transfer(x0)
@@ -162,16 +167,21 @@ class FeasiblePathSearch(ob.Planner):
             t0 = t_lo[k] + rnd[pos + 3] * t_span[k]
             u_dt = rnd[pos + 4]
             a = arg_dim[k]
-            pos += 5
-            if a:
-                lo_k, span_k = arg_lo[k], arg_span[k]
-                xi = np.array([lo_k[i] + span_k[i] * rnd[pos + i] for i in range(a)])
-                pos += a
-            else:
-                xi = no_args
+            pos += 5 + a
             prim = prims[k]
             x = xs[ns]
-            if prim.safe_roa.margin(x, xi) < 0.0:
+            if args_free[k]:
+                verdict = verdicts[ns][k]
+                if verdict is None:
+                    verdict = verdicts[ns][k] = prim.safe_roa.margin(x, no_args) >= 0.0
+                if not verdict:
+                    continue
+            if a:
+                lo_k, span_k = arg_lo[k], arg_span[k]
+                xi = np.array([lo_k[i] + span_k[i] * rnd[pos - a + i] for i in range(a)])
+            else:
+                xi = no_args
+            if not args_free[k] and prim.safe_roa.margin(x, xi) < 0.0:
                 continue
             dt = prim.dt_min(x, xi, t0) + u_dt * extra[k]
             xn = prim.setpoint(x, xi, t0 + dt)
@@ -184,6 +194,7 @@ class FeasiblePathSearch(ob.Planner):
             seen.add(key)
             c_come = come[ns] + cost(x, xn)
             xs.append(xn)
+            verdicts.append([None] * n_prims)
             parent.append(ns)
             steps.append((k, xi, t0, dt))
             come.append(c_come)

@@ -142,7 +142,7 @@ def analytic_optimum() -> float:
     settle costs ||x0||. Rising to z, moving to y and docking at (2, 1.5) then cost
     z + |y| + ||(2 - y, 1.5 - z)||, which grows with z and with y on the feasible set
     (z ∈ [1.2, 1.8], |y - 2| <= 0.25), so the optimum is at z = 1.2, y = 1.75. (The
-    smoothing δ of J changes the total by less than 4δ.)
+    smoothing δ of J adds less than δ per transfer: 4δ here.)
     """
     z, y = BAND[0], GOAL_Y - DOCK_RADIUS
     return math.hypot(*START) + z + y + math.hypot(GOAL_Y - y, DOCK_Z - z)

@@ -68,8 +68,9 @@ class Ball(StateSet):
         d = (x if self.dims is None else x[self._index]) - c
         return (self._r_sq - float(d.dot(d))) * self._inv_2r
 
-    def excludes_for_all_args(self, x: np.ndarray) -> bool:
-        return self._center_fn is None and self.margin(x, np.empty(0)) < 0.0
+    @property
+    def depends_on_args(self) -> bool:
+        return self._center_fn is not None
 
 
 def _as_slice(dims: np.ndarray) -> slice | np.ndarray:

@@ -34,10 +34,18 @@ class StateSet(ABC):
         """Whether x (n,) lies in the set for arguments ξ (a,)."""
         return self.margin(x, xi) >= 0.0
 
+    @property
+    def depends_on_args(self) -> bool:
+        """Whether the margins depend on ξ (conservatively True unless a set knows)."""
+        return True
+
     def excludes_for_all_args(self, x: np.ndarray) -> bool:
         """True only if x lies outside the set for every ξ (a sound, possibly weak test).
 
-        The default knows nothing and returns False; sets whose margins don't depend on ξ
-        answer exactly. The planner uses it to prove a problem infeasible.
+        Exact for sets whose margins don't depend on ξ; False (unknown) otherwise. The
+        planner uses it to prove a problem infeasible.
         """
-        return False
+        return not self.depends_on_args and self.margin(x, _NO_ARGS) < 0.0
+
+
+_NO_ARGS = np.empty(0)

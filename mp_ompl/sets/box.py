@@ -74,5 +74,6 @@ class Box(StateSet):
             m = min(m, (self._hi - x[self._hi_dims]).min())
         return float(m)
 
-    def excludes_for_all_args(self, x: np.ndarray) -> bool:
-        return self.margin(x, np.empty(0)) < 0.0
+    @property
+    def depends_on_args(self) -> bool:
+        return False

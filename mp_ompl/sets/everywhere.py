@@ -15,3 +15,7 @@ class Everywhere(StateSet):
 
     def margins(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
         return ops.vector([]) if ops.symbolic else np.empty(0)
+
+    @property
+    def depends_on_args(self) -> bool:
+        return False

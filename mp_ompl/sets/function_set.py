@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import numpy as np
-
 from mp_ompl.ops import NUMPY, Ops, Vector
 from mp_ompl.sets.base import StateSet
 
@@ -29,5 +27,6 @@ class FunctionSet(StateSet):
     def margins(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
         return self._fn(x, xi, ops)
 
-    def excludes_for_all_args(self, x: np.ndarray) -> bool:
-        return self._args_independent and self.margin(x, np.empty(0)) < 0.0
+    @property
+    def depends_on_args(self) -> bool:
+        return not self._args_independent

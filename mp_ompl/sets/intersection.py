@@ -29,5 +29,9 @@ class Intersection(StateSet):
                 m = v
         return m
 
+    @property
+    def depends_on_args(self) -> bool:
+        return any(s.depends_on_args for s in self.sets)
+
     def excludes_for_all_args(self, x: np.ndarray) -> bool:
         return any(s.excludes_for_all_args(x) for s in self.sets)
