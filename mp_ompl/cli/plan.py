@@ -35,6 +35,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="mpg: probability of expanding the cheapest node (default: the planner's)",
     )
+    parser.add_argument(
+        "--refine",
+        default="nlp",
+        help="refine the path's arguments and times: nlp (one CasADi NLP, default), "
+        "gradient (the paper's per-node descent) or none",
+    )
+    parser.add_argument(
+        "--prune",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="remove nodes the path can do without (default: on)",
+    )
+    parser.add_argument(
+        "--parallel",
+        type=int,
+        default=1,
+        metavar="K",
+        help="K searches with seeds seed..seed+K-1 in worker processes, the cheapest "
+        "refined path kept (default 1: one search in this process)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
@@ -52,16 +72,25 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.time_limit) and 0.0 < args.time_limit <= 3600.0):
         raise InvalidParameterError("--time-limit", args.time_limit, "(0, 3600] s")
     p = DEFAULT_P if args.p is None else args.p
-    # OMPL honours a seed only before its first RNG exists: seed before building anything.
-    seed_ompl(args.seed)
-    result = plan(
-        problem.graph,
-        problem.start,
-        planner=args.planner,
-        seed=args.seed,
-        time_limit_s=args.time_limit,
-        p=p,
-    )
+    from mp_ompl.refine.cli import check_refine_args, postprocess_result
+
+    check_refine_args(args)
+    if args.parallel > 1:
+        from mp_ompl.refine.cli import plan_parallel_result
+
+        result, post = plan_parallel_result(args, p)
+    else:
+        # OMPL honours a seed only before its first RNG exists: seed before building anything.
+        seed_ompl(args.seed)
+        result = plan(
+            problem.graph,
+            problem.start,
+            planner=args.planner,
+            seed=args.seed,
+            time_limit_s=args.time_limit,
+            p=p,
+        )
+        result, post = postprocess_result(problem, result, args)
     graph = problem.graph
     if args.json:
         print(
@@ -85,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
                     "time_s": result.time_s,
                     "planner": result.planner,
                     "seed": args.seed,
+                    **post,
                 }
             )
         )
@@ -93,6 +123,13 @@ def run(args: argparse.Namespace) -> int:
             f"{problem.name}: {result.status} in {result.time_s * 1e3:.2f} ms "
             f"({result.planner}), {len(result.steps)} transfers, cost {result.cost:.4f}"
         )
+        if post["nodes_before"]:
+            print(
+                f"  post-processing (refine={post['refine']}, prune={post['prune']}): cost "
+                f"{post['cost_before']:.4f} -> {post['cost_after']:.4f}, transfers "
+                f"{post['nodes_before']} -> {post['nodes_after']} "
+                f"in {post['refine_time_s'] * 1e3:.1f} ms"
+            )
         for i, s in enumerate(result.steps, 1):
             box = graph.primitive(s.primitive).args
             print(
