@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
 #: Modules providing subcommands, in the order ``--help`` lists them.
-SUBCOMMAND_MODULES: tuple[str, ...] = ("mp_ompl.cli.plan",)
+SUBCOMMAND_MODULES: tuple[str, ...] = ("mp_ompl.cli.plan", "sim.cli")
 
 EXIT_USAGE = 2
 
@@ -48,8 +49,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except user_errors as exc:
         print(f"mp-ompl {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except BrokenPipeError:
+        # The reader went away (``mp-ompl ... | head``): not an error of ours. Point
+        # stdout at /dev/null so the interpreter's final flush doesn't raise again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return 1
     finally:
-        sys.stdout.flush()
+        try:
+            sys.stdout.flush()
+        except BrokenPipeError:
+            pass
         sys.stderr.flush()
 
 
