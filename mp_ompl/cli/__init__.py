@@ -16,7 +16,7 @@ import sys
 from collections.abc import Sequence
 
 #: Modules providing subcommands, in the order ``--help`` lists them.
-SUBCOMMAND_MODULES: tuple[str, ...] = ("mp_ompl.cli.plan", "sim.cli")
+SUBCOMMAND_MODULES: tuple[str, ...] = ("mp_ompl.cli.plan", "sim.cli", "control.cli")
 
 EXIT_USAGE = 2
 

@@ -1,0 +1,91 @@
+"""``mp-ompl run-primitive``: one A1 primitive closed loop in the simulation.
+
+Imports cheaply (the run imports MuJoCo, pinocchio and CasADi); ``ERRORS`` are the
+user's mistakes, printed by :mod:`mp_ompl.cli` as one line with exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from control.errors import ControlError, InvalidOptionError
+from mp_ompl.errors import MpOmplError
+from sim.errors import InvalidArgumentError, UnknownNameError
+
+#: Primitive names and starts (mirrors control.primitives.PRIMITIVES and
+#: control.runner.STARTS, which the tests check; kept here so --help needs no import).
+NAMES: tuple[str, ...] = ("lie", "stand", "walk", "land")
+STARTS: tuple[str, ...] = ("lying", "standing", "airborne")
+
+ERRORS: tuple[type[BaseException], ...] = (
+    ControlError,
+    MpOmplError,
+    InvalidArgumentError,
+    UnknownNameError,
+)
+
+
+def _parse_arg(text: str) -> tuple[str, float]:
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise InvalidOptionError("--arg", text, "KEY=VALUE")
+    try:
+        return key, float(value)
+    except ValueError:
+        raise InvalidOptionError(f"--arg {key}", value, "a number") from None
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``run-primitive`` to the CLI."""
+    p = subparsers.add_parser(
+        "run-primitive",
+        help="run one A1 motion primitive closed loop in the simulation",
+        description=__doc__.splitlines()[0],
+    )
+    p.add_argument("name", choices=NAMES, help="the primitive")
+    p.add_argument(
+        "--arg",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an argument of the primitive (stand: h theta_x theta_y theta_z; walk: h vx vy "
+        "wz; SI units); missing ones take the centre of their range",
+    )
+    p.add_argument("--start", choices=STARTS, default="standing", help="initial state")
+    p.add_argument("--duration", type=float, default=5.0, help="sim time, s (default 5)")
+    p.add_argument("--seed", type=int, default=0, help="simulation seed (default 0)")
+    p.add_argument("--out", type=Path, help="directory for summary.json and log.npz")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the primitive; prints the summary. Exit code 0."""
+    from control.runner import run_primitive, write_run
+
+    values: dict[str, float] = {}
+    for text in args.arg:
+        key, value = _parse_arg(text)
+        values[key] = value
+    result = run_primitive(
+        args.name, values, start=args.start, duration_s=args.duration, seed=args.seed
+    )
+    if args.out is not None:
+        write_run(result, args.out)
+    summary = result.summary()
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(
+            f"{result.primitive}({', '.join(f'{k}={v:g}' for k, v in result.args.items())}) "
+            f"from {result.start} for {result.duration_s:g} s: fell={result.fell}, "
+            f"tracking={ {k: round(v, 4) for k, v in result.tracking.items()} }, "
+            f"controller {result.controller_ms['median']:.3f} ms median / "
+            f"{result.controller_ms['p99']:.3f} ms p99, real-time factor "
+            f"{result.real_time_factor:.2f}, QP failures {result.qp_failures}"
+        )
+    sys.stdout.flush()
+    return 0

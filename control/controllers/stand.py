@@ -1,0 +1,86 @@
+"""Stand: ID-QP tracking a task-space PD on a cubic trunk trajectory, four feet fixed."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from control.arguments import STAND_ARGS
+from control.controllers.base import Controller
+from control.controllers.trunk_tracking import TrunkTracker
+from control.kinematics import feet_world
+from control.model import FOOT_RADIUS_M, A1Model
+from control.plans import stand_plan
+from control.qp import QPGains
+
+#: Stand's spline clock runs only while at least this many feet touch the ground, so a
+#: start with feet in the air (lying) first sets them down before rising.
+MIN_CONTACTS_TO_RISE = 3
+#: How far below the estimated ground a foot out of contact is sent (m).
+FOOT_PRESS_DEPTH_M = 0.01
+
+
+class StandController(Controller):
+    """Drives the trunk to height h and attitude (θx, θy, θz), CoM over the feet's centroid.
+
+    Each tick: trunk reference from the cubic plan (:func:`control.plans.stand_plan`);
+    desired trunk accelerations from a task-space PD; an ID-QP (full-body dynamics,
+    no-slip on the feet in contact, friction pyramids, torque limits) finds the torques.
+    Feet not in contact are sent back to the ground where they started (swing task), and
+    the plan's clock waits until at least MIN_CONTACTS_TO_RISE feet touch.
+
+    Args:
+        gains: PD gains and QP weights (:class:`control.qp.QPGains` defaults).
+        solver: CasADi conic plugin of the ID-QP.
+        model, fallback_damping_nms: see :class:`Controller`.
+    """
+
+    name = "stand"
+    args = STAND_ARGS
+
+    def __init__(
+        self,
+        gains: QPGains | None = None,
+        solver: str = "daqp",
+        model: A1Model | None = None,
+        fallback_damping_nms: float = 2.0,
+    ) -> None:
+        super().__init__(model, fallback_damping_nms)
+        self.tracker = TrunkTracker(self.robot, gains, solver)
+        self.plan = None
+        self._clock_s = 0.0
+        self._t_prev = 0.0
+        self._p0 = self._p1 = self._rpy0 = self._rpy1 = (0.0, 0.0, 0.0)
+        self._duration = 1.0
+
+    def _reset(self, q0, v0, xi, t0_s) -> None:
+        plan = stand_plan(q0, xi, self.robot.geometry)
+        self.plan = plan
+        self._p0 = tuple(float(c) for c in plan.p0)
+        self._p1 = tuple(float(c) for c in plan.p1)
+        self._rpy0 = tuple(float(c) for c in plan.rpy0)
+        self._rpy1 = tuple(float(c) for c in plan.rpy1)
+        self._duration = float(plan.duration_s)
+        self._clock_s = 0.0
+        self._t_prev = t0_s
+        tr = self.tracker
+        tr.reset_integrators()
+        # A foot out of contact goes back down where it is, aiming just below the ground
+        # (estimated under the feet) so that it presses until the contact closes.
+        ground = self._p1[2] - float(xi[0])
+        foot_ref = tr.qp.foot_ref
+        foot_ref.fill(0.0)
+        foot_ref[:, 0:3] = feet_world(q0, self.robot.geometry)
+        foot_ref[:, 2] = ground + FOOT_RADIUS_M - FOOT_PRESS_DEPTH_M
+
+    def _compute(self, q, v, contacts, t_s, out) -> bool:
+        dt = min(max(t_s - self._t_prev, 0.0), 0.01)
+        self._t_prev = t_s
+        tr = self.tracker
+        rising = int(np.count_nonzero(contacts)) >= MIN_CONTACTS_TO_RISE
+        if rising:
+            self._clock_s += dt
+        tr.integrate = rising
+        tr.set_trunk_cubic(
+            self._p0, self._p1, self._rpy0, self._rpy1, self._duration, self._clock_s
+        )
+        return tr.solve(q, v, contacts, dt, out)

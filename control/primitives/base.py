@@ -1,0 +1,197 @@
+"""The A1's motion primitives over x = (q, v) (37,): shared sets and state builders.
+
+Everything here is written against ``ops`` (see :mod:`mp_ompl.ops`) so that the
+planner's NumPy path and the refinement NLP's CasADi path share it. Contact flags are
+not part of x, so contact enters the sets as smooth margins on the feet's heights above
+the ground plane (``ground_z_m``), computed with the analytic kinematics; at run time
+the controllers use the simulator's real contact flags instead.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import ClassVar
+
+import numpy as np
+
+from control.controllers.base import Controller
+from control.kinematics import (
+    feet_world,
+    leg_inverse,
+    mat_t_vec,
+    rpy_rates_to_body_omega,
+    rpy_to_matrix,
+    rpy_to_quat,
+)
+from control.model import FOOT_RADIUS_M, NQ, NX, A1Model, a1_model
+from mp_ompl.convergence import ExponentialConvergence
+from mp_ompl.ops import Ops, Scalar, Vector
+from mp_ompl.primitive import MotionPrimitive
+from mp_ompl.sets import Box, FunctionSet, Intersection, StateSet
+
+#: A foot counts as in contact when its sphere is within this of the ground (m).
+CONTACT_TOL_M = 0.01
+#: Sharpness of the smooth min/max over feet (1/m): error of the soft min <= log(4)/k.
+SOFT_K_PER_M = 400.0
+
+
+def soft_min(values: Sequence[Scalar], ops: Ops, k: float = SOFT_K_PER_M) -> Scalar:
+    """Smooth lower bound of min(values): -log Σ exp(-k v) / k (within log(n)/k below)."""
+    m = values[0]
+    for v in values[1:]:
+        m = ops.fmin(m, v)  # shift for numerical safety; the result stays smooth
+    s = 0.0
+    for v in values:
+        s = s + ops.exp(-k * (v - m))
+    return m - ops.log(s) / k
+
+
+def soft_max(values: Sequence[Scalar], ops: Ops, k: float = SOFT_K_PER_M) -> Scalar:
+    """Smooth upper bound of max(values)."""
+    return -soft_min([-v for v in values], ops, k)
+
+
+def foot_clearances(x: Vector, ground_z_m: float, ops: Ops) -> list[Scalar]:
+    """Height (m) of each foot sphere's bottom above the ground plane, LEG_NAMES order."""
+    geom = a1_model().geometry
+    return [f[2] - FOOT_RADIUS_M - ground_z_m for f in feet_world(x, geom, ops)]
+
+
+def limits_set(robot: A1Model) -> Box:
+    """C_{q,q̇}: joint positions within the URDF's range, joint speeds within its limits."""
+    low = np.concatenate([robot.q_min, -robot.dq_max])
+    high = np.concatenate([robot.q_max, robot.dq_max])
+    dims = list(range(7, NQ)) + list(range(NQ + 6, NX))
+    return Box(low, high, dims)
+
+
+def contact_set(feet: str, ground_z_m: float, tol_m: float = CONTACT_TOL_M) -> FunctionSet:
+    """Feet in contact, as smooth margins tol - clearance (m).
+
+    ``feet``: ``"all"`` (4 margins, Stand), ``"any"`` (1 margin, at least one foot: Lie),
+    ``"pair"`` (1 margin, both feet of one diagonal pair: Walk's stance pair, whichever
+    it is; the schedule's time is not part of x).
+    """
+
+    def margins(x: Vector, xi: Vector, ops: Ops) -> Vector:
+        m = [tol_m - c for c in foot_clearances(x, ground_z_m, ops)]
+        if feet == "all":
+            return ops.vector(m)
+        if feet == "any":
+            return ops.vector([soft_max(m, ops)])
+        pair_a = soft_min([m[0], m[3]], ops)
+        pair_b = soft_min([m[1], m[2]], ops)
+        return ops.vector([soft_max([pair_a, pair_b], ops)])
+
+    n = {"all": 4, "any": 1, "pair": 1}[feet]
+    return FunctionSet(margins, n, args_independent=True)
+
+
+def tilt_cos(x: Vector) -> Scalar:
+    """cos of the trunk's tilt (angle between its z axis and the world's), from q."""
+    return 1.0 - 2.0 * (x[3] * x[3] + x[4] * x[4])
+
+
+def trunk_set(
+    *,
+    max_tilt_rad: float,
+    max_speed_mps: float,
+    max_omega_radps: float,
+    max_joint_speed_radps: float,
+    height_range_m: tuple[float, float] | None = None,
+    ground_z_m: float = 0.0,
+    velocity_center: Callable[[Vector, Ops], Sequence[Scalar]] | None = None,
+) -> FunctionSet:
+    """Trunk-state margins of a safe-RoA estimate: tilt, base speed (about an optional
+    commanded velocity, base frame), angular speed, joint speeds, base height range."""
+    cos_tilt = float(np.cos(max_tilt_rad))
+
+    def margins(x: Vector, xi: Vector, ops: Ops) -> Vector:
+        vc = (0.0, 0.0, 0.0) if velocity_center is None else velocity_center(xi, ops)
+        dv = [x[NQ + i] - vc[i] for i in range(3)]
+        out = [
+            tilt_cos(x) - cos_tilt,
+            (max_speed_mps**2 - (dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]))
+            / (2 * max_speed_mps),
+            (max_omega_radps**2 - ops.sumsqr(x[NQ + 3 : NQ + 6])) / (2 * max_omega_radps),
+            (max_joint_speed_radps**2 - ops.sumsqr(x[NQ + 6 : NX])) / (2 * max_joint_speed_radps),
+        ]
+        if height_range_m is not None:
+            out += [x[2] - ground_z_m - height_range_m[0], height_range_m[1] - (x[2] - ground_z_m)]
+        return ops.vector(out)
+
+    n = 4 + (2 if height_range_m is not None else 0)
+    return FunctionSet(margins, n, args_independent=velocity_center is None)
+
+
+def full_state(
+    pos: Sequence[Scalar],
+    vel_world: Sequence[Scalar],
+    rpy: Sequence[Scalar],
+    rpy_rate: Sequence[Scalar],
+    joints: Sequence[Scalar],
+    joint_vel: Sequence[Scalar],
+    ops: Ops,
+) -> Vector:
+    """x (37,) from a trunk pose and rates (world, roll-pitch-yaw) and the joints."""
+    R = rpy_to_matrix(rpy[0], rpy[1], rpy[2], ops)
+    quat = rpy_to_quat(rpy[0], rpy[1], rpy[2], ops)
+    v_lin = mat_t_vec(R, vel_world)
+    omega = rpy_rates_to_body_omega(rpy, rpy_rate, ops)
+    return ops.vector([*pos, *quat, *joints, *v_lin, *omega, *joint_vel])
+
+
+def joints_for_feet(
+    pos: Sequence[Scalar],
+    rpy: Sequence[Scalar],
+    feet: Sequence[Sequence[Scalar]],
+    ops: Ops,
+) -> list[Scalar]:
+    """Joint angles (12,) placing the feet (4 × 3, world) from the trunk pose."""
+    geom = a1_model().geometry
+    R = rpy_to_matrix(rpy[0], rpy[1], rpy[2], ops)
+    out: list[Scalar] = []
+    for i in range(4):
+        rel = (feet[i][0] - pos[0], feet[i][1] - pos[1], feet[i][2] - pos[2])
+        out.extend(leg_inverse(i, mat_t_vec(R, rel), geom, ops))
+    return out
+
+
+class A1Primitive(MotionPrimitive):
+    """A motion primitive of the A1 over x = (q, v) (37,), with its 1 kHz controller.
+
+    Args:
+        ground_z_m: height of the (flat) ground the sets and setpoints assume (m).
+        Everything else: see :class:`mp_ompl.primitive.MotionPrimitive`.
+    """
+
+    #: The controller class that runs this primitive.
+    controller_class: ClassVar[type[Controller]]
+
+    def __init__(
+        self,
+        name: str,
+        *,
+        ground_z_m: float = 0.0,
+        safe_set: StateSet,
+        safe_roa: StateSet,
+        convergence: ExponentialConvergence,
+        deviation_weights: Sequence[float] | None = None,
+        t0_range_s: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        self.ground_z_m = float(ground_z_m)
+        self.robot = a1_model()
+        super().__init__(
+            name,
+            NX,
+            self.controller_class.args,
+            safe_set=safe_set,
+            safe_roa=Intersection(safe_set, safe_roa),
+            convergence=convergence,
+            t0_range_s=t0_range_s,
+            deviation_weights=deviation_weights,
+        )
+
+    def make_controller(self, **options) -> Controller:
+        """A fresh controller for this primitive (options go to its constructor)."""
+        return self.controller_class(model=self.robot, **options)

@@ -1,0 +1,78 @@
+"""Lie (Ξ = ∅): joint PD along a cubic to the lying pose; C = limits ∩ some foot down."""
+
+from __future__ import annotations
+
+from control.controllers.lie import LieController, lie_duration_s
+from control.kinematics import feet_base, quat_to_rpy
+from control.model import FOOT_RADIUS_M, NX, a1_model
+from control.poses import LIE_LEG_RAD, all_legs
+from control.primitives.base import (
+    A1Primitive,
+    contact_set,
+    full_state,
+    limits_set,
+    trunk_set,
+)
+from control.spline import cubic_hermite
+from mp_ompl.convergence import ExponentialConvergence
+from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
+from mp_ompl.sets import Intersection
+
+
+def lie_height_m() -> float:
+    """Base height (m) above the ground in the lying pose, level, lowest foot touching."""
+    feet = feet_base(all_legs(LIE_LEG_RAD), a1_model().geometry)
+    return FOOT_RADIUS_M - min(float(f[2]) for f in feet)
+
+
+class LiePrimitive(A1Primitive):
+    """Lie: rest low on folded legs (:data:`control.poses.LIE_LEG_RAD`).
+
+    Setpoint: the joints follow the controller's cubic from x0's joints to the lying pose;
+    the trunk keeps x0's planar position and yaw and levels out at :func:`lie_height_m`
+    on the same cubic; at rest afterwards.
+
+    Safe set C: joint limits ∩ at least one foot within 1 cm of the ground.
+    Safe RoA S (estimate): C ∩ tilt <= 0.5 rad, base speed <= 1 m/s, |ω| <= 2 rad/s,
+    joint speeds <= 8 rad/s. Justification: the law is a joint PD with weight
+    feed-forward, insensitive to the trunk state; tests/control/test_closed_loop.py
+    reaches the pose from standing and from the unactuated lying start, and
+    test_safe_roa.py from seeded states on this boundary.
+    Convergence: α = 2 /s, M = 2 (PD settles in ~1.5 s after the spline).
+    """
+
+    controller_class = LieController
+
+    def __init__(self, ground_z_m: float = 0.0) -> None:
+        self._h_lie = lie_height_m()
+        super().__init__(
+            "lie",
+            ground_z_m=ground_z_m,
+            safe_set=Intersection(limits_set(a1_model()), contact_set("any", ground_z_m)),
+            safe_roa=trunk_set(
+                max_tilt_rad=0.5,
+                max_speed_mps=1.0,
+                max_omega_radps=2.0,
+                max_joint_speed_radps=8.0,
+            ),
+            convergence=ExponentialConvergence(m=2.0, alpha_per_s=2.0, epsilon=0.02),
+            deviation_weights=[0.0, 0.0] + [1.0] * (NX - 2),
+        )
+
+    def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
+        goal = all_legs(LIE_LEG_RAD)
+        q0j = [x0[7 + i] for i in range(12)]
+        T = lie_duration_s(q0j, ops)
+        joints, joint_vel = [], []
+        for i in range(12):
+            s = cubic_hermite(q0j[i], 0.0, float(goal[i]), 0.0, T, t, ops)
+            joints.append(s.pos)
+            joint_vel.append(s.vel)
+        roll0, pitch0, yaw0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
+        z = cubic_hermite(x0[2], 0.0, self.ground_z_m + self._h_lie, 0.0, T, t, ops)
+        r = cubic_hermite(roll0, 0.0, 0.0, 0.0, T, t, ops)
+        p = cubic_hermite(pitch0, 0.0, 0.0, 0.0, T, t, ops)
+        return full_state(
+            (x0[0], x0[1], z.pos), (0.0, 0.0, z.vel), (r.pos, p.pos, yaw0), (r.vel, p.vel, 0.0),
+            joints, joint_vel, ops,
+        )  # fmt: skip

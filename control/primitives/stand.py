@@ -1,0 +1,83 @@
+"""Stand (Ξ = h, θx, θy, θz): ID-QP trunk tracking on four fixed feet."""
+
+from __future__ import annotations
+
+from control.controllers.stand import StandController
+from control.kinematics import feet_world
+from control.model import a1_model
+from control.plans import stand_plan
+from control.primitives.base import (
+    A1Primitive,
+    contact_set,
+    full_state,
+    joints_for_feet,
+    limits_set,
+    trunk_set,
+)
+from control.spline import cubic_hermite
+from mp_ompl.convergence import ExponentialConvergence
+from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
+from mp_ompl.sets import Intersection
+
+#: Step (s) of the finite difference that gives the setpoint's joint velocities.
+JOINT_VEL_FD_S = 1e-3
+
+
+class StandPrimitive(A1Primitive):
+    """Stand: trunk to height h above the ground under the feet, roll θx, pitch θy, yaw θz
+    relative to the feet's heading, CoM over the feet's centroid (Ξ from
+    :mod:`control.arguments`: bounds from the leg kinematics).
+
+    Setpoint: the controller's cubic trunk plan (:func:`control.plans.stand_plan`) with the
+    feet where x0 has them; joints by analytic inverse kinematics, joint velocities by a
+    1 ms finite difference of it.
+
+    Safe set C: joint limits ∩ all four feet within 1 cm of the ground.
+    Safe RoA S (estimate): C ∩ tilt <= 0.3 rad, base speed <= 0.5 m/s, |ω| <= 1.5 rad/s,
+    joint speeds <= 5 rad/s, base height 0.09-0.33 m above the ground. Justification
+    (measured, tests/control): Stand converges from standing, from Lie's crouch (base
+    0.125 m) and from seeded states on this boundary (test_safe_roa.py), without a QP
+    failure; the height range spans Lie's crouch to above Ξ's h_max.
+    Convergence: α = 3 /s, M = 2 (the spline's 0.8-1.2 s plus the PD's ~0.2 s settling).
+    """
+
+    controller_class = StandController
+
+    def __init__(self, ground_z_m: float = 0.0) -> None:
+        super().__init__(
+            "stand",
+            ground_z_m=ground_z_m,
+            safe_set=Intersection(limits_set(a1_model()), contact_set("all", ground_z_m)),
+            safe_roa=trunk_set(
+                max_tilt_rad=0.3,
+                max_speed_mps=0.5,
+                max_omega_radps=1.5,
+                max_joint_speed_radps=5.0,
+                height_range_m=(0.09, 0.33),
+                ground_z_m=ground_z_m,
+            ),
+            convergence=ExponentialConvergence(m=2.0, alpha_per_s=3.0, epsilon=0.02),
+        )
+
+    def _pose(self, plan, t: Scalar, ops: Ops):
+        p, v, rpy, rpy_rate = [], [], [], []
+        for a, b in zip(plan.p0, plan.p1, strict=True):
+            s = cubic_hermite(a, 0.0, b, 0.0, plan.duration_s, t, ops)
+            p.append(s.pos)
+            v.append(s.vel)
+        for a, b in zip(plan.rpy0, plan.rpy1, strict=True):
+            s = cubic_hermite(a, 0.0, b, 0.0, plan.duration_s, t, ops)
+            rpy.append(s.pos)
+            rpy_rate.append(s.vel)
+        return p, v, rpy, rpy_rate
+
+    def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
+        geom = a1_model().geometry
+        plan = stand_plan(x0, xi, geom, ops)
+        feet = feet_world(x0, geom, ops)
+        p, v, rpy, rpy_rate = self._pose(plan, t, ops)
+        joints = joints_for_feet(p, rpy, feet, ops)
+        p2, _, rpy2, _ = self._pose(plan, t + JOINT_VEL_FD_S, ops)
+        joints2 = joints_for_feet(p2, rpy2, feet, ops)
+        joint_vel = [(b - a) / JOINT_VEL_FD_S for a, b in zip(joints, joints2, strict=True)]
+        return full_state(p, v, rpy, rpy_rate, joints, joint_vel, ops)

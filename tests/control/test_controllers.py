@@ -1,0 +1,111 @@
+"""Controller contracts without the simulator: inputs checked, outputs finite and limited,
+a QP failure falls back to the damping command and is counted."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from control.controllers.base import Controller
+from control.controllers.land import LandController
+from control.controllers.lie import LieController
+from control.controllers.stand import StandController
+from control.controllers.walk import WalkController
+from control.errors import ControlInputError, ControllerNotResetError
+from control.model import A1Model, a1_model
+from control.poses import STAND_LEG_RAD, all_legs
+from control.qp import QPGains
+from mp_ompl.errors import ArgumentCountError, ArgumentOutOfRangeError
+
+CONTROLLERS = {
+    "lie": (LieController, ()),
+    "stand": (StandController, (0.25, 0.0, 0.0, 0.0)),
+    "walk": (WalkController, (0.25, 0.2, 0.0, 0.0)),
+    "land": (LandController, ()),
+}
+
+
+def _standing_x() -> np.ndarray:
+    q = pin.neutral(a1_model().model)
+    q[2] = 0.2686
+    q[7:] = all_legs(STAND_LEG_RAD)
+    return np.concatenate([q, np.zeros(18)])
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_torques_finite_and_within_limits_on_perturbed_states(name):
+    cls, xi = CONTROLLERS[name]
+    ctrl: Controller = cls()
+    rng = np.random.default_rng(7)
+    x0 = _standing_x()
+    ctrl.reset(x0, xi, 0.0)
+    robot = a1_model()
+    for k in range(50):
+        x = x0.copy()
+        x[7:19] += rng.normal(scale=0.1, size=12)
+        x[19:] = rng.normal(scale=0.5, size=18)
+        quat = x[3:7] + rng.normal(scale=0.05, size=4)
+        x[3:7] = quat / np.linalg.norm(quat)
+        contacts = rng.random(4) < 0.7
+        tau = ctrl.compute(x[:19], x[19:], contacts, 0.001 * k)
+        assert tau.shape == (12,)
+        assert np.isfinite(tau).all()
+        assert (np.abs(tau) <= robot.tau_max).all()
+    assert ctrl.diagnostics.ticks == 50
+
+
+def test_compute_before_reset_raises():
+    with pytest.raises(ControllerNotResetError, match="reset"):
+        StandController().compute(np.zeros(19), np.zeros(18), np.ones(4, bool), 0.0)
+
+
+def test_bad_state_raises_with_the_field():
+    ctrl = LieController()
+    with pytest.raises(ControlInputError, match=r"x0: shape \(36,\), expected \(37,\)"):
+        ctrl.reset(np.zeros(36))
+    x = _standing_x()
+    x[20] = np.nan
+    with pytest.raises(ControlInputError, match=r"v\[1\]: nan is not finite"):
+        ctrl.reset(x)
+    x = _standing_x()
+    x[6] = 0.5
+    with pytest.raises(ControlInputError, match="quaternion norm"):
+        ctrl.reset(x)
+    ctrl.reset(_standing_x())
+    q = _standing_x()[:19]
+    q[0] = np.inf
+    with pytest.raises(ControlInputError, match=r"q\[0\]: inf is not finite"):
+        ctrl.compute(q, np.zeros(18), np.ones(4, bool), 0.0)
+    with pytest.raises(ControlInputError, match=r"contacts: shape \(3,\), expected \(4,\)"):
+        ctrl.compute(_standing_x()[:19], np.zeros(18), [True, True, True], 0.0)
+    # a list of flags is accepted
+    tau = ctrl.compute(_standing_x()[:19], np.zeros(18), [1, 1, 1, 1], 0.0)
+    assert tau.shape == (12,)
+
+
+def test_arguments_outside_xi_raise_with_the_range():
+    ctrl = StandController()
+    lo, hi = StandController.args.low[0], StandController.args.high[0]
+    with pytest.raises(
+        ArgumentOutOfRangeError, match=rf"stand: h=0.42 not in \[{lo:g}, {hi:g}\] m"
+    ):
+        ctrl.reset(_standing_x(), (0.42, 0.0, 0.0, 0.0))
+    with pytest.raises(ArgumentCountError):
+        ctrl.reset(_standing_x(), (0.25,))
+    with pytest.raises(ArgumentOutOfRangeError, match="walk: vx=3 not in"):
+        WalkController().reset(_standing_x(), (0.25, 3.0, 0.0, 0.0))
+
+
+def test_qp_failure_sends_the_damping_fallback_and_is_counted():
+    weak = A1Model()
+    weak.tau_max = np.full(12, 0.01)  # 0.01 N·m cannot press each foot with 60 N
+    ctrl = StandController(QPGains(fz_min_n=60.0), model=weak, fallback_damping_nms=2.0)
+    x0 = _standing_x()
+    ctrl.reset(x0, (0.25, 0.0, 0.0, 0.0))
+    v = np.zeros(18)
+    v[6:] = np.linspace(-1.0, 1.0, 12)
+    tau = ctrl.compute(x0[:19], v, np.ones(4, bool), 0.001)
+    np.testing.assert_allclose(tau, np.clip(-2.0 * v[6:], -0.01, 0.01))
+    diag = ctrl.diagnostics
+    assert diag.qp_failures == 1 and not diag.last_qp_ok

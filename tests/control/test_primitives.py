@@ -1,0 +1,161 @@
+"""The A1 primitives through mp_ompl's interface: Ξ, setpoints (both backends), sets."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from control.arguments import (
+    STAND_ARGS,
+    WALK_ARGS,
+    pose_feasible,
+    stand_height_range_m,
+)
+from control.kinematics import feet_world
+from control.model import FOOT_RADIUS_M, a1_model
+from control.primitives import PRIMITIVES, LandPrimitive, LiePrimitive, StandPrimitive
+from control.primitives.lie import lie_height_m
+from mp_ompl import CASADI, MotionPrimitive
+from sim.initial_states import airborne_state, standing_state
+
+XI = {
+    "lie": np.empty(0),
+    "stand": np.array([0.22, 0.1, -0.15, 0.1]),
+    "walk": np.array([0.25, 0.2, -0.1, 0.3]),
+    "land": np.empty(0),
+}
+
+
+def _x(state) -> np.ndarray:
+    return np.concatenate([state.q, state.v])
+
+
+@pytest.fixture(scope="module")
+def primitives():
+    return {name: cls() for name, cls in PRIMITIVES.items()}
+
+
+def test_every_primitive_is_a_motion_primitive(primitives):
+    for name, p in primitives.items():
+        assert isinstance(p, MotionPrimitive)
+        assert p.name == name and p.state_dim == 37
+    assert STAND_ARGS.names == ("h", "theta_x", "theta_y", "theta_z")
+    assert WALK_ARGS.names == ("h", "vx", "vy", "wz")
+
+
+def test_stand_height_bounds_are_the_kinematic_limits():
+    """Inside at the bounds, outside 5 mm beyond, at the worst attitude corner."""
+    robot = a1_model()
+    geom = robot.geometry
+    feet = np.zeros((4, 3))
+    feet[:, :2] = geom.nominal_feet_base
+    feet[:, 2] = FOOT_RADIUS_M
+    lo, hi = stand_height_range_m()
+    corners = [(r, p, y) for r in (-0.2, 0.2) for p in (-0.22, 0.22) for y in (-0.2, 0.2)]
+
+    def ok(h):
+        base = np.array([0.0, 0.0, h])
+        return all(pose_feasible(geom, robot.q_min, robot.q_max, base, c, feet) for c in corners)
+
+    assert ok(lo) and ok(hi) and ok(0.5 * (lo + hi))
+    assert not ok(lo - 0.005) and not ok(hi + 0.005)
+    assert lo <= 0.20 and hi >= 0.30  # the range the tests command
+
+
+def test_stand_setpoint_reaches_the_goal(primitives):
+    p: StandPrimitive = primitives["stand"]
+    x0 = _x(standing_state())
+    xi = XI["stand"]
+    np.testing.assert_allclose(p.setpoint(x0, xi, 0.0)[:19], x0[:19], atol=1e-9)
+    x_end = p.setpoint(x0, xi, 10.0)
+    robot = a1_model()
+    R = pin.Quaternion(x_end[3:7]).toRotationMatrix()
+    rpy = pin.rpy.matrixToRpy(R)
+    np.testing.assert_allclose(rpy, xi[1:], atol=1e-9)  # the feet's heading is 0 here
+    # the feet stay where they were (IK and FK agree through pinocchio)
+    data = robot.create_data()
+    pin.framesForwardKinematics(robot.model, data, x_end[:19])
+    feet0 = np.array(feet_world(x0, robot.geometry))
+    for i, fid in enumerate(robot.foot_frame_ids):
+        np.testing.assert_allclose(data.oMf[int(fid)].translation, feet0[i], atol=1e-9)
+    # height above the ground under the feet, CoM over their centroid (within the constant
+    # CoM offset's approximation, a few mm)
+    ground = feet0[:, 2].mean() - FOOT_RADIUS_M
+    assert x_end[2] - ground == pytest.approx(xi[0], abs=1e-12)
+    com = pin.centerOfMass(robot.model, data, x_end[:19])
+    assert np.linalg.norm(com[:2] - feet0[:, :2].mean(axis=0)) < 0.005
+    np.testing.assert_allclose(x_end[19:], 0.0, atol=1e-9)
+
+
+def test_lie_setpoint_ends_lying(primitives):
+    p: LiePrimitive = primitives["lie"]
+    x_end = p.setpoint(_x(standing_state()), XI["lie"], 10.0)
+    assert x_end[2] == pytest.approx(lie_height_m())
+    feet = np.array(feet_world(x_end, a1_model().geometry))
+    assert feet[:, 2].min() - FOOT_RADIUS_M == pytest.approx(0.0, abs=1e-12)
+    assert p.safe_set.contains(x_end, XI["lie"])
+
+
+def test_land_setpoint_follows_the_flight(primitives):
+    p: LandPrimitive = primitives["land"]
+    x0 = _x(airborne_state(height_m=0.5, velocity_world_mps=(0.5, 0.0, 0.0)))
+    x = p.setpoint(x0, XI["land"], 0.1)
+    assert x[0] == pytest.approx(0.05) and x[2] == pytest.approx(0.5 - 0.5 * 9.81 * 0.01)
+    x_end = p.setpoint(x0, XI["land"], 5.0)
+    np.testing.assert_allclose(x_end[19:], 0.0, atol=1e-9)
+    assert 0.2 < x_end[2] < 0.3
+
+
+def test_safe_sets_separate_contact_states(primitives):
+    standing = _x(standing_state())
+    flying = _x(airborne_state(height_m=0.5))
+    assert primitives["stand"].safe_set.contains(standing, XI["stand"])
+    assert not primitives["stand"].safe_set.contains(flying, XI["stand"])
+    assert primitives["lie"].safe_set.contains(standing, XI["lie"])
+    assert not primitives["lie"].safe_set.contains(flying, XI["lie"])
+    assert primitives["walk"].safe_set.contains(standing, XI["walk"])
+    assert primitives["land"].safe_set.contains(flying, XI["land"])
+    assert primitives["land"].safe_roa.contains(flying, XI["land"])
+    # one foot lifted ~9 cm: still Lie-safe, no longer Stand-safe
+    lifted = standing.copy()
+    lifted[9] -= 0.5  # FL calf folded: the foot rises
+    assert primitives["lie"].safe_set.contains(lifted, XI["lie"])
+    assert not primitives["stand"].safe_set.contains(lifted, XI["stand"])
+    # a joint beyond its limit leaves every C
+    over = standing.copy()
+    over[9] = -2.8
+    for name, p in primitives.items():
+        assert not p.safe_set.contains(over, XI[name]), name
+
+
+@pytest.mark.parametrize("name", list(PRIMITIVES))
+def test_casadi_setpoint_and_margins_equal_numpy(primitives, name):
+    p = primitives[name]
+    rng = np.random.default_rng(11)
+    X = ca.SX.sym("x", 37)
+    XI_ = ca.SX.sym("xi", p.args.dim)
+    T = ca.SX.sym("t")
+    sp = p.setpoint(X, XI_, T, CASADI)
+    mg = p.safe_roa.margins(X, XI_, CASADI)
+    fn = ca.Function("f", [X, XI_, T], [sp, mg, ca.jacobian(sp, ca.vertcat(XI_, T))])
+    for start in (standing_state(), airborne_state(height_m=0.45)):
+        x0 = _x(start)
+        x0[19:] += rng.normal(scale=0.05, size=18)
+        for t in (0.0, 0.3, 2.0):
+            s, m, jac = fn(x0, XI[name], t)
+            np.testing.assert_allclose(np.array(s).ravel(), p.setpoint(x0, XI[name], t), atol=1e-9)
+            np.testing.assert_allclose(
+                np.array(m).ravel(), p.safe_roa.margins(x0, XI[name]), atol=1e-9
+            )
+            assert np.isfinite(np.array(jac)).all()
+
+
+def test_transfer_applies_only_inside_the_safe_roa(primitives):
+    p = primitives["stand"]
+    x0 = _x(standing_state())
+    out = p.transfer(x0, XI["stand"], 0.0, 5.0)
+    np.testing.assert_allclose(out, p.setpoint(x0, XI["stand"], 5.0))
+    flying = _x(airborne_state(height_m=0.5))
+    np.testing.assert_allclose(p.transfer(flying, XI["stand"], 0.0, 5.0), flying)
