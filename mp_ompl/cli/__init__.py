@@ -10,6 +10,7 @@ Subcommand modules must import cheaply: heavy imports go inside ``run``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import sys
@@ -57,10 +58,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.close(devnull)
         return 1
     finally:
-        try:
+        with contextlib.suppress(BrokenPipeError):
             sys.stdout.flush()
-        except BrokenPipeError:
-            pass
         sys.stderr.flush()
 
 
