@@ -27,7 +27,7 @@ import numpy as np
 from ompl import base as ob
 from ompl import tools as ot
 
-from mp_ompl.ompl import FeasiblePathSearch, PlanningSetup, seed_ompl
+from mp_ompl.ompl import FeasiblePathSearch, PlanningSetup, plan, seed_ompl
 from mp_ompl.problems import PROBLEMS, load_problem
 from mp_ompl.problems.reference import grid_optimum
 
@@ -121,6 +121,21 @@ def main() -> int:
             f"{r['problem']:12s} {r['planner']:12s} {r['runs']:5d} {r['success']:8.0%} "
             f"{r['median_ms']:10.2f} {r['p95_ms']:9.2f} {r['cost_ratio']:10.3f}"
         )
+    print("\ndirect plan() on chain (no Benchmark harness: thread, memory sampling), 100 seeds:")
+    chain = load_problem("chain")
+    direct = {}
+    for planner in ("mpg", "rrt"):
+        times = []
+        for seed in range(100):
+            result = plan(chain.graph, chain.start, planner=planner, seed=seed, time_limit_s=1.0)
+            if result.status == "exact":
+                times.append(result.time_s)
+        direct[planner] = statistics.median(times) * 1e3
+        print(
+            f"  {planner:6s} exact {len(times)}/100, solve median {direct[planner]:.2f} ms, "
+            f"p95 {np.percentile(times, 95) * 1e3:.2f} ms"
+        )
+    print(f"  RRT / MPG(p=0) median: {direct['rrt'] / direct['mpg']:.1f}x")
     for name in args.problems:
         ours = [r for r in rows if r["problem"] == name and r["planner"] == "MPG(p=0)"]
         rrt = [r for r in rows if r["problem"] == name and r["planner"] == "RRT"]

@@ -150,7 +150,7 @@ class MotionPrimitiveGraph:
     def goal_transfer(self, x: np.ndarray) -> tuple[np.ndarray, float] | None:
         """(x*_d, Δt_d) if the goal primitive applies from x with Δt = Δt_min, else None."""
         p = self.goal_primitive
-        if p.safe_roa.margin(x, self.goal_args) < 0.0:
+        if not p.safe_roa.contains(x, self.goal_args):
             return None
         t0 = self.goal.t0_s
         dt = p.dt_min(x, self.goal_args, t0)

@@ -143,7 +143,7 @@ class MotionPrimitive(ABC):
         self, x0: np.ndarray, xi: np.ndarray, t0: float, dt: float
     ) -> np.ndarray | None:
         """x*(x0, ξ, t0 + Δt) when the transfer applies, else None. Unchecked (hot path)."""
-        if self.safe_roa.margin(x0, xi) < 0.0:
+        if not self.safe_roa.contains(x0, xi):
             return None
         if dt < self.dt_min(x0, xi, t0):
             return None

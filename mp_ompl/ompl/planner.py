@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from ompl import base as ob
 from ompl import control as oc
@@ -41,7 +39,8 @@ class FeasiblePathSearch(ob.Planner):
     It needs the space built by :class:`mp_ompl.ompl.PlanningSetup`. The inner loop works on
     NumPy arrays and calls no OMPL machinery; OMPL objects are touched only to read the
     start and to hand over the path. Without an exact solution when time runs out, it
-    reports the node nearest the goal region as an approximate solution. If no
+    reports the node nearest the goal region as an approximate solution (TIMEOUT when
+    that is the start itself). If no
     primitive's safe RoA can contain the start for any argument, it reports INFEASIBLE.
 
     Args:
@@ -121,10 +120,13 @@ class FeasiblePathSearch(ob.Planner):
             tuple(h - lo for lo, h in zip(p.args.low, p.args.high, strict=True)) for p in prims
         ]
         no_args = np.empty(0)
-        # Safe RoAs that ignore ξ give the same verdict for every ξ at a node: memoised per
-        # (node, primitive), so a repeated draw costs a list lookup. The draws themselves
-        # are unchanged, so the search is still Algorithm 1's, only cheaper.
-        args_free = [not p.safe_roa.depends_on_args for p in prims]
+        # The part of a safe RoA that ignores ξ gives the same verdict for every ξ at a
+        # node: it is memoised per (node, primitive), so a repeated draw costs a lookup,
+        # and only the ξ-dependent rest is evaluated per draw. The draws themselves are
+        # unchanged, so the search is still Algorithm 1's, only cheaper.
+        split = [p.safe_roa.split_by_args() for p in prims]
+        free_set = [f for f, _ in split]
+        dep_set = [d for _, d in split]
         arg_dim = [p.args.dim for p in prims]
         max_args = max(arg_dim)
         t_lo = [p.t0_range_s[0] for p in prims]
@@ -170,10 +172,10 @@ class FeasiblePathSearch(ob.Planner):
             pos += 5 + a
             prim = prims[k]
             x = xs[ns]
-            if args_free[k]:
+            if free_set[k] is not None:
                 verdict = verdicts[ns][k]
                 if verdict is None:
-                    verdict = verdicts[ns][k] = prim.safe_roa.margin(x, no_args) >= 0.0
+                    verdict = verdicts[ns][k] = free_set[k].margin(x, no_args) >= 0.0
                 if not verdict:
                     continue
             if a:
@@ -181,7 +183,7 @@ class FeasiblePathSearch(ob.Planner):
                 xi = np.array([lo_k[i] + span_k[i] * rnd[pos - a + i] for i in range(a)])
             else:
                 xi = no_args
-            if not args_free[k] and prim.safe_roa.margin(x, xi) < 0.0:
+            if dep_set[k] is not None and dep_set[k].margin(x, xi) < 0.0:
                 continue
             dt = prim.dt_min(x, xi, t0) + u_dt * extra[k]
             xn = prim.setpoint(x, xi, t0 + dt)
@@ -215,6 +217,8 @@ class FeasiblePathSearch(ob.Planner):
         if approximate:
             dist = [graph.goal_distance(x) for x in xs]
             final = min(range(len(xs)), key=lambda i: (dist[i], come[i]))
+            if final == 0:  # nothing got closer than the start: no path to offer
+                return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
         chain = []
         node = final
         while node > 0:
@@ -244,14 +248,11 @@ class FeasiblePathSearch(ob.Planner):
         pdef = self.getProblemDefinition()
         difference = 0.0 if not approximate else graph.goal_distance(xs[final])
         pdef.addSolutionPath(path, approximate, difference, self.getName())
-        status = (
+        return ob.PlannerStatus(
             ob.PlannerStatus.APPROXIMATE_SOLUTION
             if approximate
             else ob.PlannerStatus.EXACT_SOLUTION
         )
-        if approximate and not math.isfinite(difference):
-            status = ob.PlannerStatus.TIMEOUT
-        return ob.PlannerStatus(status)
 
 
 def _within(x: np.ndarray, bounds: tuple[tuple[float, float], ...]) -> bool:

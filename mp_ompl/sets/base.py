@@ -39,6 +39,13 @@ class StateSet(ABC):
         """Whether the margins depend on ξ (conservatively True unless a set knows)."""
         return True
 
+    def split_by_args(self) -> tuple[StateSet | None, StateSet | None]:
+        """(the part that ignores ξ, the part that depends on it); either may be None.
+
+        Membership is membership of both parts. A planner memoises the first per state.
+        """
+        return (None, self) if self.depends_on_args else (self, None)
+
     def excludes_for_all_args(self, x: np.ndarray) -> bool:
         """True only if x lies outside the set for every ξ (a sound, possibly weak test).
 

@@ -141,3 +141,19 @@ def test_planner_refuses_foreign_spaces():
     si = oc.SpaceInformation(space, controls)
     with pytest.raises(PlannerSetupError, match=r"build the SimpleSetup with"):
         FeasiblePathSearch(si)
+
+
+def test_no_progress_at_all_is_a_timeout_not_an_approximate_path():
+    from mp_ompl import GoalSpec, MotionPrimitiveGraph, StateBounds, WeightedDistanceCost
+    from mp_ompl.problems.chain import Dock
+
+    # Dock's safe RoA moves with ξ (so nothing can be proved) but never reaches y = 4.
+    graph = MotionPrimitiveGraph(
+        [Dock()],
+        WeightedDistanceCost((1.0, 1.0)),
+        GoalSpec("dock", (2.0,)),
+        StateBounds((-3.0, -1.0), (5.0, 3.0)),
+    )
+    result = plan(graph, np.array([4.0, 1.5]), time_limit_s=0.05)
+    assert result.status == "timeout"
+    assert result.steps == ()
