@@ -10,8 +10,7 @@ returns a :class:`SimController`.
 from __future__ import annotations
 
 from sim.controllers.base import SimController
-from sim.errors import UnknownNameError
-from sim.registry import resolve
+from sim.registry import instantiate
 
 CONTROLLERS: dict[str, str] = {
     "passive": "sim.controllers.passive:PassiveController",
@@ -24,9 +23,7 @@ def make_controller(name: str) -> SimController:
     Raises:
         UnknownNameError: not a key of :data:`CONTROLLERS` (lists the valid ones).
     """
-    if name not in CONTROLLERS:
-        raise UnknownNameError("controller", name, CONTROLLERS)
-    return resolve(CONTROLLERS[name])()
+    return instantiate("controller", CONTROLLERS, name)  # type: ignore[return-value]
 
 
 __all__ = ["CONTROLLERS", "SimController", "make_controller"]

@@ -7,8 +7,7 @@ no arguments and returns a :class:`Scenario`. Later issues add the paper's exper
 
 from __future__ import annotations
 
-from sim.errors import UnknownNameError
-from sim.registry import resolve
+from sim.registry import instantiate
 from sim.scenarios.base import Scenario
 
 SCENARIOS: dict[str, str] = {
@@ -22,9 +21,7 @@ def make_scenario(name: str) -> Scenario:
     Raises:
         UnknownNameError: not a key of :data:`SCENARIOS` (lists the valid ones).
     """
-    if name not in SCENARIOS:
-        raise UnknownNameError("scenario", name, SCENARIOS)
-    return resolve(SCENARIOS[name])()
+    return instantiate("scenario", SCENARIOS, name)  # type: ignore[return-value]
 
 
 __all__ = ["SCENARIOS", "Scenario", "make_scenario"]
