@@ -11,7 +11,7 @@ from mp_ompl.cost import Cost, WeightedDistanceCost
 from mp_ompl.errors import MpOmplError
 from mp_ompl.graph import GoalSpec, MotionPrimitiveGraph, StateBounds
 from mp_ompl.ops import CASADI, NUMPY, Ops
-from mp_ompl.path import Rollout, Step, path_cost, reaches_goal, rollout
+from mp_ompl.path import Rollout, Step, goal_step_mismatch, path_cost, reaches_goal, rollout
 from mp_ompl.primitive import MotionPrimitive
 
 __all__ = [
@@ -30,6 +30,7 @@ __all__ = [
     "StateBounds",
     "Step",
     "WeightedDistanceCost",
+    "goal_step_mismatch",
     "path_cost",
     "reaches_goal",
     "rollout",

@@ -68,13 +68,25 @@ def path_cost(graph: MotionPrimitiveGraph, states: np.ndarray) -> float:
     return float(sum(graph.cost(a, b) for a, b in pairwise(states)))
 
 
+def goal_step_mismatch(graph: MotionPrimitiveGraph, step: Step) -> str | None:
+    """Why ``step`` is not the goal transfer P_d(ξ_d) entered at t0_d, or None if it is.
+
+    Values agree within 1e-12 (they pass through OMPL's normalised controls).
+    """
+    goal = graph.goal
+    if step.primitive != goal.primitive:
+        return f"ends in {step.primitive!r}, not {goal.primitive!r}"
+    if len(step.args) != len(goal.args) or any(
+        not abs(a - b) <= 1e-12 for a, b in zip(step.args, goal.args, strict=True)
+    ):
+        return f"goal arguments {step.args} != ξ_d {goal.args}"
+    if not abs(float(step.t0_s) - goal.t0_s) <= 1e-12:
+        return f"goal t0_s={step.t0_s} != {goal.t0_s}"
+    return None
+
+
 def reaches_goal(graph: MotionPrimitiveGraph, x0: object, steps: Sequence[Step]) -> bool:
-    """Every transfer applies and the last one is the goal primitive with ξ_d."""
-    if not steps:
-        return False
-    last = steps[-1]
-    if last.primitive != graph.goal.primitive:
-        return False
-    if not np.allclose(np.asarray(last.args, dtype=float), graph.goal_args, atol=1e-12):
+    """Every transfer applies and the last one is the goal transfer (ξ_d, t0_d)."""
+    if not steps or goal_step_mismatch(graph, steps[-1]) is not None:
         return False
     return rollout(graph, x0, steps).all_applied

@@ -19,7 +19,7 @@ from mp_ompl.ompl.projection import StateProjection
 from mp_ompl.ompl.propagator import TransferPropagator
 from mp_ompl.ompl.space import PrimitiveGraphStateSpace
 from mp_ompl.ompl.validity import StateValidity
-from mp_ompl.path import Step, path_cost, reaches_goal, rollout
+from mp_ompl.path import Rollout, Step, goal_step_mismatch, path_cost, rollout
 from mp_ompl.validation import check_finite_scalar, check_state
 
 #: CLI name -> OMPL planner factory ``(si, seed, p) -> Planner``.
@@ -126,13 +126,13 @@ class PlanningSetup:
         if ss.haveSolutionPath():
             steps = self._decode_path(ss.getSolutionPath(), x0)
         roll = rollout(self.graph, x0, steps)
-        if name == "exact" and not reaches_goal(self.graph, x0, steps):
+        if name == "exact" and not self._ends_at_goal(steps, roll):
             goal = self.graph.goal_transfer(roll.states[-1])
             if goal is not None:
                 g = self.graph.goal
                 steps.append(Step(g.primitive, g.args, g.t0_s, goal[1]))
                 roll = rollout(self.graph, x0, steps)
-        if name == "exact" and not reaches_goal(self.graph, x0, steps):
+        if name == "exact" and not self._ends_at_goal(steps, roll):
             name = "approximate"  # never report a path as exact unless it re-propagates
         return PlanResult(
             name,
@@ -141,6 +141,12 @@ class PlanningSetup:
             path_cost(self.graph, roll.states),
             float(ss.getLastPlanComputationTime()),
             planner,
+        )
+
+    def _ends_at_goal(self, steps: list[Step], roll: Rollout) -> bool:
+        """``reaches_goal`` for a path whose rollout is already at hand."""
+        return (
+            bool(steps) and goal_step_mismatch(self.graph, steps[-1]) is None and roll.all_applied
         )
 
     def _decode_path(self, path: oc.PathControl, x0: np.ndarray) -> list[Step]:

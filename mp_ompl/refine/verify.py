@@ -9,7 +9,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mp_ompl.graph import MotionPrimitiveGraph
-from mp_ompl.path import Rollout, Step, path_cost, rollout
+from mp_ompl.path import Rollout, Step, goal_step_mismatch, path_cost, rollout
 from mp_ompl.refine.errors import InfeasiblePathError
 
 
@@ -49,13 +49,9 @@ def _check(
                 return None, (i, f"{name}: arguments {step.args} outside Ξ")
         if not (0.0 <= step.t0_s < math.inf and 0.0 <= step.dt_s < math.inf):
             return None, (i, f"{name}: t0_s={step.t0_s}, dt_s={step.dt_s} must be finite and >= 0")
-    last = steps[-1]
-    if last.primitive != graph.goal.primitive:
-        return None, (len(steps) - 1, f"ends in {last.primitive!r}, not {graph.goal.primitive!r}")
-    if any(abs(a - b) > 1e-12 for a, b in zip(last.args, graph.goal.args, strict=True)):
-        return None, (len(steps) - 1, f"goal arguments {last.args} != ξ_d")
-    if abs(float(last.t0_s) - graph.goal.t0_s) > 1e-12:
-        return None, (len(steps) - 1, f"goal t0_s={last.t0_s} != {graph.goal.t0_s}")
+    mismatch = goal_step_mismatch(graph, steps[-1])
+    if mismatch is not None:
+        return None, (len(steps) - 1, mismatch)
     roll = rollout(graph, x0, steps)
     if roll.all_applied:
         return roll, None

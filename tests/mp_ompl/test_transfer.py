@@ -121,3 +121,11 @@ def test_numpy_and_casadi_setpoints_and_dt_min_agree(name):
             zm[j] -= h
             fd = (prim.setpoint(x, zp[:-1], zp[-1]) - prim.setpoint(x, zm[:-1], zm[-1])) / (2 * h)
             np.testing.assert_allclose(J[:, j], fd, atol=1e-6)
+
+
+def test_goal_step_must_match_goal_arguments_and_initial_time():
+    base = [Step("settle", (), 0.0, 2.0), Step("rise", (1.5,), 0.0, 2.0)]
+    base.append(Step("move", (1.0,), 0.5, 1.5))
+    assert reaches_goal(GRAPH, START, [*base, Step("dock", (2.0,), 0.0, 2.0)])
+    assert not reaches_goal(GRAPH, START, [*base, Step("dock", (1.9,), 0.0, 2.0)])
+    assert not reaches_goal(GRAPH, START, [*base, Step("dock", (2.0,), 0.3, 2.0)])
