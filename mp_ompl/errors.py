@@ -10,7 +10,143 @@ from collections.abc import Iterable
 
 
 class MpOmplError(Exception):
-    """Root of every error raised by :mod:`mp_ompl`."""
+    """Root of every error the distribution raises (mp_ompl, robots, control, sim, loco).
+
+    Each subclass also subclasses the matching builtin, so ``except ValueError`` works too.
+    """
+
+
+def _fmt(value: object) -> str:
+    return f"{value:g}" if isinstance(value, float) else repr(value)
+
+
+class UnknownNameError(MpOmplError, KeyError):
+    """A name (primitive, planner, problem, arena, ...) is not one of the allowed ones.
+
+    Attributes:
+        kind: what was being named (``"primitive"``, ``"planner"``...): the field.
+        name: the offending name.
+        allowed: the valid names.
+    """
+
+    def __init__(self, kind: str, name: object, allowed: Iterable[str]) -> None:
+        self.kind = kind
+        self.name = name
+        self.allowed = tuple(allowed)
+        super().__init__(kind, name)
+
+    @property
+    def field(self) -> str:
+        return self.kind
+
+    def __str__(self) -> str:  # KeyError's own __str__ would print the args tuple
+        return f"{self.kind}={self.name!r} not in {{{', '.join(self.allowed)}}}"
+
+
+class OutOfRangeError(MpOmplError, ValueError):
+    """A value (parameter, option, argument, torque, duration ...) is outside its range.
+
+    Attributes:
+        field: the value's name, with its unit where it has one (``duration_s``).
+        value: the offending value.
+        allowed: the accepted range or set, as text (``(0, 600] s``).
+    """
+
+    def __init__(self, field: str, value: object, allowed: str) -> None:
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{field}={_fmt(value)} not in {allowed}")
+
+
+class ArgumentOutOfRangeError(OutOfRangeError):
+    """An argument value ξ_i lies outside the primitive's argument box Ξ.
+
+    Attributes (besides :class:`OutOfRangeError`'s):
+        primitive: the primitive's name; name: the argument's name.
+        low, high: the allowed closed interval; unit: the argument's unit (may be empty).
+    """
+
+    def __init__(
+        self, primitive: str, name: str, value: float, low: float, high: float, unit: str = ""
+    ) -> None:
+        self.primitive = primitive
+        self.name = name
+        self.low = low
+        self.high = high
+        self.unit = unit
+        suffix = f" {unit}" if unit else ""
+        super().__init__(f"{primitive}.{name}", float(value), f"[{low:g}, {high:g}]{suffix}")
+
+
+class MalformedArrayError(MpOmplError, ValueError):
+    """A state, vector or array is malformed: wrong shape or length, NaN/Inf, bad norm.
+
+    Attributes:
+        field: which array or entry (``"x0"``, ``"q[3:7]"``, ``"xi"``).
+        value: the offending value (a shape, a length, an entry).
+        allowed: what was expected (``"shape (37,)"``, ``"finite"``).
+    """
+
+    def __init__(self, field: str, value: object, allowed: str) -> None:
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{field}={_fmt(value)} not in {allowed}")
+
+
+class DuplicateNameError(MpOmplError, ValueError):
+    """Two items that must be named uniquely (primitives of a graph...) share a name."""
+
+    def __init__(self, kind: str, name: str) -> None:
+        self.kind = kind
+        self.field = kind
+        self.name = name
+        super().__init__(f"{kind}={name!r} not in unused names (names must be unique)")
+
+
+class NotReadyError(MpOmplError, RuntimeError):
+    """An object was used before the call that prepares it (``reset`` before ``compute``).
+
+    Attributes:
+        obj: what was used; needed: the call that must come first.
+    """
+
+    def __init__(self, obj: str, needed: str) -> None:
+        self.obj = obj
+        self.needed = needed
+        super().__init__(f"{obj}: call {needed} first")
+
+
+class SolverError(MpOmplError, RuntimeError):
+    """A third-party solver or builder failed (a QP solver, CasADi, MuJoCo's compiler...).
+
+    Attributes:
+        solver: which one (``"daqp"``, ``"casadi"``, ``"mujoco"``).
+        detail: what it said, or the invariant it broke.
+    """
+
+    def __init__(self, solver: str, detail: str) -> None:
+        self.solver = solver
+        self.detail = detail
+        super().__init__(f"{solver}: {detail}")
+
+
+class UnavailableError(MpOmplError, RuntimeError):
+    """Something this machine lacks: offscreen rendering, a video encoder, a data file.
+
+    Attributes:
+        feature: what is missing (``"rendering"``, ``"A1 URDF"``).
+        reason: one line saying why and how to get it.
+    """
+
+    def __init__(self, feature: str, reason: str) -> None:
+        self.feature = feature
+        self.reason = reason
+        super().__init__(f"{feature} unavailable: {reason}")
+
+
+# --- legacy names, removed by the restructuring (issue 8) ----------------------------
 
 
 class InvalidStateError(MpOmplError):
@@ -27,30 +163,6 @@ class InvalidStateError(MpOmplError):
         super().__init__(f"{field}: {detail}")
 
 
-class ArgumentOutOfRangeError(MpOmplError):
-    """An argument value ξ_i lies outside the primitive's argument box Ξ.
-
-    Attributes:
-        primitive: the primitive's name.
-        name: the argument's name.
-        value: the offending value.
-        low, high: the allowed closed interval.
-        unit: the argument's unit (may be empty).
-    """
-
-    def __init__(
-        self, primitive: str, name: str, value: float, low: float, high: float, unit: str = ""
-    ) -> None:
-        self.primitive = primitive
-        self.name = name
-        self.value = value
-        self.low = low
-        self.high = high
-        self.unit = unit
-        suffix = f" {unit}" if unit else ""
-        super().__init__(f"{primitive}: {name}={value:g} not in [{low:g}, {high:g}]{suffix}")
-
-
 class ArgumentCountError(MpOmplError):
     """An argument vector has the wrong number of entries for its primitive."""
 
@@ -62,22 +174,6 @@ class ArgumentCountError(MpOmplError):
         super().__init__(
             f"{primitive}: got {got} argument value(s), expected {len(names)} ({expected})"
         )
-
-
-class UnknownNameError(MpOmplError):
-    """A name (primitive, planner, problem, ...) is not one of the allowed ones.
-
-    Attributes:
-        kind: what was being named (``"primitive"``, ``"planner"``...).
-        name: the offending name.
-        allowed: the valid names.
-    """
-
-    def __init__(self, kind: str, name: str, allowed: Iterable[str]) -> None:
-        self.kind = kind
-        self.name = name
-        self.allowed = tuple(allowed)
-        super().__init__(f"unknown {kind} {name!r}; choose one of: {', '.join(self.allowed)}")
 
 
 class StateDimensionMismatchError(MpOmplError):
@@ -107,25 +203,12 @@ class MalformedArgumentBoxError(MpOmplError):
         super().__init__(f"argument box {field}: {detail}")
 
 
-class InvalidParameterError(MpOmplError):
-    """A numeric parameter is outside its allowed range.
-
-    Attributes:
-        name: the parameter.
-        value: the offending value.
-        allowed: a human-readable description of the allowed range.
-    """
-
-    def __init__(self, name: str, value: object, allowed: str) -> None:
-        self.name = name
-        self.value = value
-        self.allowed = allowed
-        super().__init__(f"{name}={value!r} not in {allowed}")
-
-
 class NoControlLawError(MpOmplError):
     """A primitive without a control-law handle was asked for a control input."""
 
     def __init__(self, primitive: str) -> None:
         self.primitive = primitive
         super().__init__(f"primitive {primitive!r} has no control law k(x, xi, t)")
+
+
+InvalidParameterError = OutOfRangeError
