@@ -17,7 +17,10 @@ class MpOmplError(Exception):
 
 
 def _fmt(value: object) -> str:
-    return f"{value:g}" if isinstance(value, float) else repr(value)
+    # numpy scalars print as np.float64(...) under repr(): show them as Python numbers
+    if hasattr(value, "item") and getattr(value, "ndim", 1) == 0:
+        value = value.item()
+    return repr(value)
 
 
 class UnknownNameError(MpOmplError, KeyError):
@@ -76,7 +79,10 @@ class ArgumentOutOfRangeError(OutOfRangeError):
         self.high = high
         self.unit = unit
         suffix = f" {unit}" if unit else ""
-        super().__init__(f"{primitive}.{name}", float(value), f"[{low:g}, {high:g}]{suffix}")
+        self.field = f"{primitive}.{name}"
+        self.value = float(value)
+        self.allowed = f"[{low:g}, {high:g}]{suffix}"
+        MpOmplError.__init__(self, f"{self.field}={self.value:g} not in {self.allowed}")
 
 
 class MalformedArrayError(MpOmplError, ValueError):

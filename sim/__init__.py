@@ -12,9 +12,9 @@ passive_damping_nms_per_rad=0.0)``
 
     - ``reset(initial_state=None, random_state=None, disturbances=None)``: back to t = 0.
     - ``step(tau_nm)``: one 1 ms step with 12 joint torques (N·m) in pinocchio joint order
-      (``control.description.JOINT_NAMES``). NaN, Inf or ``|tau| > torque_limit_nm``
-      (33.5 N·m, from the URDF) raises :class:`InvalidTorqueError` naming the joint, the
-      value and the limit; nothing is clipped.
+      (``robots.A1.joint_names``). NaN, Inf or ``|tau| > torque_limit_nm`` (33.5 N·m, from
+      the URDF) raises :class:`mp_ompl.errors.OutOfRangeError` naming the joint, the value
+      and the limit; nothing is clipped.
     - ``step_passive()``: zero motor torque, plus ``passive_damping_nms_per_rad`` joint
       damping (settable).
     - ``q`` (19,): base position (world, m), base quaternion **x, y, z, w**, 12 joint
@@ -64,16 +64,7 @@ from sim._gl import choose_gl_backend
 
 choose_gl_backend()
 
-from sim.errors import (  # noqa: E402  (after the GL choice, by design)
-    InvalidArgumentError,
-    InvalidStateError,
-    InvalidTorqueError,
-    ModelBuildError,
-    PhysicsDivergedError,
-    RenderingUnavailableError,
-    SimError,
-    UnknownNameError,
-)
+from sim.errors import PhysicsDivergedError  # noqa: E402  (after the GL choice, by design)
 
 _LAZY: dict[str, str] = {
     "A1Sim": "sim.a1_sim",
@@ -81,10 +72,7 @@ _LAZY: dict[str, str] = {
     "A1Task": "sim.task",
     "A1Physics": "sim.physics",
     "A1Params": "sim.model",
-    "JointLimits": "sim.model",
-    "a1_joint_limits": "sim.model",
     "build_a1_spec": "sim.model",
-    "foot_radius_m": "sim.model",
     "Arena": "sim.arenas",
     "ARENAS": "sim.arenas",
     "FlatArena": "sim.arenas",
@@ -111,14 +99,7 @@ _LAZY: dict[str, str] = {
 }
 
 __all__ = [
-    "InvalidArgumentError",
-    "InvalidStateError",
-    "InvalidTorqueError",
-    "ModelBuildError",
     "PhysicsDivergedError",
-    "RenderingUnavailableError",
-    "SimError",
-    "UnknownNameError",
     *_LAZY,
 ]
 

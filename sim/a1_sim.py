@@ -8,28 +8,21 @@ import mujoco
 import numpy as np
 from dm_control.mujoco import wrapper
 
-from control.description import JOINT_NAMES
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError, SolverError
+from robots import A1, QuadrupedDescription
 from sim.arenas import Arena, make_arena
 from sim.disturbances import Disturbance
-from sim.errors import (
-    InvalidArgumentError,
-    InvalidStateError,
-    InvalidTorqueError,
-    ModelBuildError,
-    PhysicsDivergedError,
-)
+from sim.errors import PhysicsDivergedError
 from sim.initial_states import InitialState, initial_state
 from sim.model import (
-    FALL_CONTACT_SENSORS,
-    FOOT_CONTACT_SENSORS,
-    FOOT_SITES,
     ROOT_JOINT,
-    TRUNK_BODY,
     A1Params,
     build_a1_spec,
+    fall_contact_sensors,
+    foot_contact_sensors,
 )
 from sim.physics import A1Physics
-from sim.state import NQ, NV, q_to_qpos, rotation_from_q, v_to_qvel
+from sim.state import q_to_qpos, rotation_from_q, v_to_qvel
 from sim.state import validate_state as _validate_state
 
 #: Largest passive joint damping accepted, N·m·s/rad.
@@ -44,15 +37,15 @@ def as_random_state(random_state: np.random.RandomState | int) -> np.random.Rand
     """A ``np.random.RandomState`` from one or from an int seed in [0, 2**32).
 
     Raises:
-        InvalidArgumentError: anything else (``None`` included: seeds are explicit).
+        OutOfRangeError: anything else (``None`` included: seeds are explicit).
     """
     if isinstance(random_state, np.random.RandomState):
         return random_state
     if isinstance(random_state, (int, np.integer)) and not isinstance(random_state, bool):
         if not 0 <= int(random_state) < 2**32:
-            raise InvalidArgumentError("random_state", random_state, "[0, 2**32) (int seed)")
+            raise OutOfRangeError("random_state", random_state, "[0, 2**32) (int seed)")
         return np.random.RandomState(int(random_state))
-    raise InvalidArgumentError(
+    raise OutOfRangeError(
         "random_state", random_state, "an int seed or np.random.RandomState (explicit)"
     )
 
@@ -60,7 +53,7 @@ def as_random_state(random_state: np.random.RandomState | int) -> np.random.Rand
 def _consecutive_slice(ids: Sequence[int], kind: str, arena: str) -> slice:
     start = int(ids[0])
     if list(ids) != list(range(start, start + len(ids))):
-        raise ModelBuildError(arena, f"{kind} are not consecutive: {list(ids)}")
+        raise SolverError("mujoco", f"arena {arena!r}: {kind} are not consecutive: {list(ids)}")
     return slice(start, start + len(ids))
 
 
@@ -71,7 +64,7 @@ class A1Sim:
     base position (world, m), base quaternion (x, y, z, w), 12 joint angles (rad);
     ``v`` (18,) = base linear velocity (base frame, m/s), base angular velocity (base
     frame, rad/s), 12 joint velocities (rad/s). Joints are in
-    ``control.description.JOINT_NAMES`` order in ``q``, ``v``, torques and MuJoCo alike.
+    ``robot.joint_names`` order in ``q``, ``v``, torques and MuJoCo alike.
 
     Cheap reads: :attr:`q`, :attr:`v`, :attr:`foot_contacts` and :attr:`foot_pos_world`
     return preallocated arrays (or views into MuJoCo's data) that the next step
@@ -87,11 +80,12 @@ class A1Sim:
             ``(q, v)`` pair.
         disturbances: scheduled forces, times in s after each reset.
         params: physical parameters and options of the model.
+        robot: the robot's description (the A1's by default).
         passive_damping_nms_per_rad: extra joint damping added in :meth:`step_passive`.
 
     Raises:
-        InvalidArgumentError, UnknownNameError, InvalidStateError: bad arguments.
-        ModelBuildError: MuJoCo rejects the model.
+        OutOfRangeError, UnknownNameError, MalformedArrayError: bad arguments.
+        SolverError: MuJoCo rejects the model.
     """
 
     def __init__(
@@ -102,17 +96,19 @@ class A1Sim:
         initial_state: str | InitialState | tuple[np.ndarray, np.ndarray] = "standing",
         disturbances: Sequence[Disturbance] = (),
         params: A1Params | None = None,
+        robot: QuadrupedDescription = A1,
         passive_damping_nms_per_rad: float = 0.0,
     ) -> None:
+        self.robot = robot
         self._random = as_random_state(random_state)  # type: ignore[arg-type]
         self._arena = make_arena(arena)
         self._params = params or A1Params()
-        spec = build_a1_spec(self._params)
+        spec = build_a1_spec(self._params, robot)
         self._arena.build(spec, self._random)
         try:
             model = spec.compile()
         except ValueError as exc:
-            raise ModelBuildError(self._arena.name, str(exc)) from exc
+            raise SolverError("mujoco", f"arena {self._arena.name!r}: {exc}") from exc
         self._physics = A1Physics.from_model(wrapper.MjModel(model))
         self._physics._host = self
         self._model: mujoco.MjModel = model
@@ -129,15 +125,23 @@ class A1Sim:
         name = self._arena.name
         root = m.joint(ROOT_JOINT).id
         if m.jnt_qposadr[root] != 0 or m.jnt_dofadr[root] != 0:
-            raise ModelBuildError(name, "the robot's free joint is not the first joint")
-        joint_ids = [m.joint(j).id for j in JOINT_NAMES]
+            raise SolverError(
+                "mujoco", f"arena {name!r}: the robot's free joint is not the first joint"
+            )
+        robot = self.robot
+        NQ, NV = robot.nq, robot.nv
+        joint_ids = [m.joint(j).id for j in robot.joint_names]
         if [int(m.jnt_qposadr[j]) for j in joint_ids] != list(range(7, NQ)):
-            raise ModelBuildError(name, "leg joints are not qpos[7:19] in JOINT_NAMES order")
+            raise SolverError(
+                "mujoco", f"arena {name!r}: leg joints are not qpos[7:] in joint_names order"
+            )
         actuated = [int(m.actuator_trnid[a, 0]) for a in range(m.nu)]
-        if m.nu != 12 or actuated != joint_ids:
-            raise ModelBuildError(name, "actuators are not the 12 leg joints in order")
+        if m.nu != robot.n_joints or actuated != joint_ids:
+            raise SolverError(
+                "mujoco", f"arena {name!r}: actuators are not the leg joints in order"
+            )
 
-        self._trunk_id = m.body(TRUNK_BODY).id
+        self._trunk_id = m.body(robot.trunk_body).id
         self._robot_qpos = d.qpos[0:NQ]
         self._robot_qvel = d.qvel[0:NV]
         self._base_rot = d.xmat[self._trunk_id].reshape(3, 3)
@@ -145,14 +149,14 @@ class A1Sim:
         self._qfrc_applied = d.qfrc_applied
         adr = m.sensor_adr
         foot = _consecutive_slice(
-            [adr[m.sensor(s).id] for s in FOOT_CONTACT_SENSORS], "foot sensors", name
+            [adr[m.sensor(s).id] for s in foot_contact_sensors(robot)], "foot sensors", name
         )
         fall = _consecutive_slice(
-            [adr[m.sensor(s).id] for s in FALL_CONTACT_SENSORS], "fall sensors", name
+            [adr[m.sensor(s).id] for s in fall_contact_sensors(robot)], "fall sensors", name
         )
         self._foot_found = d.sensordata[foot]
         self._fall_found = d.sensordata[fall]
-        sites = _consecutive_slice([m.site(s).id for s in FOOT_SITES], "foot sites", name)
+        sites = _consecutive_slice([m.site(s).id for s in robot.foot_frames], "foot sites", name)
         self._foot_pos = d.site_xpos[sites]
         self._warning_counts = d.warning.number
         self._torque_limit = np.ascontiguousarray(m.actuator_ctrlrange[:, 1])
@@ -168,8 +172,8 @@ class A1Sim:
         self._v_lin, self._v_rest = self._v[0:3], self._v[3:]
         self._qvel_lin, self._qvel_rest = qv[0:3], qv[3:]
         self._base_rot_t = self._base_rot.T
-        self._no_fall = np.zeros(len(FALL_CONTACT_SENSORS)).tobytes()
-        self._contacts = np.zeros(4, dtype=bool)
+        self._no_fall = np.zeros(len(robot.fall_bodies)).tobytes()
+        self._contacts = np.zeros(robot.n_legs, dtype=bool)
         self._limits = self._torque_limit.tolist()
         self._zero3 = np.zeros(3)
         self._q_stamp = -1
@@ -183,10 +187,10 @@ class A1Sim:
         try:
             q, v = state
         except (TypeError, ValueError):
-            raise InvalidStateError(
+            raise MalformedArrayError(
                 "initial_state", type(state).__name__, "a name or a (q, v) pair"
             ) from None
-        q, v = _validate_state(q, v)
+        q, v = _validate_state(q, v, self.robot)
         return InitialState(q.copy(), v.copy())
 
     @staticmethod
@@ -194,7 +198,7 @@ class A1Sim:
         result = tuple(disturbances)
         for index, item in enumerate(result):
             if not isinstance(item, Disturbance):
-                raise InvalidArgumentError(
+                raise OutOfRangeError(
                     f"disturbances[{index}]", item, "sim.disturbances.Disturbance instances"
                 )
         return result
@@ -224,7 +228,7 @@ class A1Sim:
             disturbances: new schedule; ``None`` keeps the current one.
 
         Raises:
-            InvalidStateError, InvalidArgumentError, UnknownNameError: bad arguments.
+            MalformedArrayError, OutOfRangeError, UnknownNameError: bad arguments.
         """
         if random_state is not None:
             self._random = as_random_state(random_state)
@@ -258,11 +262,11 @@ class A1Sim:
 
     # ------------------------------------------------------------------ stepping
     def step(self, tau_nm: np.ndarray) -> None:
-        """Apply 12 joint torques (N·m, JOINT_NAMES order) for one physics step (1 ms).
+        """Apply 12 joint torques (N·m, ``robot.joint_names`` order) for one physics step (1 ms).
 
         Raises:
-            InvalidArgumentError: ``tau_nm`` does not have shape (12,).
-            InvalidTorqueError: a NaN, infinite or over-limit torque (names the joint);
+            OutOfRangeError: ``tau_nm`` does not have shape (12,).
+            OutOfRangeError: a NaN, infinite or over-limit torque (field ``tau_nm[joint]``);
                 nothing is clipped.
             PhysicsDivergedError: MuJoCo flagged the new state as invalid.
         """
@@ -273,18 +277,20 @@ class A1Sim:
         """Validate 12 joint torques (N·m) and hold them for the next physics steps.
 
         Raises:
-            InvalidArgumentError: ``tau_nm`` does not have shape (12,).
-            InvalidTorqueError: a NaN, infinite or over-limit torque (names the joint).
+            OutOfRangeError: ``tau_nm`` does not have shape (12,).
+            OutOfRangeError: a NaN, infinite or over-limit torque (field ``tau_nm[joint]``).
         """
         if not isinstance(tau_nm, np.ndarray) or tau_nm.shape != (12,):
             tau_nm = np.asarray(tau_nm, dtype=np.float64)
             if tau_nm.shape != (12,):
-                raise InvalidArgumentError("tau_nm.shape", tau_nm.shape, "(12,)")
+                raise MalformedArrayError("tau_nm.shape", tau_nm.shape, "(12,)")
         # A Python loop over 12 floats beats numpy's ufunc + reduction overhead here; the
         # chained comparison is False for NaN as well as for out-of-range values.
         for index, (value, limit) in enumerate(zip(tau_nm.tolist(), self._limits, strict=True)):
             if not -limit <= value <= limit:
-                raise InvalidTorqueError(JOINT_NAMES[index], value, limit)
+                raise OutOfRangeError(
+                    f"tau_nm[{self.robot.joint_names[index]}]", value, f"[{-limit}, {limit}] N·m"
+                )
         if self._passive_active:
             self._joint_damping[:] = self._base_damping
             self._passive_active = False
@@ -449,7 +455,7 @@ class A1Sim:
     def passive_damping_nms_per_rad(self, value: float) -> None:
         value = float(value)
         if not 0.0 <= value <= MAX_PASSIVE_DAMPING_NMS:
-            raise InvalidArgumentError(
+            raise OutOfRangeError(
                 "passive_damping_nms_per_rad", value, f"[0, {MAX_PASSIVE_DAMPING_NMS}] N·m·s/rad"
             )
         self._passive_damping = value

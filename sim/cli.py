@@ -14,8 +14,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from mp_ompl.errors import MpOmplError, OutOfRangeError, UnknownNameError
 from sim.controllers import CONTROLLERS
-from sim.errors import InvalidArgumentError, SimError, UnknownNameError
 from sim.scenarios import SCENARIOS
 
 if TYPE_CHECKING:
@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from sim.video import Mp4Writer
 
 #: Exception types that are the user's fault: one line on stderr, exit code 2.
-ERRORS: tuple[type[BaseException], ...] = (SimError,)
+ERRORS: tuple[type[BaseException], ...] = (MpOmplError,)
 
 #: Video settings for --out.
 VIDEO_WIDTH = 320
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the simulation described by ``args``; 0 when it ran to the end.
 
     Raises:
-        SimError: unknown scenario/controller, bad seed or duration, diverged physics.
+        MpOmplError: unknown scenario/controller, bad seed or duration, diverged physics.
     """
     from sim.controllers import make_controller
     from sim.scenarios import make_scenario
@@ -72,9 +72,9 @@ def run(args: argparse.Namespace) -> int:
     if args.controller not in CONTROLLERS:
         raise UnknownNameError("controller", args.controller, CONTROLLERS)
     if not 0 <= args.seed < 2**32:
-        raise InvalidArgumentError("seed", args.seed, "[0, 2**32)")
+        raise OutOfRangeError("seed", args.seed, "[0, 2**32)")
     if args.out is not None and args.out.exists() and not args.out.is_dir():
-        raise InvalidArgumentError("out", str(args.out), "a directory (or a path to create)")
+        raise OutOfRangeError("out", str(args.out), "a directory (or a path to create)")
 
     scenario = make_scenario(args.scenario)
     controller = make_controller(args.controller)
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     from sim.runner import MAX_DURATION_S, run_episode
 
     if not 0.0 < duration_s <= MAX_DURATION_S:
-        raise InvalidArgumentError("duration", duration_s, f"(0, {MAX_DURATION_S}] s")
+        raise OutOfRangeError("duration", duration_s, f"(0, {MAX_DURATION_S}] s")
 
     sim = scenario.make_sim(args.seed)
     renderer = writer = None
@@ -164,7 +164,7 @@ def _open_video(
     renderer = OffscreenRenderer(sim.model, width=VIDEO_WIDTH, height=VIDEO_HEIGHT)
     try:
         writer = Mp4Writer(path, width=VIDEO_WIDTH, height=VIDEO_HEIGHT, fps=VIDEO_FPS)
-    except SimError:
+    except MpOmplError:
         renderer.close()
         raise
     return renderer, writer, None

@@ -7,10 +7,10 @@ from collections.abc import Sequence
 import numpy as np
 from dm_control.rl import control
 
+from mp_ompl.errors import OutOfRangeError
 from sim.a1_sim import A1Sim, as_random_state
 from sim.arenas import Arena
 from sim.disturbances import Disturbance
-from sim.errors import InvalidArgumentError
 from sim.initial_states import InitialState
 from sim.model import A1Params
 from sim.task import A1Task
@@ -34,7 +34,7 @@ class A1Env(control.Environment):
         params: model parameters.
 
     Raises:
-        InvalidArgumentError: bad timestep or time limit, or any A1Sim argument error.
+        OutOfRangeError: bad timestep or time limit, or any A1Sim argument error.
     """
 
     def __init__(
@@ -54,11 +54,11 @@ class A1Env(control.Environment):
         )
         ratio = control_timestep_s / sim.dt_s
         if not (np.isfinite(ratio) and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) < 1e-9):
-            raise InvalidArgumentError(
+            raise OutOfRangeError(
                 "control_timestep_s", control_timestep_s, f"multiples of {sim.dt_s} s"
             )
         if not time_limit_s > 0.0:
-            raise InvalidArgumentError("time_limit_s", time_limit_s, "(0, inf] s")
+            raise OutOfRangeError("time_limit_s", time_limit_s, "(0, inf] s")
         self._sim = sim
         super().__init__(
             sim.physics,

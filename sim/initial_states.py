@@ -22,17 +22,15 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from sim.errors import InvalidArgumentError, UnknownNameError
-from sim.model import FOOT_SITES, build_a1_spec, foot_radius_m, trunk_half_extents_m
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
+from robots import A1
+from sim.model import build_a1_spec
 from sim.state import q_to_qpos, validate_state
 
-#: Nominal stance per leg (hip, thigh, calf), rad: mujoco_menagerie's A1 "home" keyframe,
-#: base height 0.2686 m on flat ground with the URDF's link lengths.
-NOMINAL_STANCE_RAD: tuple[float, float, float] = (0.0, 0.9, -1.8)
-#: Folded legs for lying (left legs; right legs mirror the hip), rad. Chosen so that, with
-#: the trunk box on the ground, the lowest leg geom (the foot) is 1 mm above it and the
-#: pose is nearly at rest without torque (calf 6.5 mrad inside its -2.6965 rad limit).
-LYING_RAD: tuple[float, float, float] = (0.5, 1.6, -2.69)
+#: Nominal stance per leg (hip, thigh, calf), rad (the A1 description's).
+NOMINAL_STANCE_RAD: tuple[float, float, float] = A1.nominal_stance_rad
+#: Folded legs for lying (left legs; right legs mirror the hip), rad (the description's).
+LYING_RAD: tuple[float, float, float] = A1.lying_rad
 #: How far the standing feet start inside the ground, m. MuJoCo's soft contacts hold the
 #: standing A1 at 1.0-1.4 mm penetration (measured under a joint PD hold), so starting at
 #: 1 mm means the foot contacts exist at t = 0 and the robot neither drops nor bounces.
@@ -59,7 +57,7 @@ def leg_joints(per_leg_rad: Sequence[float]) -> np.ndarray:
 @cache
 def _kinematics() -> tuple[mujoco.MjModel, mujoco.MjData, np.ndarray]:
     model = build_a1_spec().compile()
-    sites = np.array([model.site(name).id for name in FOOT_SITES])
+    sites = np.array([model.site(name).id for name in A1.foot_frames])
     return model, mujoco.MjData(model), sites
 
 
@@ -104,11 +102,14 @@ def standing_state(
     ground, :data:`STANDING_PENETRATION_M` deep (base at 0.2676 m for the nominal stance).
 
     Raises:
-        InvalidStateError: a stance angle outside the joint range.
+        OutOfRangeError: a stance angle outside the joint range.
     """
     joints = leg_joints(stance_rad)
     base_z = (
-        ground_z_m + foot_radius_m() - STANDING_PENETRATION_M - float(foot_heights_m(joints).min())
+        ground_z_m
+        + A1.foot_radius_m()
+        - STANDING_PENETRATION_M
+        - float(foot_heights_m(joints).min())
     )
     q = _pose((base_xy_m[0], base_xy_m[1], base_z), (0.0, 0.0, yaw_rad), joints)
     return InitialState(*validate_state(q, np.zeros(18)))
@@ -124,9 +125,9 @@ def lying_state(
     """Lying still, unactuated: trunk box on the ground, legs folded beside the body.
 
     Raises:
-        InvalidStateError: a folded angle outside the joint range.
+        OutOfRangeError: a folded angle outside the joint range.
     """
-    base_z = ground_z_m + trunk_half_extents_m()[2]
+    base_z = ground_z_m + A1.trunk_half_extents_m()[2]
     q = _pose((base_xy_m[0], base_xy_m[1], base_z), (0.0, 0.0, yaw_rad), leg_joints(folded_rad))
     return InitialState(*validate_state(q, np.zeros(18)))
 
@@ -147,18 +148,18 @@ def airborne_state(
     pinocchio's base-frame ``v``.
 
     Raises:
-        InvalidArgumentError: the feet would start below the ground.
-        InvalidStateError: a stance angle outside the joint range.
+        OutOfRangeError: the feet would start below the ground.
+        OutOfRangeError: a stance angle outside the joint range.
     """
     joints = leg_joints(stance_rad)
     q = _pose((base_xy_m[0], base_xy_m[1], ground_z_m + height_m), rpy_rad, joints)
     model, data, sites = _kinematics()
     q_to_qpos(q, out=data.qpos)
     mujoco.mj_kinematics(model, data)
-    lowest_foot = float(data.site_xpos[sites, 2].min()) - foot_radius_m()
+    lowest_foot = float(data.site_xpos[sites, 2].min()) - A1.foot_radius_m()
     if lowest_foot < ground_z_m:
         min_height = height_m + ground_z_m - lowest_foot
-        raise InvalidArgumentError(
+        raise OutOfRangeError(
             "height_m", height_m, f"[{min_height:.4f}, inf) m for this pose (feet below ground)"
         )
     rot = data.xmat[model.body("trunk").id].reshape(3, 3)

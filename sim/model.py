@@ -5,7 +5,7 @@ which MuJoCo cannot read, and URDF import discards visuals anyway); :func:`build
 then edits the resulting :class:`mujoco.MjSpec`:
 
 - the legs' URDF elements are reordered to FL, FR, RL, RR before parsing, so MuJoCo's joint,
-  dof and actuator order is pinocchio's (``control.description.JOINT_NAMES``) and the joint
+  dof and actuator order is pinocchio's (``robots.QuadrupedDescription.joint_names``) and the joint
   part of ``qpos``/``qvel`` maps one to one onto pinocchio's ``q[7:]``/``v[6:]``;
 - a free joint on ``trunk`` (the URDF's ``base`` link is an empty frame fixed at the trunk
   origin, which is also pinocchio's free-flyer frame);
@@ -17,7 +17,7 @@ then edits the resulting :class:`mujoco.MjSpec`:
   ``conaffinity=0``): the URDF's boxes overlap at every joint.
 
 Joint velocity limits (URDF ``velocity``) are not enforced by MuJoCo; they are exposed in
-:func:`a1_joint_limits` for safe sets.
+:meth:`robots.QuadrupedDescription.joint_limits` for safe sets.
 """
 
 from __future__ import annotations
@@ -25,31 +25,32 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import cache
-from typing import NamedTuple
 
 import mujoco
-import numpy as np
 
-from control.description import FOOT_FRAMES, JOINT_NAMES, LEG_NAMES, a1_urdf_path
-from sim.errors import InvalidArgumentError
+from mp_ompl.errors import OutOfRangeError
+from robots import A1, QuadrupedDescription
 
-#: The free-floating body; its frame is pinocchio's free-flyer (``root_joint``) frame.
-TRUNK_BODY = "trunk"
+#: The free-floating body of the A1; its frame is pinocchio's free-flyer frame.
+TRUNK_BODY = A1.trunk_body
 #: Name of the free joint in MuJoCo.
 ROOT_JOINT = "root"
 #: Foot sites and foot collision geoms, pinocchio leg order (same names as the URDF frames).
-FOOT_SITES: tuple[str, ...] = FOOT_FRAMES
-FOOT_GEOMS: tuple[str, ...] = FOOT_FRAMES
-#: Bodies whose contact with the environment means the robot fell: the trunk, each hip
-#: (it carries the URDF's thigh-shoulder cylinder) and each thigh.
-FALL_BODIES: tuple[str, ...] = (
-    TRUNK_BODY,
-    *(f"{leg}_hip" for leg in LEG_NAMES),
-    *(f"{leg}_thigh" for leg in LEG_NAMES),
-)
-#: Contact sensors (MuJoCo ``contact`` sensors, data "found"), in sensordata order.
-FOOT_CONTACT_SENSORS: tuple[str, ...] = tuple(f"{leg}_foot_contact" for leg in LEG_NAMES)
-FALL_CONTACT_SENSORS: tuple[str, ...] = tuple(f"{body}_contact" for body in FALL_BODIES)
+#: (The robot's foot frames, :attr:`robots.QuadrupedDescription.foot_frames`.) Bodies whose
+#: contact with the environment means the robot fell: ``QuadrupedDescription.fall_bodies``
+#: (for the A1: the trunk, each hip — it carries the thigh-shoulder cylinder — and thigh).
+
+
+def foot_contact_sensors(robot: QuadrupedDescription) -> tuple[str, ...]:
+    """Contact sensors of the feet (MuJoCo ``contact`` sensors, data "found"), leg order."""
+    return tuple(f"{leg}_foot_contact" for leg in robot.leg_names)
+
+
+def fall_contact_sensors(robot: QuadrupedDescription) -> tuple[str, ...]:
+    """Contact sensors of the fall bodies, in sensordata order after the feet's."""
+    return tuple(f"{body}_contact" for body in robot.fall_bodies)
+
+
 #: Camera following the robot's centre of mass, for videos.
 TRACKING_CAMERA = "track"
 #: Bit in ``geom_contype`` of every robot geom; environment geoms set it in ``conaffinity``.
@@ -99,116 +100,76 @@ class A1Params:
 
     def __post_init__(self) -> None:
         if not 1e-4 <= self.timestep_s <= 0.01:
-            raise InvalidArgumentError("timestep_s", self.timestep_s, "[0.0001, 0.01] s")
+            raise OutOfRangeError("timestep_s", self.timestep_s, "[0.0001, 0.01] s")
         if len(self.joint_damping_nms_per_rad) != 3:
-            raise InvalidArgumentError(
+            raise OutOfRangeError(
                 "joint_damping_nms_per_rad", self.joint_damping_nms_per_rad, "3 values"
             )
         for value in self.joint_damping_nms_per_rad:
             if not 0.0 <= value <= 100.0:
-                raise InvalidArgumentError("joint_damping_nms_per_rad", value, "[0, 100] N·m·s/rad")
+                raise OutOfRangeError("joint_damping_nms_per_rad", value, "[0, 100] N·m·s/rad")
         if not 0.0 <= self.armature_kgm2 <= 1.0:
-            raise InvalidArgumentError("armature_kgm2", self.armature_kgm2, "[0, 1] kg·m²")
+            raise OutOfRangeError("armature_kgm2", self.armature_kgm2, "[0, 1] kg·m²")
         if not 0.0 <= self.frictionloss_nm <= 10.0:
-            raise InvalidArgumentError("frictionloss_nm", self.frictionloss_nm, "[0, 10] N·m")
+            raise OutOfRangeError("frictionloss_nm", self.frictionloss_nm, "[0, 10] N·m")
         if len(self.foot_friction) != 3 or not all(0.0 <= f <= 5.0 for f in self.foot_friction):
-            raise InvalidArgumentError("foot_friction", self.foot_friction, "3 values in [0, 5]")
+            raise OutOfRangeError("foot_friction", self.foot_friction, "3 values in [0, 5]")
         if not 0.0 <= self.body_friction <= 5.0:
-            raise InvalidArgumentError("body_friction", self.body_friction, "[0, 5]")
+            raise OutOfRangeError("body_friction", self.body_friction, "[0, 5]")
         if not 1.0 <= self.impratio <= 1000.0:
-            raise InvalidArgumentError("impratio", self.impratio, "[1, 1000]")
+            raise OutOfRangeError("impratio", self.impratio, "[1, 1000]")
 
 
-class JointLimits(NamedTuple):
-    """Limits of the 12 leg joints from the URDF, pinocchio order; read-only arrays (12,)."""
-
-    lower_rad: np.ndarray
-    upper_rad: np.ndarray
-    velocity_radps: np.ndarray
-    effort_nm: np.ndarray
-
-
-def _leg_index(element: ET.Element) -> int:
+def _leg_index(robot: QuadrupedDescription, element: ET.Element) -> int:
     name = element.get("name", "")
-    for index, leg in enumerate(LEG_NAMES):
+    for index, leg in enumerate(robot.leg_names):
         if name.startswith(f"{leg}_"):
             return index
     return -1
 
 
 @cache
-def _urdf_tree() -> ET.Element:
-    return ET.parse(a1_urdf_path()).getroot()
+def _urdf_in_pinocchio_order(robot: QuadrupedDescription) -> str:
+    """The URDF text with the legs' links and joints moved into ``leg_names`` order.
 
-
-@cache
-def _urdf_in_pinocchio_order() -> str:
-    """The A1 URDF text with the legs' links and joints moved into LEG_NAMES order.
-
-    MuJoCo builds its body tree in the order the URDF lists the joints (FR, FL, RR, RL);
-    pinocchio's is FL, FR, RL, RR. The move is stable, so each leg's own elements keep
-    their relative order.
+    MuJoCo builds its body tree in the order the URDF lists the joints (the A1's: FR, FL,
+    RR, RL); pinocchio's is alphabetical (FL, FR, RL, RR). The move is stable, so each
+    leg's own elements keep their relative order.
     """
-    root = ET.fromstring(ET.tostring(_urdf_tree()))
-    legs = [element for element in root if _leg_index(element) >= 0]
+    root = ET.fromstring(ET.tostring(robot.urdf_root()))
+    legs = [element for element in root if _leg_index(robot, element) >= 0]
     for element in legs:
         root.remove(element)
-    for element in sorted(legs, key=_leg_index):
+    for element in sorted(legs, key=lambda e: _leg_index(robot, e)):
         root.append(element)
     return ET.tostring(root, encoding="unicode")
 
 
-@cache
-def a1_joint_limits() -> JointLimits:
-    """Position, velocity and effort limits of the leg joints, read from the URDF."""
-    joints = {j.get("name"): j for j in _urdf_tree().iter("joint")}
-    rows = []
-    for name in JOINT_NAMES:
-        limit = joints[name].find("limit")
-        rows.append([float(limit.get(key)) for key in ("lower", "upper", "velocity", "effort")])
-    table = np.array(rows, dtype=np.float64)  # (12, 4)
-    columns = [np.ascontiguousarray(table[:, i]) for i in range(4)]
-    for column in columns:
-        column.setflags(write=False)
-    return JointLimits(*columns)
-
-
-@cache
-def foot_radius_m() -> float:
-    """Radius of the URDF's foot collision spheres, m."""
-    link = next(link for link in _urdf_tree().iter("link") if link.get("name") == FOOT_FRAMES[0])
-    return float(link.find("collision/geometry/sphere").get("radius"))
-
-
-@cache
-def trunk_half_extents_m() -> tuple[float, float, float]:
-    """Half sizes (x, y, z) of the URDF's trunk collision box, m."""
-    link = next(link for link in _urdf_tree().iter("link") if link.get("name") == TRUNK_BODY)
-    size = link.find("collision/geometry/box").get("size").split()
-    return tuple(0.5 * float(s) for s in size)  # type: ignore[return-value]
-
-
-def _name_robot_geoms(spec: mujoco.MjSpec) -> None:
-    spec.delete(spec.body("imu_link").geoms[0])  # a 1 mm box inside the trunk box
-    (trunk_geom,) = spec.body(TRUNK_BODY).geoms
-    trunk_geom.name = TRUNK_BODY
+def _name_robot_geoms(spec: mujoco.MjSpec, robot: QuadrupedDescription) -> None:
+    for body in robot.extra_geom_bodies:  # the A1's imu_link: a 1 mm box inside the trunk
+        spec.delete(spec.body(body).geoms[0])
+    (trunk_geom,) = spec.body(robot.trunk_body).geoms
+    trunk_geom.name = robot.trunk_body
     trunk_geom.rgba = _ROBOT_RGBA["trunk"]
-    for leg in LEG_NAMES:
-        for part in ("hip", "thigh_shoulder", "thigh", "calf", "foot"):
+    for leg in robot.leg_names:
+        for part in robot.leg_link_parts:
             (geom,) = spec.body(f"{leg}_{part}").geoms
             geom.name = f"{leg}_{part}"
-            geom.rgba = _ROBOT_RGBA[part]
+            geom.rgba = _ROBOT_RGBA.get(part, _ROBOT_RGBA["thigh"])
 
 
-def build_a1_spec(params: A1Params | None = None) -> mujoco.MjSpec:
-    """An editable spec of the A1 alone (no ground), ready for an arena to add to.
+def build_a1_spec(
+    params: A1Params | None = None, robot: QuadrupedDescription = A1
+) -> mujoco.MjSpec:
+    """An editable spec of ``robot`` (the A1 by default) alone (no ground), ready for an
+    arena to add to.
 
     Raises:
-        control.errors.RobotDescriptionNotFoundError: example-robot-data is not installed.
+        mp_ompl.errors.UnavailableError: example-robot-data is not installed.
     """
     params = params or A1Params()
-    spec = mujoco.MjSpec.from_string(_urdf_in_pinocchio_order())
-    spec.modelname = "a1"
+    spec = mujoco.MjSpec.from_string(_urdf_in_pinocchio_order(robot))
+    spec.modelname = robot.name
     spec.compiler.alignfree = False  # keep the trunk frame = pinocchio's free-flyer frame
     spec.compiler.fusestatic = True  # base, imu, shoulders, feet merge into their parents
     # The URDF's visuals were dropped while parsing; keeping discardvisual on would also
@@ -224,17 +185,17 @@ def build_a1_spec(params: A1Params | None = None) -> mujoco.MjSpec:
     # MuJoCo would otherwise reset a diverged state silently; we raise instead.
     option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
 
-    trunk = spec.body(TRUNK_BODY)
+    trunk = spec.body(robot.trunk_body)
     trunk.add_freejoint(name=ROOT_JOINT)
     trunk.sleep = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
-    _name_robot_geoms(spec)
+    _name_robot_geoms(spec, robot)
 
     for body in spec.bodies:
         for geom in body.geoms:
             geom.contype = ROBOT_CONTYPE
             geom.conaffinity = 0
             geom.friction = [params.body_friction, 0.005, 0.0001]
-    for leg, site in zip(LEG_NAMES, FOOT_SITES, strict=True):
+    for leg, site in zip(robot.leg_names, robot.foot_frames, strict=True):
         foot = spec.body(f"{leg}_foot")
         foot.add_site(name=site, size=[0.005, 0.0, 0.0], rgba=[1.0, 0.2, 0.2, 1.0])
         (geom,) = foot.geoms
@@ -242,8 +203,8 @@ def build_a1_spec(params: A1Params | None = None) -> mujoco.MjSpec:
         geom.priority = 1
         geom.friction = list(params.foot_friction)
 
-    limits = a1_joint_limits()
-    for index, name in enumerate(JOINT_NAMES):
+    limits = robot.joint_limits()
+    for index, name in enumerate(robot.joint_names):
         joint = spec.joint(name)
         joint.damping = [params.joint_damping_nms_per_rad[index % 3], 0.0, 0.0]
         joint.armature = params.armature_kgm2
@@ -257,9 +218,11 @@ def build_a1_spec(params: A1Params | None = None) -> mujoco.MjSpec:
         actuator.forcerange = [-effort, effort]
         actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
 
-    for sensor_name, geom_name in zip(FOOT_CONTACT_SENSORS, FOOT_GEOMS, strict=True):
+    feet = zip(foot_contact_sensors(robot), robot.foot_frames, strict=True)
+    for sensor_name, geom_name in feet:
         _add_contact_sensor(spec, sensor_name, mujoco.mjtObj.mjOBJ_GEOM, geom_name)
-    for sensor_name, body_name in zip(FALL_CONTACT_SENSORS, FALL_BODIES, strict=True):
+    falls = zip(fall_contact_sensors(robot), robot.fall_bodies, strict=True)
+    for sensor_name, body_name in falls:
         _add_contact_sensor(spec, sensor_name, mujoco.mjtObj.mjOBJ_BODY, body_name)
 
     camera = trunk.add_camera(name=TRACKING_CAMERA)

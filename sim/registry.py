@@ -17,7 +17,7 @@ def instantiate(kind: str, registry: dict[str, str], name: str) -> object:
     Raises:
         UnknownNameError: ``name`` is not a key of ``registry`` (lists the valid ones).
     """
-    from sim.errors import UnknownNameError
+    from mp_ompl.errors import UnknownNameError
 
     if name not in registry:
         raise UnknownNameError(kind, name, registry)

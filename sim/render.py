@@ -8,8 +8,8 @@ from types import TracebackType
 import mujoco
 import numpy as np
 
+from mp_ompl.errors import OutOfRangeError, UnavailableError
 from sim._gl import preferred_backend
-from sim.errors import InvalidArgumentError, RenderingUnavailableError
 from sim.model import TRACKING_CAMERA
 
 _PROBE_XML = """
@@ -116,8 +116,8 @@ class OffscreenRenderer:
         camera: camera name, or ``None`` for MuJoCo's default free camera.
 
     Raises:
-        RenderingUnavailableError: no working backend (one-line reason).
-        InvalidArgumentError: bad size or unknown camera.
+        UnavailableError: no working backend (one-line reason).
+        OutOfRangeError: bad size or unknown camera.
     """
 
     def __init__(
@@ -131,17 +131,17 @@ class OffscreenRenderer:
         self._context: _Context | None = None
         max_w, max_h = int(model.vis.global_.offwidth), int(model.vis.global_.offheight)
         if not 16 <= width <= max_w:
-            raise InvalidArgumentError("width", width, f"[16, {max_w}] pixels")
+            raise OutOfRangeError("width", width, f"[16, {max_w}] pixels")
         if not 16 <= height <= max_h:
-            raise InvalidArgumentError("height", height, f"[16, {max_h}] pixels")
+            raise OutOfRangeError("height", height, f"[16, {max_h}] pixels")
         camera_id = -1
         if camera is not None:
             camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
             if camera_id < 0:
-                raise InvalidArgumentError("camera", camera, "the model's camera names")
+                raise OutOfRangeError("camera", camera, "the model's camera names")
         reason = rendering_unavailable_reason()
         if reason is not None:
-            raise RenderingUnavailableError(reason)
+            raise UnavailableError(reason)
         self._model = model
         self._context = _Context(model, width, height)
         if camera_id >= 0:
@@ -153,7 +153,7 @@ class OffscreenRenderer:
     def render(self, data: mujoco.MjData) -> np.ndarray:
         """A new RGB frame (height, width, 3) uint8 of ``data``'s current state."""
         if self._context is None:
-            raise RenderingUnavailableError("renderer is closed")
+            raise UnavailableError("renderer is closed")
         return self._context.render(self._model, data)
 
     def close(self) -> None:

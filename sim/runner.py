@@ -9,9 +9,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from mp_ompl.errors import OutOfRangeError
 from sim.a1_sim import A1Sim
 from sim.controllers.base import SimController
-from sim.errors import InvalidArgumentError
 from sim.state import NQ, NV, qpos_to_q_batch, qvel_to_v_batch
 
 #: Longest episode accepted, s of sim time.
@@ -94,14 +94,14 @@ def run_episode(
         frame_period_s: period of ``on_frame`` calls, s.
 
     Raises:
-        InvalidArgumentError: duration or frame period out of range.
-        SimError: whatever the simulator or controller raises (diverged physics, bad
+        OutOfRangeError: duration or frame period out of range.
+        MpOmplError: whatever the simulator or controller raises (diverged physics, bad
             torques).
     """
     if not (np.isfinite(duration_s) and 0.0 < duration_s <= MAX_DURATION_S):
-        raise InvalidArgumentError("duration_s", duration_s, f"(0, {MAX_DURATION_S}] s")
+        raise OutOfRangeError("duration_s", duration_s, f"(0, {MAX_DURATION_S}] s")
     if not (np.isfinite(frame_period_s) and frame_period_s > 0.0):
-        raise InvalidArgumentError("frame_period_s", frame_period_s, "(0, inf) s")
+        raise OutOfRangeError("frame_period_s", frame_period_s, "(0, inf) s")
     dt = sim.dt_s
     steps = max(1, round(duration_s / dt))
     frame_every = max(1, round(frame_period_s / dt))

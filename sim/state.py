@@ -22,12 +22,12 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from control.description import JOINT_NAMES
-from sim.errors import InvalidStateError
-from sim.model import a1_joint_limits
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError
+from robots import A1, QuadrupedDescription
 
-NQ = 19
-NV = 18
+#: Sizes of the A1's q and v (the conversions below work for any quadruped's sizes).
+NQ = A1.nq
+NV = A1.nv
 #: How far from 1 a quaternion's norm may be before it is rejected.
 QUATERNION_NORM_TOLERANCE = 1e-6
 
@@ -83,36 +83,39 @@ def rotation_from_q(q: np.ndarray) -> np.ndarray:
     return rot.reshape(3, 3)
 
 
-def validate_state(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Check a pinocchio-convention state and return it as float64 arrays.
+def validate_state(
+    q: np.ndarray, v: np.ndarray, robot: QuadrupedDescription = A1
+) -> tuple[np.ndarray, np.ndarray]:
+    """Check a pinocchio-convention state of ``robot`` and return it as float64 arrays.
 
     Raises:
-        InvalidStateError: wrong shape, a non-finite entry, a quaternion whose norm is not
-            1 within 1e-6, or a joint angle outside the URDF's range (names the joint).
+        MalformedArrayError: wrong shape, a non-finite entry, a quaternion whose norm is
+            not 1 within 1e-6.
+        OutOfRangeError: a joint angle outside the URDF's range (names the joint).
     """
     q = np.asarray(q, dtype=np.float64)
     v = np.asarray(v, dtype=np.float64)
-    if q.shape != (NQ,):
-        raise InvalidStateError("q.shape", q.shape, f"({NQ},)")
-    if v.shape != (NV,):
-        raise InvalidStateError("v.shape", v.shape, f"({NV},)")
+    if q.shape != (robot.nq,):
+        raise MalformedArrayError("q.shape", q.shape, f"({robot.nq},)")
+    if v.shape != (robot.nv,):
+        raise MalformedArrayError("v.shape", v.shape, f"({robot.nv},)")
     for label, array in (("q", q), ("v", v)):
         bad = np.flatnonzero(~np.isfinite(array))
         if bad.size:
-            raise InvalidStateError(f"{label}[{bad[0]}]", float(array[bad[0]]), "finite values")
+            raise MalformedArrayError(f"{label}[{bad[0]}]", float(array[bad[0]]), "finite values")
     norm = float(np.linalg.norm(q[3:7]))
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
-        raise InvalidStateError(
+        raise MalformedArrayError(
             "quaternion norm |q[3:7]|",
             norm,
             f"[1 - {QUATERNION_NORM_TOLERANCE}, 1 + {QUATERNION_NORM_TOLERANCE}]",
         )
-    limits = a1_joint_limits()
-    for index, name in enumerate(JOINT_NAMES):
+    limits = robot.joint_limits()
+    for index, name in enumerate(robot.joint_names):
         angle = float(q[7 + index])
         lower, upper = float(limits.lower_rad[index]), float(limits.upper_rad[index])
         if not lower <= angle <= upper:
-            raise InvalidStateError(f"q[{name}]", angle, f"[{lower:.6f}, {upper:.6f}] rad")
+            raise OutOfRangeError(f"q[{name}]", angle, f"[{lower:.6f}, {upper:.6f}] rad")
     return q, v
 
 

@@ -10,7 +10,7 @@ from types import TracebackType
 
 import numpy as np
 
-from sim.errors import InvalidArgumentError, RenderingUnavailableError
+from mp_ompl.errors import OutOfRangeError, UnavailableError
 
 
 @cache
@@ -41,19 +41,19 @@ class Mp4Writer:
         fps: frames per second.
 
     Raises:
-        RenderingUnavailableError: ffmpeg is missing, or it failed (its last line).
-        InvalidArgumentError: bad size, fps, or a frame of the wrong shape.
+        UnavailableError: ffmpeg is missing, or it failed (its last line).
+        OutOfRangeError: bad size, fps, or a frame of the wrong shape.
     """
 
     def __init__(self, path: str | Path, *, width: int, height: int, fps: float = 30.0) -> None:
         found = _ffmpeg()
         if found is None:
-            raise RenderingUnavailableError(video_unavailable_reason() or "ffmpeg missing")
+            raise UnavailableError(video_unavailable_reason() or "ffmpeg missing")
         for name, value in (("width", width), ("height", height)):
             if value < 16 or value % 2:
-                raise InvalidArgumentError(name, value, "even numbers >= 16 pixels")
+                raise OutOfRangeError(name, value, "even numbers >= 16 pixels")
         if not 1.0 <= fps <= 240.0:
-            raise InvalidArgumentError("fps", fps, "[1, 240] frames/s")
+            raise OutOfRangeError("fps", fps, "[1, 240] frames/s")
         self.path = Path(path)
         self._shape = (height, width, 3)
         self.frames_written = 0
@@ -71,22 +71,20 @@ class Mp4Writer:
     def write(self, frame: np.ndarray) -> None:
         """Append one frame (height, width, 3) uint8."""
         if frame.shape != self._shape or frame.dtype != np.uint8:
-            raise InvalidArgumentError(
-                "frame", f"{frame.shape} {frame.dtype}", f"{self._shape} uint8"
-            )
+            raise OutOfRangeError("frame", f"{frame.shape} {frame.dtype}", f"{self._shape} uint8")
         if self._process is None or self._process.stdin is None:
-            raise RenderingUnavailableError("video writer is closed")
+            raise UnavailableError("video writer is closed")
         try:
             self._process.stdin.write(np.ascontiguousarray(frame).tobytes())
         except BrokenPipeError as exc:
-            raise RenderingUnavailableError(f"ffmpeg stopped: {self._stderr_tail()}") from exc
+            raise UnavailableError(f"ffmpeg stopped: {self._stderr_tail()}") from exc
         self.frames_written += 1
 
     def close(self) -> None:
         """Finish the file (idempotent).
 
         Raises:
-            RenderingUnavailableError: ffmpeg exited with an error.
+            UnavailableError: ffmpeg exited with an error.
         """
         process, self._process = self._process, None
         if process is None:
@@ -96,7 +94,7 @@ class Mp4Writer:
         code = process.wait()
         if code != 0:
             tail = process.stderr.read().decode(errors="replace") if process.stderr else ""
-            raise RenderingUnavailableError(f"ffmpeg exited with {code}: {tail.strip()[-200:]}")
+            raise UnavailableError(f"ffmpeg exited with {code}: {tail.strip()[-200:]}")
         if process.stderr is not None:
             process.stderr.close()
 

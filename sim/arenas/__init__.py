@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
+from mp_ompl.errors import UnknownNameError
 from sim.arenas.base import Arena
 from sim.arenas.flat import FlatArena
 from sim.arenas.ledge import LedgeArena
 from sim.arenas.stones import StonesArena
-from sim.errors import UnknownNameError
 
 #: Arena classes by registry name; each builds with its default parameters.
 ARENAS: dict[str, type[Arena]] = {

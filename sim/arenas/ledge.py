@@ -8,8 +8,8 @@ from typing import ClassVar
 import mujoco
 import numpy as np
 
+from mp_ompl.errors import OutOfRangeError
 from sim.arenas.base import GROUND_FRICTION, Arena, add_ground
-from sim.errors import InvalidArgumentError
 from sim.model import WORLD_CONAFFINITY, WORLD_CONTYPE
 
 
@@ -28,7 +28,7 @@ class LedgeArena(Arena):
         half_width_m: platform half width along y, m.
 
     Raises:
-        InvalidArgumentError: a dimension outside its range.
+        OutOfRangeError: a dimension outside its range.
     """
 
     height_m: float = 0.5
@@ -39,13 +39,13 @@ class LedgeArena(Arena):
 
     def __post_init__(self) -> None:
         if not 0.05 <= self.height_m <= 2.0:
-            raise InvalidArgumentError("height_m", self.height_m, "[0.05, 2] m")
+            raise OutOfRangeError("height_m", self.height_m, "[0.05, 2] m")
         if not 0.3 <= self.edge_x_m <= 5.0:
-            raise InvalidArgumentError("edge_x_m", self.edge_x_m, "[0.3, 5] m")
+            raise OutOfRangeError("edge_x_m", self.edge_x_m, "[0.3, 5] m")
         if not 0.3 <= self.back_m <= 5.0:
-            raise InvalidArgumentError("back_m", self.back_m, "[0.3, 5] m")
+            raise OutOfRangeError("back_m", self.back_m, "[0.3, 5] m")
         if not 0.3 <= self.half_width_m <= 5.0:
-            raise InvalidArgumentError("half_width_m", self.half_width_m, "[0.3, 5] m")
+            raise OutOfRangeError("half_width_m", self.half_width_m, "[0.3, 5] m")
 
     @property
     def spawn_height_m(self) -> float:

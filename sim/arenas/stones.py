@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING, ClassVar
 import mujoco
 import numpy as np
 
+from mp_ompl.errors import OutOfRangeError
 from sim.arenas.base import Arena, add_ground
-from sim.errors import InvalidArgumentError
 from sim.model import WORLD_CONAFFINITY, WORLD_CONTYPE
 
 if TYPE_CHECKING:
@@ -33,7 +33,7 @@ class StonesArena(Arena):
     field costs little; a contact with the awake robot wakes them.
 
     Raises:
-        InvalidArgumentError: a parameter outside its range, or stones that cannot fit in
+        OutOfRangeError: a parameter outside its range, or stones that cannot fit in
             their cells.
     """
 
@@ -49,27 +49,27 @@ class StonesArena(Arena):
 
     def __post_init__(self) -> None:
         if not 1 <= self.rows <= 50:
-            raise InvalidArgumentError("rows", self.rows, "[1, 50]")
+            raise OutOfRangeError("rows", self.rows, "[1, 50]")
         if not 1 <= self.cols <= 50:
-            raise InvalidArgumentError("cols", self.cols, "[1, 50]")
+            raise OutOfRangeError("cols", self.cols, "[1, 50]")
         lo, hi = self.half_extent_m
         if not 0.005 <= lo <= hi:
-            raise InvalidArgumentError("half_extent_m", self.half_extent_m, "0.005 m <= lo <= hi")
+            raise OutOfRangeError("half_extent_m", self.half_extent_m, "0.005 m <= lo <= hi")
         if np.hypot(hi, hi) > 0.5 * self.cell_m:
-            raise InvalidArgumentError(
+            raise OutOfRangeError(
                 "cell_m", self.cell_m, f"[{2 * np.hypot(hi, hi):.4f}, inf) m for these stones"
             )
         lo, hi = self.half_height_m
         if not 0.002 <= lo <= hi <= 0.1:
-            raise InvalidArgumentError(
+            raise OutOfRangeError(
                 "half_height_m", self.half_height_m, "0.002 m <= lo <= hi <= 0.1 m"
             )
         if not 0.3 <= self.x_start_m <= 10.0:
-            raise InvalidArgumentError("x_start_m", self.x_start_m, "[0.3, 10] m")
+            raise OutOfRangeError("x_start_m", self.x_start_m, "[0.3, 10] m")
         if not 100.0 <= self.density_kgpm3 <= 20000.0:
-            raise InvalidArgumentError("density_kgpm3", self.density_kgpm3, "[100, 20000] kg/m³")
+            raise OutOfRangeError("density_kgpm3", self.density_kgpm3, "[100, 20000] kg/m³")
         if not 0.05 <= self.friction <= 3.0:
-            raise InvalidArgumentError("friction", self.friction, "[0.05, 3]")
+            raise OutOfRangeError("friction", self.friction, "[0.05, 3]")
 
     @property
     def spawn_height_m(self) -> float:

@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sim.errors import InvalidArgumentError
+from mp_ompl.errors import OutOfRangeError
 
 #: Longest disturbance window accepted, s.
 MAX_DURATION_S = 600.0
@@ -64,26 +64,26 @@ def check_window(start_s: float, duration_s: float) -> None:
     """Validate a disturbance's timing.
 
     Raises:
-        InvalidArgumentError: negative or non-finite start, or a duration outside
+        OutOfRangeError: negative or non-finite start, or a duration outside
             [0.001, 600] s (at least one 1 ms physics step).
     """
     if not (np.isfinite(start_s) and start_s >= 0.0):
-        raise InvalidArgumentError("start_s", start_s, "[0, inf) s")
+        raise OutOfRangeError("start_s", start_s, "[0, inf) s")
     if not (np.isfinite(duration_s) and 0.001 <= duration_s <= MAX_DURATION_S):
-        raise InvalidArgumentError("duration_s", duration_s, f"[0.001, {MAX_DURATION_S}] s")
+        raise OutOfRangeError("duration_s", duration_s, f"[0.001, {MAX_DURATION_S}] s")
 
 
 def check_vector(field: str, value: object, limit: float, unit: str) -> np.ndarray:
     """A finite 3-vector with norm at most ``limit``, as a read-only float64 array.
 
     Raises:
-        InvalidArgumentError: wrong length, non-finite, or too large.
+        OutOfRangeError: wrong length, non-finite, or too large.
     """
     vector = np.array(value, dtype=np.float64).reshape(-1)
     if vector.shape != (3,) or not np.all(np.isfinite(vector)):
-        raise InvalidArgumentError(field, value, f"3 finite values, {unit}")
+        raise OutOfRangeError(field, value, f"3 finite values, {unit}")
     norm = float(np.linalg.norm(vector))
     if norm > limit:
-        raise InvalidArgumentError(f"|{field}|", norm, f"[0, {limit}] {unit}")
+        raise OutOfRangeError(f"|{field}|", norm, f"[0, {limit}] {unit}")
     vector.setflags(write=False)
     return vector

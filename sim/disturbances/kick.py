@@ -6,8 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mp_ompl.errors import OutOfRangeError
 from sim.disturbances.base import Disturbance, ForceSchedule, check_vector, check_window
-from sim.errors import InvalidArgumentError
 from sim.model import TRUNK_BODY
 
 #: Largest kick accepted, N·s (the A1 weighs 13.7 kg: 50 N·s is 3.6 m/s).
@@ -27,7 +27,7 @@ class TrunkKick(Disturbance):
         duration_s: contact time of the kick, s (default 10 ms).
 
     Raises:
-        InvalidArgumentError: bad impulse or timing.
+        OutOfRangeError: bad impulse or timing.
     """
 
     impulse_ns: np.ndarray = field(default_factory=lambda: np.zeros(3))
@@ -52,14 +52,14 @@ class TrunkKick(Disturbance):
         ``random_state``.
 
         Raises:
-            InvalidArgumentError: a range with lo > hi or outside the accepted values.
+            OutOfRangeError: a range with lo > hi or outside the accepted values.
         """
         for name, (lo, hi) in (
             ("impulse_range_ns", impulse_range_ns),
             ("start_range_s", start_range_s),
         ):
             if not 0.0 <= lo <= hi:
-                raise InvalidArgumentError(name, (lo, hi), "0 <= lo <= hi")
+                raise OutOfRangeError(name, (lo, hi), "0 <= lo <= hi")
         magnitude = random_state.uniform(*impulse_range_ns)
         heading = random_state.uniform(-np.pi, np.pi)
         start = random_state.uniform(*start_range_s)

@@ -6,10 +6,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from control.description import LEG_NAMES
+from mp_ompl.errors import OutOfRangeError
+from robots import A1
 from sim.disturbances.base import Disturbance, ForceSchedule, check_vector, check_window
-from sim.errors import InvalidArgumentError
-from sim.model import FOOT_SITES
 
 #: Largest force accepted, N (about 2.5 times the A1's weight).
 MAX_FORCE_N = 350.0
@@ -22,14 +21,14 @@ class LegPull(Disturbance):
     """A constant force on one leg's foot (at the foot frame) or calf (at its centre of mass).
 
     Attributes:
-        leg: one of ``control.description.LEG_NAMES`` (``"RL"``: a rear leg, as in the paper).
+        leg: one of ``robots.A1.leg_names`` (``"RL"``: a rear leg, as in the paper).
         segment: ``"foot"`` or ``"calf"``.
         force_n: force (3,), world frame, N (norm at most 350).
         start_s: when the pull starts, s of sim time after reset.
         duration_s: how long it is held, s.
 
     Raises:
-        InvalidArgumentError: unknown leg or segment, bad force or timing.
+        OutOfRangeError: unknown leg or segment, bad force or timing.
     """
 
     leg: str = "RL"
@@ -39,10 +38,10 @@ class LegPull(Disturbance):
     duration_s: float = 1.0
 
     def __post_init__(self) -> None:
-        if self.leg not in LEG_NAMES:
-            raise InvalidArgumentError("leg", self.leg, "{" + ", ".join(LEG_NAMES) + "}")
+        if self.leg not in A1.leg_names:
+            raise OutOfRangeError("leg", self.leg, "{" + ", ".join(A1.leg_names) + "}")
         if self.segment not in SEGMENTS:
-            raise InvalidArgumentError("segment", self.segment, "{" + ", ".join(SEGMENTS) + "}")
+            raise OutOfRangeError("segment", self.segment, "{" + ", ".join(SEGMENTS) + "}")
         check_window(self.start_s, self.duration_s)
         vector = check_vector("force_n", self.force_n, MAX_FORCE_N, "N")
         object.__setattr__(self, "force_n", vector)
@@ -50,7 +49,7 @@ class LegPull(Disturbance):
     def schedule(self, timestep_s: float) -> ForceSchedule:
         first, end = self._step_window(timestep_s)
         body = f"{self.leg}_calf"  # the foot link is merged into the calf body
-        site = FOOT_SITES[LEG_NAMES.index(self.leg)] if self.segment == "foot" else None
+        site = A1.foot_frames[A1.leg_names.index(self.leg)] if self.segment == "foot" else None
         return ForceSchedule(first, end, body, site, self.force_n.copy())
 
     def impulse_world_ns(self, timestep_s: float) -> np.ndarray:

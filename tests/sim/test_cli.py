@@ -89,8 +89,8 @@ def test_human_readable_summary(main, capsys) -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--scenario", "moonwalk"], "unknown scenario 'moonwalk'; valid: drop"),
-        (["--controller", "jedi"], "unknown controller 'jedi'; valid: passive"),
+        (["--scenario", "moonwalk"], "scenario='moonwalk' not in {drop}"),
+        (["--controller", "jedi"], "controller='jedi' not in {passive}"),
         (["--duration", "0"], "duration=0.0 not in (0, 600.0] s"),
         (["--duration", "nan"], "duration=nan not in (0, 600.0] s"),
         (["--seed", "-3"], "seed=-3 not in [0, 2**32)"),

@@ -6,7 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim import A1Sim, InvalidArgumentError, LegPull, TrunkKick, airborne_state
+from mp_ompl.errors import OutOfRangeError
+from sim import A1Sim, LegPull, TrunkKick, airborne_state
 from sim.model import TRUNK_BODY
 
 
@@ -129,10 +130,10 @@ def test_random_kick_is_seeded_and_horizontal() -> None:
     ],
 )
 def test_bad_disturbances_are_rejected(build, message: str) -> None:
-    with pytest.raises(InvalidArgumentError, match=message):
+    with pytest.raises(OutOfRangeError, match=message):
         build()
 
 
 def test_non_disturbances_are_rejected() -> None:
-    with pytest.raises(InvalidArgumentError, match=r"^disturbances\[0\]="):
+    with pytest.raises(OutOfRangeError, match=r"^disturbances\[0\]="):
         A1Sim("flat", 0, disturbances=["kick"])

@@ -8,7 +8,8 @@ import pytest
 from absl.testing import absltest
 from dm_env import test_utils
 
-from sim import A1Env, InvalidArgumentError, InvalidTorqueError, TrunkKick
+from mp_ompl.errors import OutOfRangeError
+from sim import A1Env, TrunkKick
 
 
 class A1EnvConformanceTest(test_utils.EnvironmentTestMixin, absltest.TestCase):
@@ -65,7 +66,7 @@ def test_invalid_action_raises_instead_of_clipping() -> None:
     env.reset()
     action = np.zeros(12)
     action[4] = 40.0
-    with pytest.raises(InvalidTorqueError, match=r"^tau_nm\[FR_thigh_joint\]=40\.0"):
+    with pytest.raises(OutOfRangeError, match=r"^tau_nm\[FR_thigh_joint\]=40\.0"):
         env.step(action)
 
 
@@ -79,5 +80,5 @@ def test_disturbances_apply_in_every_substep() -> None:
 
 
 def test_bad_control_timestep_is_rejected() -> None:
-    with pytest.raises(InvalidArgumentError, match=r"^control_timestep_s=0\.0015 not in "):
+    with pytest.raises(OutOfRangeError, match=r"^control_timestep_s=0\.0015 not in "):
         A1Env("flat", 0, control_timestep_s=0.0015)

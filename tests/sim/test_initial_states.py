@@ -5,19 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
+from robots import A1
 from sim import (
     INITIAL_STATES,
     A1Sim,
-    InvalidArgumentError,
-    UnknownNameError,
-    a1_joint_limits,
     airborne_state,
     initial_state,
     lying_state,
     standing_state,
 )
 from sim.initial_states import STANDING_PENETRATION_M
-from sim.model import foot_radius_m
 
 
 def lowest_geom_points_m(sim: A1Sim) -> dict[str, float]:
@@ -41,7 +39,7 @@ def lowest_geom_points_m(sim: A1Sim) -> dict[str, float]:
 
 
 def within_limits(q: np.ndarray) -> bool:
-    limits = a1_joint_limits()
+    limits = A1.joint_limits()
     return bool(np.all(q[7:] >= limits.lower_rad) and np.all(q[7:] <= limits.upper_rad))
 
 
@@ -51,7 +49,7 @@ def test_standing_feet_touch_flat_ground_at_nominal_height() -> None:
     assert within_limits(q) and np.all(v == 0.0)
     sim = A1Sim("flat", 0, initial_state=(q, v))
     depth = STANDING_PENETRATION_M
-    np.testing.assert_allclose(sim.foot_pos_world[:, 2], foot_radius_m() - depth, atol=1e-12)
+    np.testing.assert_allclose(sim.foot_pos_world[:, 2], A1.foot_radius_m() - depth, atol=1e-12)
     lowest = lowest_geom_points_m(sim)
     assert min(lowest.values()) == pytest.approx(-depth, abs=1e-12)
     assert all(z > 0.05 for name, z in lowest.items() if not name.endswith(("foot", "calf")))
@@ -85,7 +83,7 @@ def test_airborne_pose_and_world_velocity() -> None:
 
 
 def test_airborne_too_low_is_rejected() -> None:
-    with pytest.raises(InvalidArgumentError, match=r"^height_m=0\.1 not in \[0\.2686"):
+    with pytest.raises(OutOfRangeError, match=r"^height_m=0\.1 not in \[0\.2686"):
         airborne_state(height_m=0.1)
 
 
@@ -94,11 +92,10 @@ def test_named_lookup_and_arena_spawn_height() -> None:
     np.testing.assert_array_equal(initial_state("standing").q, standing_state().q)
     ledge = A1Sim("ledge", 0, initial_state="standing")
     assert ledge.q[2] == pytest.approx(0.5 + standing_state().q[2], abs=1e-12)
-    feet_z = 0.5 + foot_radius_m() - STANDING_PENETRATION_M
+    feet_z = 0.5 + A1.foot_radius_m() - STANDING_PENETRATION_M
     np.testing.assert_allclose(ledge.foot_pos_world[:, 2], feet_z, atol=1e-12)
     with pytest.raises(
         UnknownNameError,
-        match=r"unknown initial state 'sitting'; valid: "
-        r"airborne, lying, standing",
+        match=r"^initial state='sitting' not in \{standing, lying, airborne\}$",
     ):
         initial_state("sitting")

@@ -7,10 +7,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from control.description import FOOT_FRAMES, JOINT_NAMES, LEG_NAMES
-from sim import A1Params, A1Sim, InvalidArgumentError, a1_joint_limits
-from sim.model import FOOT_SITES, TRUNK_BODY
+from mp_ompl.errors import OutOfRangeError
+from robots import A1
+from sim import A1Params, A1Sim
+from sim.model import TRUNK_BODY
 from sim.state import q_to_qpos, rotation_from_q, v_to_qvel
+
+FOOT_FRAMES, JOINT_NAMES, LEG_NAMES = A1.foot_frames, A1.joint_names, A1.leg_names
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +24,7 @@ def sim_flat() -> A1Sim:
 def random_states(pin_model: pin.Model, seed: int, n: int):
     """n random (q, v) in pinocchio's convention; joints uniform within the URDF ranges."""
     rng = np.random.default_rng(seed)
-    limits = a1_joint_limits()
+    limits = A1.joint_limits()
     for _ in range(n):
         q = np.empty(19)
         q[0:3] = rng.uniform(-1.0, 1.0, 3)
@@ -57,7 +60,7 @@ def test_joint_and_actuator_order_is_pinocchios(sim_flat: A1Sim, pin_model: pin.
 
 def test_limits_come_from_the_urdf(sim_flat: A1Sim, pin_model: pin.Model) -> None:
     model = sim_flat.model
-    limits = a1_joint_limits()
+    limits = A1.joint_limits()
     np.testing.assert_array_equal(limits.lower_rad, pin_model.lowerPositionLimit[7:])
     np.testing.assert_array_equal(limits.upper_rad, pin_model.upperPositionLimit[7:])
     np.testing.assert_array_equal(limits.velocity_radps, pin_model.velocityLimit[6:])
@@ -151,7 +154,7 @@ def test_integration_follows_pinocchio_integrate(sim_flat: A1Sim, pin_model: pin
 
 def test_foot_sites_are_the_urdf_foot_frames(sim_flat: A1Sim) -> None:
     model = sim_flat.model
-    for foot, site in zip(FOOT_FRAMES, FOOT_SITES, strict=True):
+    for foot, site in zip(FOOT_FRAMES, A1.foot_frames, strict=True):
         geom = model.geom(foot)
         assert geom.bodyid == model.site(site).bodyid
         np.testing.assert_allclose(geom.pos, model.site(site).pos, atol=1e-15)
@@ -168,5 +171,5 @@ def test_foot_sites_are_the_urdf_foot_frames(sim_flat: A1Sim) -> None:
     ],
 )
 def test_bad_params_are_rejected_naming_the_field(field: str, value: float) -> None:
-    with pytest.raises(InvalidArgumentError, match=f"^{field}="):
+    with pytest.raises(OutOfRangeError, match=f"^{field}="):
         A1Params(**{field: value})

@@ -56,11 +56,11 @@ def test_stone_field_is_visible_in_front_of_the_robot() -> None:
 @needs_gl
 def test_renderer_checks_its_arguments() -> None:
     sim = A1Sim("flat", 0)
-    from sim import InvalidArgumentError
+    from sim import OutOfRangeError
 
-    with pytest.raises(InvalidArgumentError, match=r"^camera='nope'"):
+    with pytest.raises(OutOfRangeError, match=r"^camera='nope'"):
         OffscreenRenderer(sim.model, camera="nope")
-    with pytest.raises(InvalidArgumentError, match=r"^width=5000 not in"):
+    with pytest.raises(OutOfRangeError, match=r"^width=5000 not in"):
         OffscreenRenderer(sim.model, width=5000)
 
 
@@ -85,10 +85,10 @@ def test_mp4_writer_writes_a_playable_file(tmp_path: Path) -> None:
 
 @needs_ffmpeg
 def test_mp4_writer_rejects_a_wrong_frame(tmp_path: Path) -> None:
-    from sim import InvalidArgumentError
+    from sim import OutOfRangeError
 
     with Mp4Writer(tmp_path / "x.mp4", width=64, height=48) as writer:
-        with pytest.raises(InvalidArgumentError, match=r"^frame="):
+        with pytest.raises(OutOfRangeError, match=r"^frame="):
             writer.write(np.zeros((48, 63, 3), dtype=np.uint8))
         writer.write(np.zeros((48, 64, 3), dtype=np.uint8))
 
@@ -120,9 +120,9 @@ def test_missing_backend_is_one_line_and_raises() -> None:
 
 
 def test_rendering_error_type_is_a_sim_error() -> None:
-    from sim import SimError
+    from sim import MpOmplError
 
-    assert issubclass(RenderingUnavailableError, SimError)
+    assert issubclass(RenderingUnavailableError, MpOmplError)
 
 
 def test_rendering_does_not_depend_on_import_order() -> None:

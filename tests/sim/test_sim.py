@@ -5,17 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from control.description import JOINT_NAMES
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnknownNameError
+from robots import A1
 from sim import (
     A1Sim,
-    InvalidArgumentError,
-    InvalidTorqueError,
     PhysicsDivergedError,
     StonesArena,
     TrunkKick,
-    UnknownNameError,
     airborne_state,
 )
+
+JOINT_NAMES = A1.joint_names
 
 LIMIT_NM = 33.5
 
@@ -44,12 +44,14 @@ def sim_flat() -> A1Sim:
 def test_bad_torque_raises_naming_joint_value_and_limit(
     sim_flat: A1Sim, index: int, value: float, message: str
 ) -> None:
+
     sim_flat.reset()
     tau = np.zeros(12)
     tau[index] = value
-    with pytest.raises(InvalidTorqueError, match=message) as info:
+    with pytest.raises(OutOfRangeError, match=message) as info:
         sim_flat.step(tau)
-    assert info.value.joint == JOINT_NAMES[index] and info.value.limit_nm == LIMIT_NM
+    assert info.value.field == f"tau_nm[{JOINT_NAMES[index]}]"
+    assert info.value.allowed == f"[{-LIMIT_NM}, {LIMIT_NM}] N·m"
     assert sim_flat.step_count == 0  # nothing was applied
 
 
@@ -62,7 +64,7 @@ def test_torque_at_the_limit_is_applied_unclipped(sim_flat: A1Sim) -> None:
 
 
 def test_torque_shape_is_checked(sim_flat: A1Sim) -> None:
-    with pytest.raises(InvalidArgumentError, match=r"^tau_nm\.shape=\(11,\) not in \(12,\)$"):
+    with pytest.raises(MalformedArrayError, match=r"^tau_nm\.shape=\(11,\) not in \(12,\)$"):
         sim_flat.step(np.zeros(11))
     sim_flat.step([0.0] * 12)  # sequences are accepted
 
@@ -163,12 +165,12 @@ def test_every_arena_steps_one_second_of_random_torques_without_warnings(arena: 
 
 
 def test_unknown_arena_lists_the_valid_ones() -> None:
-    with pytest.raises(UnknownNameError, match=r"unknown arena 'moon'; valid: flat, ledge, stones"):
+    with pytest.raises(UnknownNameError, match=r"^arena='moon' not in {flat, stones, ledge}$"):
         A1Sim("moon", 0)
 
 
 def test_random_state_must_be_explicit() -> None:
-    with pytest.raises(InvalidArgumentError, match=r"^random_state=None not in an int seed"):
+    with pytest.raises(OutOfRangeError, match=r"^random_state=None not in an int seed"):
         A1Sim("flat")
 
 
@@ -217,7 +219,7 @@ def test_passive_damping_slows_the_collapse() -> None:
         peak[damping] = max(speeds)
         np.testing.assert_array_equal(sim.tau_nm, np.zeros(12))
     assert peak[2.0] < 0.5 * peak[0.0]
-    with pytest.raises(InvalidArgumentError, match=r"^passive_damping_nms_per_rad=-1\.0"):
+    with pytest.raises(OutOfRangeError, match=r"^passive_damping_nms_per_rad=-1\.0"):
         A1Sim("flat", 0, passive_damping_nms_per_rad=-1.0)
 
 
@@ -250,7 +252,7 @@ def test_read_buffers_are_reused_and_state_copies_are_not(sim_flat: A1Sim) -> No
 def test_divergence_raises_instead_of_silently_resetting() -> None:
     sim = A1Sim("flat", 0, initial_state=airborne_state(height_m=1.0))
     sim.data.qvel[6] = 1e12  # beyond MuJoCo's 1e10 sanity bound
-    with pytest.raises(PhysicsDivergedError, match=r"diverged at t=0\.0010 s \(MuJoCo: mjWARN_"):
+    with pytest.raises(PhysicsDivergedError, match=r"^mujoco: simulation diverged at t=0\.0010 s \(mjWARN_"):
         sim.step_passive()
     assert sim.mujoco_warnings >= 1
     assert sim.time_s > 0.0  # the diverged state is kept, not reset to t = 0

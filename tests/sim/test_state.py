@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim import InvalidStateError
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError
 from sim.state import (
     q_to_qpos,
     qpos_to_q,
@@ -83,5 +83,6 @@ def test_validate_state_names_the_bad_entry(edit, message: str) -> None:
     q = np.zeros(19)
     q[6] = 1.0
     q[7:] = np.tile([0.0, 0.9, -1.8], 4)
-    with pytest.raises(InvalidStateError, match=message):
+    error = OutOfRangeError if message.startswith(r"^q\[FL") else MalformedArrayError
+    with pytest.raises(error, match=message):
         validate_state(*edit(q, np.zeros(18)))
