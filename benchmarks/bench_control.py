@@ -14,7 +14,7 @@ import numpy as np
 
 
 def closed_loop(quick: bool) -> None:
-    from control.runner import run_primitive
+    from loco.runner import run_primitive
     from sim.initial_states import airborne_state
 
     scale = 0.5 if quick else 1.0
@@ -39,7 +39,7 @@ def closed_loop(quick: bool) -> None:
 
 def _qp_instances(n: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """(q, v, stance) from a trotting run: the QP as the controller meets it."""
-    from control.runner import run_primitive
+    from loco.runner import run_primitive
 
     r = run_primitive("walk", {"h": 0.25, "vx": 0.2}, start="standing", duration_s=2.0)
     idx = np.linspace(200, r.log.t_s.size - 1, n).astype(int)
@@ -51,10 +51,10 @@ def qp_solvers(quick: bool) -> None:
 
     from control.controllers.trunk_tracking import TrunkTracker
     from control.kinematics import feet_world
-    from control.model import a1_model
+    from control.model import default_robot
     from control.qp import N_CON, N_VAR, SOLVER_OPTIONS
 
-    robot = a1_model()
+    robot = default_robot()
     instances = _qp_instances(100 if quick else 300)
     print("ID-QP (30 variables, 46 rows) on states of a trot, per solve incl. assembly:")
     reference = None

@@ -12,46 +12,34 @@ corner form one interval).
 from __future__ import annotations
 
 import itertools
-from functools import cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from control.kinematics import leg_inverse, mat_t_vec, rpy_to_matrix
-from control.model import FOOT_RADIUS_M, LegGeometry, a1_model
+from control.model import LegGeometry
 from mp_ompl.arguments import ArgumentBox
+from mp_ompl.errors import SolverError
 
-#: Joint-limit margin every pose inside Ξ keeps (rad).
-JOINT_MARGIN_RAD = 0.1
-#: Largest hip-to-foot distance as a fraction of thigh + calf.
-REACH_FRACTION = 0.9
-#: Stand's attitude box (rad): design choice.
-STAND_ROLL_RAD = 0.2
-STAND_PITCH_RAD = 0.22
-STAND_YAW_RAD = 0.2
-#: Walk's command box: design choice (m/s, m/s, rad/s).
-WALK_VX_MPS = 0.4
-WALK_VY_MPS = 0.25
-WALK_WZ_RADPS = 0.6
-#: Walk's swing: foot lift (m) and the largest step offset from the hip (m), which the
-#: Raibert law gives at the fastest command (see control.controllers.walk).
-WALK_SWING_HEIGHT_M = 0.07
-WALK_STEP_OFFSET_X_M = 0.10
-WALK_STEP_OFFSET_Y_M = 0.07
+if TYPE_CHECKING:
+    from control.model import Robot
+
 #: Scan range and step of the height search (m).
 _H_SCAN = (0.08, 0.45, 0.001)
 
 
 def pose_feasible(
-    geom: LegGeometry,
-    q_min: np.ndarray,
-    q_max: np.ndarray,
+    robot: Robot,
     base_pos: np.ndarray,
     rpy: tuple[float, float, float],
     feet_world: np.ndarray,
 ) -> bool:
-    """Whether every foot (4, 3) (world, m) is reachable from the base pose with margins."""
+    """Whether every foot (4, 3) (world, m) is reachable from the base pose with margins
+    (``robot.params.joint_margin_rad`` inside the limits, ``reach_fraction`` of the leg)."""
+    geom: LegGeometry = robot.geometry
+    margin = robot.params.joint_margin_rad
     R = rpy_to_matrix(*rpy)
-    reach = REACH_FRACTION * (geom.thigh_length_m + geom.calf_length_m)
+    reach = robot.params.reach_fraction * (geom.thigh_length_m + geom.calf_length_m)
     for i in range(4):
         fb = np.array(mat_t_vec(R, feet_world[i] - base_pos))
         rel = fb - np.array(geom.hip_offsets_base[i])
@@ -62,8 +50,8 @@ def pose_feasible(
         if sagittal > reach:
             return False
         q = np.array(leg_inverse(i, fb, geom))
-        lo, hi = q_min[3 * i : 3 * i + 3], q_max[3 * i : 3 * i + 3]
-        if (q < lo + JOINT_MARGIN_RAD).any() or (q > hi - JOINT_MARGIN_RAD).any():
+        lo, hi = robot.q_min[3 * i : 3 * i + 3], robot.q_max[3 * i : 3 * i + 3]
+        if (q < lo + margin).any() or (q > hi - margin).any():
             return False
     return True
 
@@ -73,52 +61,37 @@ def _height_interval(feasible_at) -> tuple[float, float]:
     heights = np.arange(lo, hi + step / 2, step)
     ok = np.array([feasible_at(h) for h in heights])
     if not ok.any():
-        raise RuntimeError("no feasible height: kinematic derivation failed")
+        raise SolverError("height scan", "no feasible height: kinematic derivation failed")
     idx = np.flatnonzero(ok)
     # one interval: check contiguity, the box claim relies on it
     if idx[-1] - idx[0] + 1 != idx.size:
-        raise RuntimeError("feasible heights are not one interval")
+        raise SolverError("height scan", "feasible heights are not one interval")
     return float(np.round(heights[idx[0]], 3)), float(np.round(heights[idx[-1]], 3))
 
 
-@cache
-def stand_height_range_m() -> tuple[float, float]:
+def stand_height_range_m(robot: Robot) -> tuple[float, float]:
     """[h_min, h_max] (m) of Stand: feasible at all 8 attitude corners, feet at the nominal
     stance footprint (under the thigh joints)."""
-    robot = a1_model()
     geom = robot.geometry
     feet = np.zeros((4, 3))
     feet[:, :2] = geom.nominal_feet_base
-    feet[:, 2] = FOOT_RADIUS_M
-    corners = list(
-        itertools.product(
-            (-STAND_ROLL_RAD, STAND_ROLL_RAD),
-            (-STAND_PITCH_RAD, STAND_PITCH_RAD),
-            (-STAND_YAW_RAD, STAND_YAW_RAD),
-        )
-    )
+    feet[:, 2] = robot.foot_radius_m
+    r, p, y = robot.params.stand_attitude_rad
+    corners = list(itertools.product((-r, r), (-p, p), (-y, y)))
 
     def feasible(h: float) -> bool:
         base = np.array([0.0, 0.0, h])
-        return all(pose_feasible(geom, robot.q_min, robot.q_max, base, c, feet) for c in corners)
+        return all(pose_feasible(robot, base, c, feet) for c in corners)
 
     return _height_interval(feasible)
 
 
-@cache
-def walk_height_range_m() -> tuple[float, float]:
+def walk_height_range_m(robot: Robot) -> tuple[float, float]:
     """[h_min, h_max] (m) of Walk: level trunk; every foot reachable at the step offsets
     (±x, ±y around the nominal footprint) on the ground and at the swing apex."""
-    robot = a1_model()
-    geom = robot.geometry
-    nominal = geom.nominal_feet_base
-    offsets = list(
-        itertools.product(
-            (-WALK_STEP_OFFSET_X_M, WALK_STEP_OFFSET_X_M),
-            (-WALK_STEP_OFFSET_Y_M, WALK_STEP_OFFSET_Y_M),
-            (0.0, WALK_SWING_HEIGHT_M),
-        )
-    )
+    nominal = robot.geometry.nominal_feet_base
+    ox, oy = robot.params.walk_step_offset_m
+    offsets = list(itertools.product((-ox, ox), (-oy, oy), (0.0, robot.params.walk_swing_height_m)))
 
     def feasible(h: float) -> bool:
         base = np.array([0.0, 0.0, h])
@@ -126,35 +99,33 @@ def walk_height_range_m() -> tuple[float, float]:
             feet = np.zeros((4, 3))
             feet[:, 0] = nominal[:, 0] + dx
             feet[:, 1] = nominal[:, 1] + dy
-            feet[:, 2] = FOOT_RADIUS_M + dz
-            if not pose_feasible(geom, robot.q_min, robot.q_max, base, (0.0, 0.0, 0.0), feet):
+            feet[:, 2] = robot.foot_radius_m + dz
+            if not pose_feasible(robot, base, (0.0, 0.0, 0.0), feet):
                 return False
         return True
 
     return _height_interval(feasible)
 
 
-def _stand_args() -> ArgumentBox:
-    h_lo, h_hi = stand_height_range_m()
+def stand_args(robot: Robot) -> ArgumentBox:
+    """Ξ of Stand: h (m), θx, θy, θz (rad) (use ``robot.stand_args``: cached)."""
+    h_lo, h_hi = stand_height_range_m(robot)
+    r, p, y = robot.params.stand_attitude_rad
     return ArgumentBox(
         ("h", "theta_x", "theta_y", "theta_z"),
-        (h_lo, -STAND_ROLL_RAD, -STAND_PITCH_RAD, -STAND_YAW_RAD),
-        (h_hi, STAND_ROLL_RAD, STAND_PITCH_RAD, STAND_YAW_RAD),
+        (h_lo, -r, -p, -y),
+        (h_hi, r, p, y),
         ("m", "rad", "rad", "rad"),
     )
 
 
-def _walk_args() -> ArgumentBox:
-    h_lo, h_hi = walk_height_range_m()
+def walk_args(robot: Robot) -> ArgumentBox:
+    """Ξ of Walk: h (m), vx, vy (m/s, heading frame), wz (rad/s) (``robot.walk_args``)."""
+    h_lo, h_hi = walk_height_range_m(robot)
+    vx, vy, wz = robot.params.walk_command
     return ArgumentBox(
         ("h", "vx", "vy", "wz"),
-        (h_lo, -WALK_VX_MPS, -WALK_VY_MPS, -WALK_WZ_RADPS),
-        (h_hi, WALK_VX_MPS, WALK_VY_MPS, WALK_WZ_RADPS),
+        (h_lo, -vx, -vy, -wz),
+        (h_hi, vx, vy, wz),
         ("m", "m/s", "m/s", "rad/s"),
     )
-
-
-#: Ξ of Stand: h (m), θx, θy, θz (rad).
-STAND_ARGS: ArgumentBox = _stand_args()
-#: Ξ of Walk: h (m), vx, vy (m/s, heading frame), wz (rad/s).
-WALK_ARGS: ArgumentBox = _walk_args()

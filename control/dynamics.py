@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from control.model import A1Model
+from control.model import Robot
 
 _LWA = pin.LOCAL_WORLD_ALIGNED
 
@@ -26,10 +26,10 @@ class WholeBodyTerms:
         R: (3, 3) base orientation (base to world). com_world: (3,) centre of mass (m).
 
     Args:
-        model: the A1 model.
+        model: the robot.
     """
 
-    def __init__(self, model: A1Model) -> None:
+    def __init__(self, model: Robot) -> None:
         self.robot = model
         self._model = model.model
         self._data = model.create_data()

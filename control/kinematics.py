@@ -15,6 +15,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 from control.model import LegGeometry
 from mp_ompl.ops import NUMPY, Ops, Scalar
 
@@ -137,3 +139,15 @@ def feet_world(q: Sequence[Scalar], geom: LegGeometry, ops: Ops = NUMPY) -> list
         r = matvec(R, fb)
         out.append((q[0] + r[0], q[1] + r[1], q[2] + r[2]))
     return out
+
+
+def rpy_rows(q: np.ndarray) -> np.ndarray:
+    """Roll-pitch-yaw (n, 3) (rad) of the base quaternions (x, y, z, w) of q rows (n, nq):
+    :func:`quat_to_rpy`, vectorised."""
+    return np.stack(quat_to_rpy(q[:, 3], q[:, 4], q[:, 5], q[:, 6]), axis=1)
+
+
+def world_velocity_rows(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Base linear velocity in the world (n, 3) (m/s) from pinocchio's base-frame v rows."""
+    R = np.moveaxis(np.array(quat_to_matrix(q[:, 3], q[:, 4], q[:, 5], q[:, 6])), 2, 0)
+    return np.einsum("nij,nj->ni", R, v[:, 0:3])

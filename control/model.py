@@ -1,31 +1,56 @@
-"""The A1's pinocchio model, its limits and the leg geometry read from it."""
+"""A quadruped's control-side robot object: its pinocchio model, limits, leg geometry,
+poses and the design bounds of its primitives' arguments, all from one description."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
-from control.description import FOOT_FRAMES, JOINT_NAMES, LEG_NAMES, a1_urdf_path
+from mp_ompl.errors import SolverError
+from robots import A1, QuadrupedDescription
 
-#: Size of the configuration q = (base position world (3), quaternion xyzw (4), joints (12)).
-NQ = 19
-#: Size of the velocity v = (base linear velocity base frame (3), angular (3), joints (12)).
-NV = 18
-#: Size of the full state x = (q, v).
-NX = NQ + NV
-#: Number of actuated joints.
-NJ = 12
-#: Foot sphere radius of the URDF's foot collision (m); the foot frame is the sphere centre.
-FOOT_RADIUS_M = 0.02
+if TYPE_CHECKING:
+    from mp_ompl.arguments import ArgumentBox
+
 #: Standard gravity (m/s²), as pinocchio's model uses.
 GRAVITY_MPS2 = 9.81
-#: Reflected rotor inertia per joint (kg·m²): the URDF has none; 0.01 is the value of
-#: Unitree's ``unitree_mujoco`` a1.xml, which the simulation uses too. Without it the
-#: ID-QP underestimates the torque a swing leg needs by a factor of ~2.
-ARMATURE_KGM2 = 0.01
+
+
+@dataclass(frozen=True)
+class ControlParams:
+    """A robot's control-side design choices (the numbers no URDF gives).
+
+    Attributes:
+        stand_leg_rad: per leg (hip, thigh, calf) nominal stance, rad (the sim's standing
+            start: base 0.2686 m above flat ground with the A1's link lengths).
+        lie_leg_rad: Lie's goal per leg, rad: legs folded under the hips with the calf
+            0.1 rad inside its -2.6965 rad limit, feet on the ground, trunk 7 cm above it;
+            the crouch keeps four feet in contact, which Lie's safe set needs.
+        stand_attitude_rad: Stand's (roll, pitch, yaw) argument half-ranges, rad.
+        walk_command: Walk's (vx m/s, vy m/s, wz rad/s) argument half-ranges.
+        walk_swing_height_m: swing foot lift, m.
+        walk_step_offset_m: largest (x, y) step offset from the hip, m (what the Raibert
+            law gives at the fastest command, see control.controllers.walk).
+        joint_margin_rad: joint-limit margin every pose inside Ξ keeps, rad.
+        reach_fraction: largest hip-to-foot distance as a fraction of thigh + calf.
+    """
+
+    stand_leg_rad: tuple[float, float, float] = (0.0, 0.9, -1.8)
+    lie_leg_rad: tuple[float, float, float] = (0.0, 1.2, -2.6)
+    stand_attitude_rad: tuple[float, float, float] = (0.2, 0.22, 0.2)
+    walk_command: tuple[float, float, float] = (0.4, 0.25, 0.6)
+    walk_swing_height_m: float = 0.07
+    walk_step_offset_m: tuple[float, float] = (0.10, 0.07)
+    joint_margin_rad: float = 0.1
+    reach_fraction: float = 0.9
+
+
+#: The A1's control parameters.
+A1_CONTROL = ControlParams()
 
 
 @dataclass(frozen=True)
@@ -42,12 +67,14 @@ class LegGeometry:
         abduction_offsets_m: (4,) signed y offset of the thigh joint (+ left legs).
         thigh_length_m: thigh length.
         calf_length_m: calf length (to the foot sphere centre).
+        foot_radius_m: radius of the foot sphere.
     """
 
     hip_offsets_base: tuple[tuple[float, float, float], ...]
     abduction_offsets_m: tuple[float, ...]
     thigh_length_m: float
     calf_length_m: float
+    foot_radius_m: float
 
     @property
     def hips(self) -> np.ndarray:
@@ -62,14 +89,20 @@ class LegGeometry:
         return out
 
 
-class A1Model:
-    """The pinocchio model of the A1 with free-flyer base, plus its limits.
+class Robot:
+    """One quadruped for control: pinocchio model with free-flyer base, limits, geometry,
+    control parameters and the argument boxes Ξ derived from them.
 
     Args:
-        armature_kgm2: rotor inertia added to every joint (kg·m²).
+        description: what the robot is (URDF, names); the A1 by default.
+        params: control-side design choices (:data:`A1_CONTROL` by default).
 
     Attributes:
-        model: ``pinocchio.Model`` (nq=19, nv=18), legs FL, FR, RL, RR.
+        description, params: as given.
+        nq, nv, nx, nj: sizes of q, v, x = (q, v) and the joint vector.
+        foot_radius_m: radius of the foot spheres (m), from the URDF; the foot frame is
+            the sphere's centre.
+        model: ``pinocchio.Model``, legs in the description's order.
         q_min, q_max: (12,) joint position limits (rad), from the URDF.
         dq_max: (12,) joint velocity limits (rad/s).
         tau_max: (12,) joint torque limits (N·m).
@@ -78,25 +111,35 @@ class A1Model:
         geometry: the leg link offsets.
     """
 
-    def __init__(self, armature_kgm2: float = ARMATURE_KGM2) -> None:
-        self.model = pin.buildModelFromUrdf(str(a1_urdf_path()), pin.JointModelFreeFlyer())
+    def __init__(
+        self, description: QuadrupedDescription = A1, params: ControlParams = A1_CONTROL
+    ) -> None:
+        self.description = description
+        self.params = params
+        self.nq, self.nv, self.nx = description.nq, description.nv, description.nx
+        self.nj = description.n_joints
+        self.foot_radius_m = description.foot_radius_m()
+        urdf = str(description.urdf_path())
+        self.model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())
         m = self.model
-        m.armature[6:] = armature_kgm2  # crba adds it to M's joint diagonal
+        # Reflected rotor inertia (the URDF has none; without it the ID-QP underestimates
+        # the torque a swing leg needs by ~2x); crba adds it to M's joint diagonal.
+        m.armature[6:] = description.armature_kgm2
         names = tuple(m.names[2:])
-        if names != JOINT_NAMES:  # the whole package relies on this order
-            raise RuntimeError(f"unexpected pinocchio joint order {names}")
+        if names != description.joint_names:  # the whole package relies on this order
+            raise SolverError("pinocchio", f"joint order {names}, expected the description's")
         self.q_min = np.array(m.lowerPositionLimit[7:])
         self.q_max = np.array(m.upperPositionLimit[7:])
         self.dq_max = np.array(m.velocityLimit[6:])
         self.tau_max = np.array(m.effortLimit[6:])
         self.mass_kg = float(sum(inertia.mass for inertia in m.inertias))
-        self.foot_frame_ids = np.array([m.getFrameId(f) for f in FOOT_FRAMES])
+        self.foot_frame_ids = np.array([m.getFrameId(f) for f in description.foot_frames])
         self.geometry = self._read_geometry()
 
     def _read_geometry(self) -> LegGeometry:
         m = self.model
         hips, abd, thighs, calves = [], [], [], []
-        for i, leg in enumerate(LEG_NAMES):
+        for i, leg in enumerate(self.description.leg_names):
             j_hip = m.getJointId(f"{leg}_hip_joint")
             j_thigh = m.getJointId(f"{leg}_thigh_joint")
             j_calf = m.getJointId(f"{leg}_calf_joint")
@@ -104,14 +147,56 @@ class A1Model:
             abd.append(float(m.jointPlacements[j_thigh].translation[1]))
             thighs.append(-float(m.jointPlacements[j_calf].translation[2]))
             calves.append(-float(m.frames[int(self.foot_frame_ids[i])].placement.translation[2]))
-        return LegGeometry(tuple(hips), tuple(abd), float(np.mean(thighs)), float(np.mean(calves)))
+        return LegGeometry(
+            tuple(hips),
+            tuple(abd),
+            float(np.mean(thighs)),
+            float(np.mean(calves)),
+            self.foot_radius_m,
+        )
 
     def create_data(self) -> pin.Data:
         """A fresh ``pinocchio.Data`` (one per controller: data is scratch memory)."""
         return self.model.createData()
 
+    @cached_property
+    def stand_args(self) -> ArgumentBox:
+        """Ξ of Stand: h (m), θx, θy, θz (rad); h from a kinematic scan (done once, lazily)."""
+        from control.arguments import stand_args
+
+        return stand_args(self)
+
+    @cached_property
+    def walk_args(self) -> ArgumentBox:
+        """Ξ of Walk: h (m), vx, vy (m/s, heading frame), wz (rad/s) (scanned lazily)."""
+        from control.arguments import walk_args
+
+        return walk_args(self)
+
+    @cached_property
+    def com_offset_base(self) -> tuple[float, float, float]:
+        """Centre of mass in the base frame at the nominal stance (m), from pinocchio.
+
+        The legs move the CoM by a few mm over Stand's range, so the plans treat this
+        offset as constant (the controller's feedback absorbs the rest).
+        """
+        data = self.create_data()
+        q = pin.neutral(self.model)
+        q[7:] = self.stand_joints()
+        pin.centerOfMass(self.model, data, q)
+        return tuple(float(c) for c in data.com[0])  # type: ignore[return-value]
+
+    def stand_joints(self) -> np.ndarray:
+        """Joint angles (nj,) of the nominal stance (every leg at ``stand_leg_rad``)."""
+        return np.tile(np.asarray(self.params.stand_leg_rad, dtype=float), self.description.n_legs)
+
+    def lie_joints(self) -> np.ndarray:
+        """Joint angles (nj,) of Lie's goal (every leg at ``lie_leg_rad``)."""
+        return np.tile(np.asarray(self.params.lie_leg_rad, dtype=float), self.description.n_legs)
+
 
 @cache
-def a1_model() -> A1Model:
-    """The shared A1 model (built once per process; treat it as read-only)."""
-    return A1Model()
+def default_robot() -> Robot:
+    """The A1 (built once per process; treat it as read-only). Used only as the default of
+    constructors: primitives and controllers keep and use their own ``robot``."""
+    return Robot()

@@ -8,14 +8,10 @@ what the planner predicts is what the controller tracks.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from functools import cache
 from typing import Any, NamedTuple
 
-import pinocchio as pin
-
 from control.kinematics import feet_world, matvec, quat_to_rpy, rpy_to_matrix
-from control.model import FOOT_RADIUS_M, GRAVITY_MPS2, LegGeometry, a1_model
-from control.poses import STAND_LEG_RAD, all_legs
+from control.model import GRAVITY_MPS2, LegGeometry, Robot
 from mp_ompl.ops import NUMPY, Ops, Scalar
 
 #: Speeds Stand's spline is sized for: trunk translation (m/s) and rotation (rad/s).
@@ -23,21 +19,6 @@ STAND_LINEAR_SPEED_MPS = 0.25
 STAND_ANGULAR_SPEED_RADPS = 0.8
 #: Shortest Stand spline (s).
 STAND_MIN_DURATION_S = 0.8
-
-
-@cache
-def com_offset_base() -> tuple[float, float, float]:
-    """Centre of mass in the base frame at the nominal stance (m), from pinocchio.
-
-    The legs move the CoM by a few mm over Stand's range, so the plans treat this offset as
-    constant (the controller's feedback absorbs the rest).
-    """
-    robot = a1_model()
-    data = robot.create_data()
-    q = pin.neutral(robot.model)
-    q[7:] = all_legs(STAND_LEG_RAD)
-    pin.centerOfMass(robot.model, data, q)
-    return tuple(float(c) for c in data.com[0])  # type: ignore[return-value]
 
 
 def wrap_angle(a: Scalar, ops: Ops = NUMPY) -> Scalar:
@@ -61,7 +42,7 @@ def support_polygon(q: Sequence[Scalar], geom: LegGeometry, ops: Ops = NUMPY) ->
     feet = feet_world(q, geom, ops)
     cx = 0.25 * (feet[0][0] + feet[1][0] + feet[2][0] + feet[3][0])
     cy = 0.25 * (feet[0][1] + feet[1][1] + feet[2][1] + feet[3][1])
-    gz = 0.25 * (feet[0][2] + feet[1][2] + feet[2][2] + feet[3][2]) - FOOT_RADIUS_M
+    gz = 0.25 * (feet[0][2] + feet[1][2] + feet[2][2] + feet[3][2]) - geom.foot_radius_m
     dx = 0.5 * (feet[0][0] + feet[1][0] - feet[2][0] - feet[3][0])
     dy = 0.5 * (feet[0][1] + feet[1][1] - feet[2][1] - feet[3][1])
     return SupportPolygon(cx, cy, ops.atan2(dy, dx), gz)
@@ -81,7 +62,7 @@ class TrunkPlan(NamedTuple):
 
 
 def stand_plan(
-    q0: Sequence[Scalar], xi: Sequence[Scalar], geom: LegGeometry, ops: Ops = NUMPY
+    q0: Sequence[Scalar], xi: Sequence[Scalar], robot: Robot, ops: Ops = NUMPY
 ) -> TrunkPlan:
     """Stand's trunk plan from configuration q0 (19,) for ξ = (h, θx, θy, θz).
 
@@ -90,11 +71,11 @@ def stand_plan(
     the feet's centroid; the feet stay where they are.
     """
     h, th_x, th_y, th_z = xi[0], xi[1], xi[2], xi[3]
-    poly = support_polygon(q0, geom, ops)
+    poly = support_polygon(q0, robot.geometry, ops)
     roll0, pitch0, yaw0 = quat_to_rpy(q0[3], q0[4], q0[5], q0[6], ops)
     yaw1 = yaw0 + wrap_angle(poly.heading + th_z - yaw0, ops)
     R1 = rpy_to_matrix(th_x, th_y, yaw1, ops)
-    com = matvec(R1, com_offset_base())
+    com = matvec(R1, robot.com_offset_base)
     p1 = (poly.centroid_x - com[0], poly.centroid_y - com[1], poly.ground_z + h)
     p0 = (q0[0], q0[1], q0[2])
     duration = STAND_MIN_DURATION_S

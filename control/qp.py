@@ -38,9 +38,9 @@ import casadi as ca
 import numpy as np
 
 from control.compiled import CompiledFunction
-from control.errors import QPSolverError, UnknownChoiceError
 from control.feet import foot_terms
 from control.model import LegGeometry
+from mp_ompl.errors import SolverError, UnknownNameError
 
 #: Plugins accepted for the QP, with the options that silence them.
 SOLVER_OPTIONS: dict[str, dict] = {
@@ -250,7 +250,7 @@ def _build_function(
             opts,
         )
     except RuntimeError as exc:
-        raise QPSolverError(solver, str(exc).strip().splitlines()[-1]) from exc
+        raise SolverError(solver, str(exc).strip().splitlines()[-1]) from exc
 
     names = ["M", "nle", "q", "v", "stance", "ref", "foot_ref", "integral"]
     mx_in = [ca.MX.sym(n, s.sparsity()) for n, s in zip(names, inputs, strict=True)]
@@ -287,8 +287,8 @@ class InverseDynamicsQP:
         solver: a CasADi conic plugin among :data:`SOLVER_OPTIONS`.
 
     Raises:
-        UnknownChoiceError: solver not among the supported plugins.
-        QPSolverError: CasADi could not build the plugin.
+        UnknownNameError: solver not among the supported plugins.
+        SolverError: CasADi could not build the plugin.
     """
 
     def __init__(
@@ -300,7 +300,7 @@ class InverseDynamicsQP:
         solver: str = "daqp",
     ) -> None:
         if solver not in SOLVER_OPTIONS:
-            raise UnknownChoiceError("QP solver", solver, SOLVER_OPTIONS)
+            raise UnknownNameError("QP solver", solver, SOLVER_OPTIONS)
         self.solver_name = solver
         self.gains = gains or QPGains()
         self.tau_max = np.asarray(tau_max, dtype=float).copy()

@@ -8,12 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mp_ompl.errors import (
-    ArgumentCountError,
-    ArgumentOutOfRangeError,
-    InvalidStateError,
-    MalformedArgumentBoxError,
-)
+from mp_ompl.errors import ArgumentOutOfRangeError, DuplicateNameError, MalformedArrayError
 
 
 @dataclass(frozen=True)
@@ -26,7 +21,7 @@ class ArgumentBox:
         units: unit of each argument (``"m"``, ``"rad"``, ``"m/s"``; may be ``""``).
 
     Raises:
-        MalformedArgumentBoxError: lengths differ, a bound is not finite, low > high, or a
+        MalformedArrayError: lengths differ, a bound is not finite, low > high, or a
             name is empty, not an identifier or repeated.
     """
 
@@ -42,30 +37,29 @@ class ArgumentBox:
         object.__setattr__(self, "units", units)
         n = len(names)
         if not (len(self.low) == len(self.high) == len(units) == n):
-            raise MalformedArgumentBoxError(
-                "shape",
-                f"{n} names, {len(self.low)} lows, {len(self.high)} highs, "
-                f"{len(units)} units; all must be equal",
+            lengths = (n, len(self.low), len(self.high), len(units))
+            raise MalformedArrayError(
+                "argument box (names, low, high, units) lengths", lengths, "equal lengths"
             )
         try:
             low = tuple(float(v) for v in self.low)
             high = tuple(float(v) for v in self.high)
         except (TypeError, ValueError) as exc:
-            raise MalformedArgumentBoxError("bounds", f"not numbers ({exc})") from exc
+            raise MalformedArrayError(
+                "argument box bounds", (self.low, self.high), "numbers"
+            ) from exc
         object.__setattr__(self, "low", low)
         object.__setattr__(self, "high", high)
         for i, name in enumerate(names):
             if not isinstance(name, str) or not name.isidentifier():
-                raise MalformedArgumentBoxError(f"names[{i}]", f"{name!r} is not an identifier")
+                raise MalformedArrayError(f"argument names[{i}]", name, "Python identifiers")
             if not (math.isfinite(low[i]) and math.isfinite(high[i])):
-                raise MalformedArgumentBoxError(
-                    name, f"bounds [{low[i]}, {high[i]}] must be finite"
-                )
+                raise MalformedArrayError(f"{name} bounds", (low[i], high[i]), "finite values")
             if low[i] > high[i]:
-                raise MalformedArgumentBoxError(name, f"low={low[i]:g} > high={high[i]:g}")
+                raise MalformedArrayError(f"{name} bounds", (low[i], high[i]), "low <= high")
         if len(set(names)) != n:
             dup = next(x for x in names if names.count(x) > 1)
-            raise MalformedArgumentBoxError("names", f"{dup!r} appears more than once")
+            raise DuplicateNameError("argument", dup)
 
     @classmethod
     def from_dict(cls, spec: Mapping[str, tuple[float, float] | tuple[float, float, str]]):
@@ -73,7 +67,7 @@ class ArgumentBox:
         names, low, high, units = [], [], [], []
         for name, bounds in spec.items():
             if len(bounds) not in (2, 3):
-                raise MalformedArgumentBoxError(name, f"expected (low, high[, unit]), got {bounds}")
+                raise MalformedArrayError(f"{name} bounds", bounds, "(low, high[, unit])")
             names.append(name)
             low.append(bounds[0])
             high.append(bounds[1])
@@ -97,17 +91,19 @@ class ArgumentBox:
         """ξ as a float64 array (a,), verified to lie in Ξ.
 
         Raises:
-            ArgumentCountError: wrong number of values.
-            InvalidStateError: NaN/Inf among them.
+            MalformedArrayError: wrong number of values, or NaN/Inf among them.
             ArgumentOutOfRangeError: a value outside its interval (naming it).
         """
         arr = np.atleast_1d(np.array(xi, dtype=float)) if np.size(xi) else np.empty(0)
         if arr.shape != (self.dim,):
-            raise ArgumentCountError(primitive, int(arr.size), self.names)
+            names = ", ".join(self.names)
+            raise MalformedArrayError(
+                f"{primitive} argument count", int(arr.size), f"{{{self.dim}}} ({names})"
+            )
         for i, name in enumerate(self.names):
             v = float(arr[i])
             if not math.isfinite(v):
-                raise InvalidStateError(f"{primitive} argument {name}", f"{v} is not finite")
+                raise MalformedArrayError(f"{primitive}.{name}", v, "finite values")
             if not (self.low[i] <= v <= self.high[i]):
                 raise ArgumentOutOfRangeError(
                     primitive, name, v, self.low[i], self.high[i], self.units[i]
@@ -125,7 +121,7 @@ class ArgumentBox:
 
         for key in values:
             if key not in self.names:
-                raise UnknownNameError(f"argument of {primitive}", key, self.names or ("(none)",))
+                raise UnknownNameError(f"argument of {primitive}", key, self.names)
         xi = [
             float(values.get(n, 0.5 * (lo + hi)))
             for n, lo, hi in zip(self.names, self.low, self.high, strict=True)

@@ -10,10 +10,10 @@ import numpy as np
 
 from mp_ompl.cost import Cost
 from mp_ompl.errors import (
-    DuplicatePrimitiveError,
+    DuplicateNameError,
     InvalidParameterError,
+    MalformedArrayError,
     MpOmplError,
-    StateDimensionMismatchError,
     UnknownNameError,
 )
 from mp_ompl.primitive import MotionPrimitive
@@ -102,14 +102,14 @@ class MotionPrimitiveGraph:
             if not isinstance(p, MotionPrimitive):
                 raise InvalidParameterError("primitive", type(p).__name__, "MotionPrimitive")
             if p.name in seen:
-                raise DuplicatePrimitiveError(p.name)
+                raise DuplicateNameError("primitive", p.name)
             seen.add(p.name)
         n = primitives[0].state_dim
         for p in primitives[1:]:
             if p.state_dim != n:
-                raise StateDimensionMismatchError(f"primitive {p.name!r}", p.state_dim, n)
+                raise MalformedArrayError(f"{p.name}.state_dim", p.state_dim, f"{{{n}}}")
         if state_bounds.dim != n:
-            raise StateDimensionMismatchError("state_bounds", state_bounds.dim, n)
+            raise MalformedArrayError("state_bounds.dim", state_bounds.dim, f"{{{n}}}")
         self.primitives = primitives
         self.names = tuple(p.name for p in primitives)
         self._index = {name: i for i, name in enumerate(self.names)}

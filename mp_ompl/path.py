@@ -48,7 +48,7 @@ def rollout(graph: MotionPrimitiveGraph, x0: object, steps: Sequence[Step]) -> R
     """Compose the transfer functions of ``steps`` from ``x0``.
 
     Raises:
-        InvalidStateError, UnknownNameError, ArgumentOutOfRangeError: malformed input.
+        MalformedArrayError, UnknownNameError, ArgumentOutOfRangeError: malformed input.
     """
     x = check_state(x0, graph.state_dim, "x0")
     states = [x]

@@ -15,19 +15,16 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
 from mp_ompl.arguments import EMPTY, ArgumentBox
 from mp_ompl.convergence import ExponentialConvergence
-from mp_ompl.errors import InvalidParameterError, InvalidStateError, NoControlLawError
+from mp_ompl.errors import InvalidParameterError, MalformedArrayError, UnavailableError
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 from mp_ompl.sets.base import StateSet
 from mp_ompl.validation import check_finite_scalar, check_state
-
-#: ``k(x, xi, t) -> u``: a control-law handle (robot-specific shapes).
-ControlLaw = Callable[[np.ndarray, np.ndarray, float], np.ndarray]
 
 
 class MotionPrimitive(ABC):
@@ -47,7 +44,6 @@ class MotionPrimitive(ABC):
         deviation_weights: per-coordinate weights of the deviation norm d = ||W (x0 - x*)||
             used by Δt_min (None: all 1; 0 ignores a coordinate, e.g. a position that the
             primitive does not regulate).
-        control_law: optional k(x, ξ, t).
 
     Raises:
         InvalidParameterError: a malformed parameter (named in the message).
@@ -66,7 +62,6 @@ class MotionPrimitive(ABC):
         t0_range_s: tuple[float, float] = (0.0, 0.0),
         dt_extra_max_s: float = 1.0,
         deviation_weights: Sequence[float] | None = None,
-        control_law: ControlLaw | None = None,
     ) -> None:
         if not isinstance(name, str) or not name:
             raise InvalidParameterError("primitive name", name, "non-empty strings")
@@ -97,7 +92,6 @@ class MotionPrimitive(ABC):
                 )
             self.deviation_weights = w
         self._w_sq = self.deviation_weights**2
-        self._control_law = control_law
 
     # -- Definition 1 ---------------------------------------------------------------------
 
@@ -110,19 +104,15 @@ class MotionPrimitive(ABC):
         """Whether t0 is sampled (the setpoint depends on time)."""
         return self.t0_range_s[1] > self.t0_range_s[0]
 
-    @property
-    def has_control_law(self) -> bool:
-        return self._control_law is not None
+    def make_controller(self, **options: object) -> object:
+        """A fresh instance of this primitive's control law k(x, ξ, t), for execution.
 
-    def control(self, x: np.ndarray, xi: np.ndarray, t: float) -> np.ndarray:
-        """u = k(x, ξ, t).
+        Planning needs none: robot packages override this (e.g. ``control.primitives``).
 
         Raises:
-            NoControlLawError: the primitive was built without a control law.
+            UnavailableError: this primitive has no control law.
         """
-        if self._control_law is None:
-            raise NoControlLawError(self.name)
-        return self._control_law(x, xi, t)
+        raise UnavailableError(f"{self.name} control law", "the primitive defines none")
 
     # -- Proposition 1 ----------------------------------------------------------------------
 
@@ -153,8 +143,8 @@ class MotionPrimitive(ABC):
         """F(x0, ξ, t0, Δt) (n,) of Definition 2, with its inputs checked.
 
         Raises:
-            InvalidStateError: x0 malformed or not finite.
-            ArgumentOutOfRangeError / ArgumentCountError: ξ not in Ξ.
+            MalformedArrayError: x0 malformed or not finite.
+            ArgumentOutOfRangeError / MalformedArrayError: ξ not in Ξ.
             InvalidParameterError: t0 or Δt negative or not finite.
         """
         x = check_state(x0, self.state_dim, f"{self.name}: x0")
@@ -165,7 +155,7 @@ class MotionPrimitive(ABC):
         if out is None:
             return x
         if not np.all(np.isfinite(out)):
-            raise InvalidStateError(f"{self.name}: setpoint", f"not finite: {out}")
+            raise MalformedArrayError(f"{self.name}.setpoint", out, "finite values")
         return out
 
     def __repr__(self) -> str:

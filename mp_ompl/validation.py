@@ -6,25 +6,25 @@ import math
 
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError, InvalidStateError
+from mp_ompl.errors import InvalidParameterError, MalformedArrayError
 
 
 def check_state(x: object, dim: int, field: str = "state") -> np.ndarray:
     """A finite float64 copy of ``x`` with shape (dim,).
 
     Raises:
-        InvalidStateError: wrong shape, or NaN/Inf in it (naming the first bad entry).
+        MalformedArrayError: wrong shape, or NaN/Inf in it (naming the first bad entry).
     """
     try:
         arr = np.array(x, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise InvalidStateError(field, f"not a numeric vector ({exc})") from exc
+        raise MalformedArrayError(field, type(x).__name__, "numeric vectors") from exc
     if arr.shape != (dim,):
-        raise InvalidStateError(field, f"shape {arr.shape}, expected ({dim},)")
+        raise MalformedArrayError(f"{field}.shape", arr.shape, f"({dim},)")
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
         i = int(bad[0])
-        raise InvalidStateError(field, f"x[{i}]={arr[i]} is not finite")
+        raise MalformedArrayError(f"{field}[{i}]", float(arr[i]), "finite values")
     return arr
 
 

@@ -8,9 +8,9 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from control.errors import ControlInputError, ControllerNotResetError
-from control.model import NJ, NQ, NV, NX, A1Model, a1_model
+from control.model import Robot, default_robot
 from mp_ompl.arguments import EMPTY, ArgumentBox
+from mp_ompl.errors import MalformedArrayError, NotReadyError
 
 #: How far from 1 a quaternion's norm may be in a controller's input.
 QUAT_NORM_TOL = 1e-3
@@ -42,22 +42,28 @@ class Controller(ABC):
     fallback ``-damping · q̇`` (clipped) and counts it in :attr:`diagnostics`.
 
     Args:
-        model: the pinocchio A1 model (the shared one by default).
+        robot: the robot (:func:`control.model.default_robot`, the A1, by default).
         fallback_damping_nms: joint damping of the fallback command (N·m·s/rad).
     """
 
     #: Primitive name ("lie", "stand", "walk", "land").
     name: ClassVar[str]
-    #: Ξ of the primitive the controller implements.
-    args: ClassVar[ArgumentBox] = EMPTY
 
-    def __init__(self, model: A1Model | None = None, fallback_damping_nms: float = 2.0) -> None:
-        self.robot = model or a1_model()
+    @classmethod
+    def argument_box(cls, robot: Robot) -> ArgumentBox:
+        """Ξ of the primitive this controller implements, for ``robot`` (none by default)."""
+        return EMPTY
+
+    def __init__(self, robot: Robot | None = None, fallback_damping_nms: float = 2.0) -> None:
+        self.robot = robot or default_robot()
+        self.args = self.argument_box(self.robot)
         self.tau_max = self.robot.tau_max.copy()
         self._neg_tau_max = -self.tau_max
-        self._tau_clipped = np.zeros(NJ)
+        nj = self.robot.nj
+        self._nq, self._nv, self._nx = self.robot.nq, self.robot.nv, self.robot.nx
+        self._tau_clipped = np.zeros(nj)
         self.fallback_damping_nms = float(fallback_damping_nms)
-        self._tau = np.zeros(NJ)
+        self._tau = np.zeros(nj)
         self._ready = False
         self._ticks = 0
         self._qp_failures = 0
@@ -72,17 +78,17 @@ class Controller(ABC):
         """Start the primitive from state x0 = (q, v) (37,) with arguments ξ at time t0_s (s).
 
         Raises:
-            ControlInputError: x0 malformed (shape, NaN/Inf, quaternion norm) or t0_s not
-                finite.
-            mp_ompl.errors.ArgumentOutOfRangeError / ArgumentCountError: ξ not in Ξ.
+            MalformedArrayError: x0 malformed (shape, NaN/Inf, quaternion norm) or t0_s
+                not finite.
+            mp_ompl.errors.ArgumentOutOfRangeError / MalformedArrayError: ξ not in Ξ.
         """
         x = np.array(x0, dtype=float).reshape(-1)
-        if x.shape != (NX,):
-            raise ControlInputError("x0", f"shape {np.shape(x0)}, expected ({NX},)")
-        q, v = x[:NQ], x[NQ:]
+        if x.shape != (self._nx,):
+            raise MalformedArrayError("x0.shape", np.shape(x0), f"({self._nx},)")
+        q, v = x[: self._nq], x[self._nq :]
         self._check(q, v)
         if not np.isfinite(t0_s):
-            raise ControlInputError("t0_s", f"{t0_s} is not finite")
+            raise MalformedArrayError("t0_s", t0_s, "finite values")
         self.xi = self.args.check(xi, self.name)
         self.t0_s = float(t0_s)
         self._ticks = self._qp_failures = self._saturated = 0
@@ -95,17 +101,19 @@ class Controller(ABC):
         contacts (4,) bool (LEG_NAMES order) and time t_s (s).
 
         Raises:
-            ControllerNotResetError: before :meth:`reset`.
-            ControlInputError: q, v or contacts of the wrong shape, or q, v not finite.
+            NotReadyError: before :meth:`reset`.
+            MalformedArrayError: q, v or contacts of the wrong shape, or q, v not finite.
         """
         if not self._ready:
-            raise ControllerNotResetError(type(self).__name__)
-        if q.shape != (NQ,) or v.shape != (NV,):
-            raise ControlInputError("q, v", f"shapes {q.shape}, {v.shape}; expected (19,), (18,)")
+            raise NotReadyError(type(self).__name__, "reset(x0, xi, t0_s)")
+        if q.shape != (self._nq,):
+            raise MalformedArrayError("q.shape", q.shape, f"({self._nq},)")
+        if v.shape != (self._nv,):
+            raise MalformedArrayError("v.shape", v.shape, f"({self._nv},)")
         if not isinstance(contacts, np.ndarray) or contacts.dtype != bool:
             contacts = np.asarray(contacts, dtype=bool)
         if contacts.shape != (4,):
-            raise ControlInputError("contacts", f"shape {contacts.shape}, expected (4,) bool")
+            raise MalformedArrayError("contacts.shape", contacts.shape, "(4,) bool")
         # One dot product is finite exactly when every entry is (for |x| < 1e150): a few
         # µs cheaper than np.isfinite(...).all() on this machine.
         if not math.isfinite(float(q @ q) + float(v @ v)):
@@ -154,7 +162,7 @@ class Controller(ABC):
         for label, arr in (("q", q), ("v", v)):
             bad = np.flatnonzero(~np.isfinite(arr))
             if bad.size:
-                raise ControlInputError(f"{label}[{bad[0]}]", f"{arr[bad[0]]} is not finite")
+                raise MalformedArrayError(f"{label}[{bad[0]}]", float(arr[bad[0]]), "finite values")
         norm = float(np.linalg.norm(q[3:7]))
         if abs(norm - 1.0) > QUAT_NORM_TOL:
-            raise ControlInputError("q[3:7]", f"quaternion norm {norm:.6f}, expected 1 ± 1e-3")
+            raise MalformedArrayError("quaternion norm |q[3:7]|", norm, "[0.999, 1.001]")

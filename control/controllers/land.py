@@ -10,7 +10,7 @@ from control.controllers.base import Controller
 from control.dynamics import WholeBodyTerms
 from control.feet import foot_terms
 from control.kinematics import leg_forward
-from control.model import GRAVITY_MPS2, A1Model, LegGeometry
+from control.model import GRAVITY_MPS2, LegGeometry, Robot
 from mp_ompl.ops import CASADI
 
 #: Foot depth below the base origin while airborne (m): legs near the nominal stance.
@@ -46,7 +46,7 @@ class LandController(Controller):
     Args:
         kp_n_per_m: (3,) foot stiffness, world x, y, z (N/m).
         kd_ns_per_m: (3,) foot damping (N·s/m).
-        model, fallback_damping_nms: see :class:`Controller`.
+        robot, fallback_damping_nms: see :class:`Controller`.
     """
 
     name = "land"
@@ -55,10 +55,10 @@ class LandController(Controller):
         self,
         kp_n_per_m=(600.0, 600.0, 1200.0),
         kd_ns_per_m=(50.0, 50.0, 70.0),
-        model: A1Model | None = None,
+        robot: Robot | None = None,
         fallback_damping_nms: float = 2.0,
     ) -> None:
-        super().__init__(model, fallback_damping_nms)
+        super().__init__(robot, fallback_damping_nms)
         self.kp = np.asarray(kp_n_per_m, dtype=float)
         self.kd = np.asarray(kd_ns_per_m, dtype=float)
         self.terms = WholeBodyTerms(self.robot)

@@ -11,8 +11,7 @@ from control.compiled import CompiledFunction
 from control.controllers.base import Controller
 from control.dynamics import WholeBodyTerms
 from control.feet import foot_terms
-from control.model import GRAVITY_MPS2, A1Model, LegGeometry
-from control.poses import LIE_LEG_RAD, all_legs
+from control.model import GRAVITY_MPS2, LegGeometry, Robot
 from control.spline import cubic_basis
 from mp_ompl.ops import NUMPY, Ops, Scalar
 
@@ -21,12 +20,11 @@ LIE_JOINT_SPEED_RADPS = 1.5
 LIE_MIN_DURATION_S = 1.0
 
 
-def lie_duration_s(q0_joints: Sequence[Scalar], ops: Ops = NUMPY) -> Scalar:
-    """Duration (s) of Lie's spline from joints q0 (12,): the largest joint travel at
-    LIE_JOINT_SPEED_RADPS, at least LIE_MIN_DURATION_S (either backend)."""
-    goal = all_legs(LIE_LEG_RAD)
+def lie_duration_s(q0_joints: Sequence[Scalar], goal: Sequence[float], ops: Ops = NUMPY) -> Scalar:
+    """Duration (s) of Lie's spline from joints q0 to ``goal`` (nj,): the largest joint
+    travel at LIE_JOINT_SPEED_RADPS, at least LIE_MIN_DURATION_S (either backend)."""
     duration = LIE_MIN_DURATION_S
-    for i in range(12):
+    for i in range(len(goal)):
         duration = ops.fmax(duration, ops.fabs(q0_joints[i] - goal[i]) / LIE_JOINT_SPEED_RADPS)
     return duration
 
@@ -63,7 +61,7 @@ class LieController(Controller):
     Args:
         kp_nm_per_rad: joint stiffness (N·m/rad).
         kd_nms_per_rad: joint damping (N·m·s/rad).
-        model, fallback_damping_nms: see :class:`Controller`.
+        robot, fallback_damping_nms: see :class:`Controller`.
     """
 
     name = "lie"
@@ -72,13 +70,13 @@ class LieController(Controller):
         self,
         kp_nm_per_rad: float = 80.0,
         kd_nms_per_rad: float = 3.0,
-        model: A1Model | None = None,
+        robot: Robot | None = None,
         fallback_damping_nms: float = 2.0,
     ) -> None:
-        super().__init__(model, fallback_damping_nms)
+        super().__init__(robot, fallback_damping_nms)
         self.kp = float(kp_nm_per_rad)
         self.kd = float(kd_nms_per_rad)
-        self.q_goal = all_legs(LIE_LEG_RAD)
+        self.q_goal = self.robot.lie_joints()
         self._q0 = np.zeros(12)
         self._dq = np.zeros(12)
         self.duration_s = LIE_MIN_DURATION_S
@@ -91,7 +89,7 @@ class LieController(Controller):
         self._q0 = q0[7:].copy()
         # The profile starts at rest: a moving start (after a fall) would fling the legs.
         self._dq = self.q_goal - self._q0
-        self.duration_s = float(lie_duration_s(self._q0))
+        self.duration_s = float(lie_duration_s(self._q0, self.q_goal))
 
     def reference(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         """(q*, q̇*) (12,), (12,) at time t_s (s)."""

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from control.arguments import STAND_ARGS
 from control.controllers.base import Controller
 from control.controllers.trunk_tracking import TrunkTracker
 from control.kinematics import feet_world
-from control.model import FOOT_RADIUS_M, A1Model
+from control.model import Robot
 from control.plans import stand_plan
 from control.qp import QPGains
+from mp_ompl.arguments import ArgumentBox
 
 #: Stand's spline clock runs only while at least this many feet touch the ground, so a
 #: start with feet in the air (lying) first sets them down before rising.
@@ -31,20 +31,23 @@ class StandController(Controller):
     Args:
         gains: PD gains and QP weights (:class:`control.qp.QPGains` defaults).
         solver: CasADi conic plugin of the ID-QP.
-        model, fallback_damping_nms: see :class:`Controller`.
+        robot, fallback_damping_nms: see :class:`Controller`.
     """
 
     name = "stand"
-    args = STAND_ARGS
+
+    @classmethod
+    def argument_box(cls, robot: Robot) -> ArgumentBox:
+        return robot.stand_args
 
     def __init__(
         self,
         gains: QPGains | None = None,
         solver: str = "daqp",
-        model: A1Model | None = None,
+        robot: Robot | None = None,
         fallback_damping_nms: float = 2.0,
     ) -> None:
-        super().__init__(model, fallback_damping_nms)
+        super().__init__(robot, fallback_damping_nms)
         self.tracker = TrunkTracker(self.robot, gains, solver)
         self.plan = None
         self._clock_s = 0.0
@@ -53,7 +56,7 @@ class StandController(Controller):
         self._duration = 1.0
 
     def _reset(self, q0, v0, xi, t0_s) -> None:
-        plan = stand_plan(q0, xi, self.robot.geometry)
+        plan = stand_plan(q0, xi, self.robot)
         self.plan = plan
         self._p0 = tuple(float(c) for c in plan.p0)
         self._p1 = tuple(float(c) for c in plan.p1)
@@ -70,7 +73,7 @@ class StandController(Controller):
         foot_ref = tr.qp.foot_ref
         foot_ref.fill(0.0)
         foot_ref[:, 0:3] = feet_world(q0, self.robot.geometry)
-        foot_ref[:, 2] = ground + FOOT_RADIUS_M - FOOT_PRESS_DEPTH_M
+        foot_ref[:, 2] = ground + self.robot.foot_radius_m - FOOT_PRESS_DEPTH_M
 
     def _compute(self, q, v, contacts, t_s, out) -> bool:
         dt = min(max(t_s - self._t_prev, 0.0), 0.01)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from control.dynamics import WholeBodyTerms
-from control.model import GRAVITY_MPS2, A1Model
+from control.model import GRAVITY_MPS2, Robot
 from control.qp import InverseDynamicsQP, QPGains
 from control.spline import cubic_basis
 
@@ -30,7 +30,7 @@ class TrunkTracker:
 
     def __init__(
         self,
-        robot: A1Model,
+        robot: Robot,
         gains: QPGains | None = None,
         solver: str = "daqp",
         ki_lin_per_s3=(0.0, 0.0, 400.0),

@@ -8,21 +8,16 @@ import casadi as ca
 import numpy as np
 import pinocchio as pin
 
-from control.arguments import (
-    WALK_ARGS,
-    WALK_STEP_OFFSET_X_M,
-    WALK_STEP_OFFSET_Y_M,
-    WALK_SWING_HEIGHT_M,
-)
 from control.compiled import CompiledFunction
 from control.controllers.base import Controller
 from control.controllers.trunk_tracking import TrunkTracker
 from control.feet import foot_terms
 from control.kinematics import feet_world
-from control.model import FOOT_RADIUS_M, A1Model, LegGeometry
+from control.model import Robot
 from control.plans import support_polygon
 from control.qp import QPGains
 from control.spline import cubic_basis
+from mp_ompl.arguments import ArgumentBox
 
 #: Trot period (s); each diagonal pair stands for half of it and swings the other half.
 WALK_PERIOD_S = 0.3
@@ -62,24 +57,27 @@ class WalkController(Controller):
         gains: PD gains and QP weights (WALK_GAINS by default).
         solver: CasADi conic plugin of the ID-QP.
         period_s: trot period (s).
-        model, fallback_damping_nms: see :class:`Controller`.
+        robot, fallback_damping_nms: see :class:`Controller`.
     """
 
     name = "walk"
-    args = WALK_ARGS
+
+    @classmethod
+    def argument_box(cls, robot: Robot) -> ArgumentBox:
+        return robot.walk_args
 
     def __init__(
         self,
         gains: QPGains | None = None,
         solver: str = "daqp",
         period_s: float = WALK_PERIOD_S,
-        model: A1Model | None = None,
+        robot: Robot | None = None,
         fallback_damping_nms: float = 2.0,
     ) -> None:
-        super().__init__(model, fallback_damping_nms)
+        super().__init__(robot, fallback_damping_nms)
         self.tracker = TrunkTracker(self.robot, gains or WALK_GAINS, solver)
         self.period_s = float(period_s)
-        self._swing_fn = CompiledFunction(_swing_function(self.robot.geometry, 0.5 * self.period_s))
+        self._swing_fn = CompiledFunction(_swing_function(self.robot, 0.5 * self.period_s))
         self._sw_in, self._sw_out = self._swing_fn.inputs, self._swing_fn.outputs
         self._lift = self._sw_in["lift"].reshape(4, 3)  # a view: liftoffs go to the input
         self._stance = np.ones(4, dtype=bool)
@@ -89,6 +87,13 @@ class WalkController(Controller):
         self._yaw_ref = 0.0
         self._z0 = 0.0
         self._ground = 0.0
+        # A foot out of contact is pressed this far above the ground's level (m).
+        self._press_offset_m = self.robot.foot_radius_m - 2 * WALK_TOUCHDOWN_DEPTH_M
+
+    @property
+    def ground_z_m(self) -> float:
+        """Height of the ground under the feet at the last reset (m), which h is above."""
+        return self._ground
 
     def _reset(self, q0, v0, xi, t0_s) -> None:
         poly = support_polygon(q0, self.robot.geometry)
@@ -164,12 +169,12 @@ class WalkController(Controller):
             if 0.0 <= sw[i] < 1.0:
                 foot_ref[i] = targets[i]
             elif not stance[i]:
-                foot_ref[i, 2] = self._ground + FOOT_RADIUS_M - 2 * WALK_TOUCHDOWN_DEPTH_M
+                foot_ref[i, 2] = self._ground + self._press_offset_m
                 foot_ref[i, 3:] = 0.0
         return tr.solve(q, v, stance, dt, out)
 
 
-def _swing_function(geom: LegGeometry, half_s: float) -> ca.Function:
+def _swing_function(robot: Robot, half_s: float) -> ca.Function:
     """Raibert targets and swing arcs of all four feet as SX (see :class:`WalkController`).
 
     Inputs: q (19,), v (18,), sw_phase (4,) (clamped to [0, 1] inside), lift (12,)
@@ -177,8 +182,10 @@ def _swing_function(geom: LegGeometry, half_s: float) -> ca.Function:
     the yaw reference, ground (1,) height. Outputs: foot_ref (36,) = per foot p*, ṗ*, p̈*;
     foot_pos (12,) current foot positions (world, m).
     """
-    q = ca.SX.sym("q", 19)
-    v = ca.SX.sym("v", 18)
+    geom = robot.geometry
+    max_ox, max_oy = robot.params.walk_step_offset_m
+    q = ca.SX.sym("q", robot.nq)
+    v = ca.SX.sym("v", robot.nv)
     sw_phase = ca.SX.sym("sw_phase", 4)
     lift = ca.SX.sym("lift", 12)
     v_des = ca.SX.sym("v_des", 2)
@@ -201,17 +208,17 @@ def _swing_function(geom: LegGeometry, half_s: float) -> ca.Function:
         t_left = (1.0 - s) * half_s
         d = hip_v[0:2] * (t_left + 0.5 * half_s) + WALK_RAIBERT_GAIN_S * (v_world[0:2] - v_des)
         # step offsets bounded in the heading frame (the reach Ξ was derived for)
-        ox = ca.fmin(ca.fmax(cy * d[0] + sy * d[1], -WALK_STEP_OFFSET_X_M), WALK_STEP_OFFSET_X_M)
-        oy = ca.fmin(ca.fmax(-sy * d[0] + cy * d[1], -WALK_STEP_OFFSET_Y_M), WALK_STEP_OFFSET_Y_M)
+        ox = ca.fmin(ca.fmax(cy * d[0] + sy * d[1], -max_ox), max_ox)
+        oy = ca.fmin(ca.fmax(-sy * d[0] + cy * d[1], -max_oy), max_oy)
         td = ca.vertcat(
             hip[0] + cy * ox - sy * oy,
             hip[1] + sy * ox + cy * oy,
-            ground + FOOT_RADIUS_M - WALK_TOUCHDOWN_DEPTH_M,
+            ground + geom.foot_radius_m - WALK_TOUCHDOWN_DEPTH_M,
         )
         b, db, ddb, c, dc, ddc = swing_profile(s)
         lo = lift[3 * i : 3 * i + 3]
         delta = td - lo
-        lift_dir = ca.DM([0.0, 0.0, WALK_SWING_HEIGHT_M])
+        lift_dir = ca.DM([0.0, 0.0, robot.params.walk_swing_height_m])
         refs += [
             lo + b * delta + c * lift_dir,
             k1 * (db * delta + dc * lift_dir),

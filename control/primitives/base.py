@@ -23,8 +23,9 @@ from control.kinematics import (
     rpy_to_matrix,
     rpy_to_quat,
 )
-from control.model import FOOT_RADIUS_M, NQ, NX, A1Model, a1_model
+from control.model import Robot
 from mp_ompl.convergence import ExponentialConvergence
+from mp_ompl.errors import UnknownNameError
 from mp_ompl.ops import Ops, Scalar, Vector
 from mp_ompl.primitive import MotionPrimitive
 from mp_ompl.sets import Box, FunctionSet, Intersection, StateSet
@@ -33,6 +34,11 @@ from mp_ompl.sets import Box, FunctionSet, Intersection, StateSet
 CONTACT_TOL_M = 0.01
 #: Sharpness of the smooth min/max over feet (1/m): error of the soft min <= log(4)/k.
 SOFT_K_PER_M = 400.0
+
+
+def rms(e: np.ndarray) -> float:
+    """Root mean square of e (any shape)."""
+    return float(np.sqrt(np.mean(np.square(e))))
 
 
 def soft_min(values: Sequence[Scalar], ops: Ops, k: float = SOFT_K_PER_M) -> Scalar:
@@ -51,21 +57,23 @@ def soft_max(values: Sequence[Scalar], ops: Ops, k: float = SOFT_K_PER_M) -> Sca
     return -soft_min([-v for v in values], ops, k)
 
 
-def foot_clearances(x: Vector, ground_z_m: float, ops: Ops) -> list[Scalar]:
-    """Height (m) of each foot sphere's bottom above the ground plane, LEG_NAMES order."""
-    geom = a1_model().geometry
-    return [f[2] - FOOT_RADIUS_M - ground_z_m for f in feet_world(x, geom, ops)]
+def foot_clearances(robot: Robot, x: Vector, ground_z_m: float, ops: Ops) -> list[Scalar]:
+    """Height (m) of each foot sphere's bottom above the ground plane, leg order."""
+    geom = robot.geometry
+    return [f[2] - geom.foot_radius_m - ground_z_m for f in feet_world(x, geom, ops)]
 
 
-def limits_set(robot: A1Model) -> Box:
+def limits_set(robot: Robot) -> Box:
     """C_{q,q̇}: joint positions within the URDF's range, joint speeds within its limits."""
     low = np.concatenate([robot.q_min, -robot.dq_max])
     high = np.concatenate([robot.q_max, robot.dq_max])
-    dims = list(range(7, NQ)) + list(range(NQ + 6, NX))
+    dims = list(range(7, robot.nq)) + list(range(robot.nq + 6, robot.nx))
     return Box(low, high, dims)
 
 
-def contact_set(feet: str, ground_z_m: float, tol_m: float = CONTACT_TOL_M) -> FunctionSet:
+def contact_set(
+    robot: Robot, feet: str, ground_z_m: float, tol_m: float = CONTACT_TOL_M
+) -> FunctionSet:
     """Feet in contact, as smooth margins tol - clearance (m).
 
     ``feet``: ``"all"`` (4 margins, Stand), ``"any"`` (1 margin, at least one foot: Lie),
@@ -74,7 +82,7 @@ def contact_set(feet: str, ground_z_m: float, tol_m: float = CONTACT_TOL_M) -> F
     """
 
     def margins(x: Vector, xi: Vector, ops: Ops) -> Vector:
-        m = [tol_m - c for c in foot_clearances(x, ground_z_m, ops)]
+        m = [tol_m - c for c in foot_clearances(robot, x, ground_z_m, ops)]
         if feet == "all":
             return ops.vector(m)
         if feet == "any":
@@ -93,6 +101,7 @@ def tilt_cos(x: Vector) -> Scalar:
 
 
 def trunk_set(
+    robot: Robot,
     *,
     max_tilt_rad: float,
     max_speed_mps: float,
@@ -105,6 +114,7 @@ def trunk_set(
     """Trunk-state margins of a safe-RoA estimate: tilt, base speed (about an optional
     commanded velocity, base frame), angular speed, joint speeds, base height range."""
     cos_tilt = float(np.cos(max_tilt_rad))
+    NQ, NX = robot.nq, robot.nx
 
     def margins(x: Vector, xi: Vector, ops: Ops) -> Vector:
         vc = (0.0, 0.0, 0.0) if velocity_center is None else velocity_center(xi, ops)
@@ -142,13 +152,14 @@ def full_state(
 
 
 def joints_for_feet(
+    robot: Robot,
     pos: Sequence[Scalar],
     rpy: Sequence[Scalar],
     feet: Sequence[Sequence[Scalar]],
     ops: Ops,
 ) -> list[Scalar]:
     """Joint angles (12,) placing the feet (4 × 3, world) from the trunk pose."""
-    geom = a1_model().geometry
+    geom = robot.geometry
     R = rpy_to_matrix(rpy[0], rpy[1], rpy[2], ops)
     out: list[Scalar] = []
     for i in range(4):
@@ -158,9 +169,10 @@ def joints_for_feet(
 
 
 class A1Primitive(MotionPrimitive):
-    """A motion primitive of the A1 over x = (q, v) (37,), with its 1 kHz controller.
+    """A motion primitive of a quadruped over x = (q, v) (nx,), with its 1 kHz controller.
 
     Args:
+        robot: the robot (its model, limits, parameters); the sets are built for it.
         ground_z_m: height of the (flat) ground the sets and setpoints assume (m).
         Everything else: see :class:`mp_ompl.primitive.MotionPrimitive`.
     """
@@ -172,6 +184,7 @@ class A1Primitive(MotionPrimitive):
         self,
         name: str,
         *,
+        robot: Robot,
         ground_z_m: float = 0.0,
         safe_set: StateSet,
         safe_roa: StateSet,
@@ -180,11 +193,11 @@ class A1Primitive(MotionPrimitive):
         t0_range_s: tuple[float, float] = (0.0, 0.0),
     ) -> None:
         self.ground_z_m = float(ground_z_m)
-        self.robot = a1_model()
+        self.robot = robot
         super().__init__(
             name,
-            NX,
-            self.controller_class.args,
+            robot.nx,
+            self.controller_class.argument_box(robot),
             safe_set=safe_set,
             safe_roa=Intersection(safe_set, safe_roa),
             convergence=convergence,
@@ -192,6 +205,17 @@ class A1Primitive(MotionPrimitive):
             deviation_weights=deviation_weights,
         )
 
-    def make_controller(self, **options) -> Controller:
-        """A fresh controller for this primitive (options go to its constructor)."""
-        return self.controller_class(model=self.robot, **options)
+    #: Constructor options of the controller a caller may set (``"solver"``: the ID-QP's).
+    controller_options: ClassVar[tuple[str, ...]] = ()
+
+    def make_controller(self, **options: object) -> Controller:
+        """A fresh controller on this primitive's robot: its control law k(x, ξ, t).
+
+        Raises:
+            UnknownNameError: an option not in :attr:`controller_options`.
+        """
+        for key in options:
+            if key not in self.controller_options:
+                kind = f"{self.name} controller option"
+                raise UnknownNameError(kind, key, self.controller_options)
+        return self.controller_class(robot=self.robot, **options)

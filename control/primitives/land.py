@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from control.controllers.land import LAND_AIR_DEPTH_M, LAND_REST_DEPTH_M, LandController
-from control.kinematics import leg_inverse, matvec, quat_to_matrix, quat_to_rpy
-from control.model import FOOT_RADIUS_M, GRAVITY_MPS2, NQ, NX, a1_model
+from control.kinematics import leg_inverse, matvec, quat_to_matrix, quat_to_rpy, world_velocity_rows
+from control.model import GRAVITY_MPS2, Robot, default_robot
 from control.plans import ballistic_touchdown_s
-from control.primitives.base import A1Primitive, full_state, limits_set, trunk_set
+from control.primitives.base import A1Primitive, full_state, limits_set, rms, trunk_set
 from control.spline import cubic_hermite
 from mp_ompl.convergence import ExponentialConvergence
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
@@ -15,9 +17,9 @@ from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 _MIN_SINK_MPS = 0.1
 
 
-def land_joints(depth_m: float, ops: Ops) -> list[Scalar]:
+def land_joints(robot: Robot, depth_m: float, ops: Ops) -> list[Scalar]:
     """Joints (12,) with the feet under the thigh joints, depth_m below the base."""
-    geom = a1_model().geometry
+    geom = robot.geometry
     nominal = geom.nominal_feet_base
     out: list[Scalar] = []
     for i in range(4):
@@ -46,27 +48,36 @@ class LandPrimitive(A1Primitive):
 
     controller_class = LandController
 
-    def __init__(self, ground_z_m: float = 0.0) -> None:
+    def tracking_errors(self, xi, controller, t_s, q, v) -> dict[str, float]:
+        """speed (m/s, the body's: Land's goal is rest)."""
+        return {"speed": rms(np.linalg.norm(world_velocity_rows(q, v), axis=1))}
+
+    def __init__(self, ground_z_m: float = 0.0, robot: Robot | None = None) -> None:
+        robot = robot or default_robot()
         super().__init__(
             "land",
+            robot=robot,
             ground_z_m=ground_z_m,
-            safe_set=limits_set(a1_model()),
+            safe_set=limits_set(robot),
             safe_roa=trunk_set(
+                robot,
                 max_tilt_rad=0.3,
                 max_speed_mps=3.0,
                 max_omega_radps=1.0,
                 max_joint_speed_radps=8.0,
             ),
             convergence=ExponentialConvergence(m=3.0, alpha_per_s=3.0, epsilon=0.02),
-            deviation_weights=[0.0, 0.0] + [1.0] * (NX - 2),
+            deviation_weights=[0.0, 0.0] + [1.0] * (robot.nx - 2),
         )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
+        NQ = self.robot.nq
         R0 = quat_to_matrix(x0[3], x0[4], x0[5], x0[6])
         v0 = matvec(R0, (x0[NQ], x0[NQ + 1], x0[NQ + 2]))
         roll0, pitch0, yaw0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
-        z_td = self.ground_z_m + FOOT_RADIUS_M + LAND_AIR_DEPTH_M
-        z_rest = self.ground_z_m + FOOT_RADIUS_M + LAND_REST_DEPTH_M
+        foot_r = self.robot.foot_radius_m
+        z_td = self.ground_z_m + foot_r + LAND_AIR_DEPTH_M
+        z_rest = self.ground_z_m + foot_r + LAND_REST_DEPTH_M
         t_td = ballistic_touchdown_s(x0[2], v0[2], z_td, ops)
         tf = ops.fmin(t, t_td)
         g = GRAVITY_MPS2
@@ -92,7 +103,8 @@ class LandPrimitive(A1Primitive):
                 p_st, v_st = sink_z.pos, sink_z.vel
             pos.append(ops.if_else(flying, p_fly, p_st))
             vel.append(ops.if_else(flying, v_fly, v_st))
-        air, rest = land_joints(LAND_AIR_DEPTH_M, ops), land_joints(LAND_REST_DEPTH_M, ops)
+        air = land_joints(self.robot, LAND_AIR_DEPTH_M, ops)
+        rest = land_joints(self.robot, LAND_REST_DEPTH_M, ops)
         joints = [ops.if_else(flying, a, b) for a, b in zip(air, rest, strict=True)]
         rpy = (ops.if_else(flying, roll0, 0.0), ops.if_else(flying, pitch0, 0.0), yaw0)
         return full_state(pos, vel, rpy, (0.0, 0.0, 0.0), joints, [0.0] * 12, ops)

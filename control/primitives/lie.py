@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from control.controllers.lie import LieController, lie_duration_s
 from control.kinematics import feet_base, quat_to_rpy
-from control.model import FOOT_RADIUS_M, NX, a1_model
-from control.poses import LIE_LEG_RAD, all_legs
+from control.model import Robot, default_robot
 from control.primitives.base import (
     A1Primitive,
     contact_set,
     full_state,
     limits_set,
+    rms,
     trunk_set,
 )
 from control.spline import cubic_hermite
@@ -19,14 +19,14 @@ from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 from mp_ompl.sets import Intersection
 
 
-def lie_height_m() -> float:
+def lie_height_m(robot: Robot) -> float:
     """Base height (m) above the ground in the lying pose, level, lowest foot touching."""
-    feet = feet_base(all_legs(LIE_LEG_RAD), a1_model().geometry)
-    return FOOT_RADIUS_M - min(float(f[2]) for f in feet)
+    feet = feet_base(robot.lie_joints(), robot.geometry)
+    return robot.foot_radius_m - min(float(f[2]) for f in feet)
 
 
 class LiePrimitive(A1Primitive):
-    """Lie: rest low on folded legs (:data:`control.poses.LIE_LEG_RAD`).
+    """Lie: rest low on folded legs (``robot.params.lie_leg_rad``).
 
     Setpoint: the joints follow the controller's cubic from x0's joints to the lying pose;
     the trunk keeps x0's planar position and yaw and levels out at :func:`lie_height_m`
@@ -43,26 +43,34 @@ class LiePrimitive(A1Primitive):
 
     controller_class = LieController
 
-    def __init__(self, ground_z_m: float = 0.0) -> None:
-        self._h_lie = lie_height_m()
+    def tracking_errors(self, xi, controller, t_s, q, v) -> dict[str, float]:
+        """joints (rad, to the lying pose)."""
+        return {"joints": rms(q[:, 7:] - controller.q_goal)}
+
+    def __init__(self, ground_z_m: float = 0.0, robot: Robot | None = None) -> None:
+        robot = robot or default_robot()
+        self._h_lie = lie_height_m(robot)
+        self._goal = tuple(float(g) for g in robot.lie_joints())
         super().__init__(
             "lie",
+            robot=robot,
             ground_z_m=ground_z_m,
-            safe_set=Intersection(limits_set(a1_model()), contact_set("any", ground_z_m)),
+            safe_set=Intersection(limits_set(robot), contact_set(robot, "any", ground_z_m)),
             safe_roa=trunk_set(
+                robot,
                 max_tilt_rad=0.5,
                 max_speed_mps=1.0,
                 max_omega_radps=2.0,
                 max_joint_speed_radps=8.0,
             ),
             convergence=ExponentialConvergence(m=2.0, alpha_per_s=2.0, epsilon=0.02),
-            deviation_weights=[0.0, 0.0] + [1.0] * (NX - 2),
+            deviation_weights=[0.0, 0.0] + [1.0] * (robot.nx - 2),
         )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
-        goal = all_legs(LIE_LEG_RAD)
-        q0j = [x0[7 + i] for i in range(12)]
-        T = lie_duration_s(q0j, ops)
+        goal = self._goal
+        q0j = [x0[7 + i] for i in range(len(goal))]
+        T = lie_duration_s(q0j, goal, ops)
         joints, joint_vel = [], []
         for i in range(12):
             s = cubic_hermite(q0j[i], 0.0, float(goal[i]), 0.0, T, t, ops)

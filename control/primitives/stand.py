@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from control.controllers.stand import StandController
-from control.kinematics import feet_world
-from control.model import a1_model
+from control.kinematics import feet_world, rpy_rows
+from control.model import Robot, default_robot
 from control.plans import stand_plan
 from control.primitives.base import (
     A1Primitive,
@@ -12,6 +14,7 @@ from control.primitives.base import (
     full_state,
     joints_for_feet,
     limits_set,
+    rms,
     trunk_set,
 )
 from control.spline import cubic_hermite
@@ -42,13 +45,30 @@ class StandPrimitive(A1Primitive):
     """
 
     controller_class = StandController
+    controller_options = ("solver",)
 
-    def __init__(self, ground_z_m: float = 0.0) -> None:
+    def tracking_errors(self, xi, controller, t_s, q, v) -> dict[str, float]:
+        """h (m, above the ground the plan assumed), θx, θy, θz (rad, θz about the plan's)."""
+        rpy = rpy_rows(q)
+        yaw_goal = float(controller.plan.rpy1[2])
+        ground = float(controller.plan.p1[2]) - float(xi[0])
+        dyaw = np.angle(np.exp(1j * (rpy[:, 2] - yaw_goal)))
+        return {
+            "h": rms(q[:, 2] - ground - xi[0]),
+            "theta_x": rms(rpy[:, 0] - xi[1]),
+            "theta_y": rms(rpy[:, 1] - xi[2]),
+            "theta_z": rms(dyaw),
+        }
+
+    def __init__(self, ground_z_m: float = 0.0, robot: Robot | None = None) -> None:
+        robot = robot or default_robot()
         super().__init__(
             "stand",
+            robot=robot,
             ground_z_m=ground_z_m,
-            safe_set=Intersection(limits_set(a1_model()), contact_set("all", ground_z_m)),
+            safe_set=Intersection(limits_set(robot), contact_set(robot, "all", ground_z_m)),
             safe_roa=trunk_set(
+                robot,
                 max_tilt_rad=0.3,
                 max_speed_mps=0.5,
                 max_omega_radps=1.5,
@@ -72,12 +92,12 @@ class StandPrimitive(A1Primitive):
         return p, v, rpy, rpy_rate
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
-        geom = a1_model().geometry
-        plan = stand_plan(x0, xi, geom, ops)
+        geom = self.robot.geometry
+        plan = stand_plan(x0, xi, self.robot, ops)
         feet = feet_world(x0, geom, ops)
         p, v, rpy, rpy_rate = self._pose(plan, t, ops)
-        joints = joints_for_feet(p, rpy, feet, ops)
+        joints = joints_for_feet(self.robot, p, rpy, feet, ops)
         p2, _, rpy2, _ = self._pose(plan, t + JOINT_VEL_FD_S, ops)
-        joints2 = joints_for_feet(p2, rpy2, feet, ops)
+        joints2 = joints_for_feet(self.robot, p2, rpy2, feet, ops)
         joint_vel = [(b - a) / JOINT_VEL_FD_S for a, b in zip(joints, joints2, strict=True)]
         return full_state(p, v, rpy, rpy_rate, joints, joint_vel, ops)

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from control.controllers.walk import WALK_RAMP_S, WalkController
-from control.kinematics import leg_inverse, quat_to_rpy
-from control.model import FOOT_RADIUS_M, NQ, NX, a1_model
+from control.kinematics import leg_inverse, quat_to_rpy, rpy_rows, world_velocity_rows
+from control.model import Robot, default_robot
 from control.plans import support_polygon
 from control.primitives.base import (
     A1Primitive,
     contact_set,
     full_state,
     limits_set,
+    rms,
     trunk_set,
 )
 from control.spline import cubic_hermite
@@ -26,13 +29,14 @@ def sinc(u: Scalar, ops: Ops) -> Scalar:
     return ops.if_else(small, 1.0 - u * u / 6.0, ops.sin(safe) / safe)
 
 
-def walk_joints(h: Scalar, ops: Ops) -> list[Scalar]:
+def walk_joints(robot: Robot, h: Scalar, ops: Ops) -> list[Scalar]:
     """Joints (12,) with the feet under the thigh joints, trunk level at height h (m)."""
-    geom = a1_model().geometry
+    geom = robot.geometry
     nominal = geom.nominal_feet_base
     out: list[Scalar] = []
     for i in range(4):
-        out.extend(leg_inverse(i, (nominal[i, 0], nominal[i, 1], FOOT_RADIUS_M - h), geom, ops))
+        foot = (nominal[i, 0], nominal[i, 1], geom.foot_radius_m - h)
+        out.extend(leg_inverse(i, foot, geom, ops))
     return out
 
 
@@ -56,18 +60,37 @@ class WalkPrimitive(A1Primitive):
     """
 
     controller_class = WalkController
+    controller_options = ("solver",)
 
-    def __init__(self, ground_z_m: float = 0.0) -> None:
-        h_lo, h_hi = WalkController.args.low[0], WalkController.args.high[0]
-        weights = [0.0] * NX
+    def tracking_errors(self, xi, controller, t_s, q, v) -> dict[str, float]:
+        """h (m, above the controller's ground), vx, vy (m/s, heading frame), wz (rad/s)."""
+        rpy = rpy_rows(q)
+        cy, sy = np.cos(rpy[:, 2]), np.sin(rpy[:, 2])
+        v_world = world_velocity_rows(q, v)
+        v_head_x = cy * v_world[:, 0] + sy * v_world[:, 1]
+        v_head_y = -sy * v_world[:, 0] + cy * v_world[:, 1]
+        yaw_rate = np.gradient(np.unwrap(rpy[:, 2]), t_s)
+        return {
+            "h": rms(q[:, 2] - controller.ground_z_m - xi[0]),
+            "vx": rms(v_head_x - xi[1]),
+            "vy": rms(v_head_y - xi[2]),
+            "wz": rms(yaw_rate - xi[3]),
+        }
+
+    def __init__(self, ground_z_m: float = 0.0, robot: Robot | None = None) -> None:
+        robot = robot or default_robot()
+        h_lo, h_hi = robot.walk_args.low[0], robot.walk_args.high[0]
+        weights = [0.0] * robot.nx
         weights[2] = 1.0
-        for i in range(NQ, NQ + 6):
+        for i in range(robot.nq, robot.nq + 6):
             weights[i] = 1.0
         super().__init__(
             "walk",
+            robot=robot,
             ground_z_m=ground_z_m,
-            safe_set=Intersection(limits_set(a1_model()), contact_set("pair", ground_z_m)),
+            safe_set=Intersection(limits_set(robot), contact_set(robot, "pair", ground_z_m)),
             safe_roa=trunk_set(
+                robot,
                 max_tilt_rad=0.2,
                 max_speed_mps=0.3,
                 max_omega_radps=1.0,
@@ -90,11 +113,11 @@ class WalkPrimitive(A1Primitive):
         x = x0[0] + vx * ic - vy * is_
         y = x0[1] + vx * is_ + vy * ic
         yaw = yaw0 + wz * t
-        ground = support_polygon(x0, a1_model().geometry, ops).ground_z
+        ground = support_polygon(x0, self.robot.geometry, ops).ground_z
         z = cubic_hermite(x0[2], 0.0, ground + h, 0.0, WALK_RAMP_S, t, ops)
         cy, sy = ops.cos(yaw), ops.sin(yaw)
         vel = (cy * vx - sy * vy, sy * vx + cy * vy, z.vel)
-        joints = walk_joints(h, ops)
+        joints = walk_joints(self.robot, h, ops)
         return full_state(
             (x, y, z.pos), vel, (0.0, 0.0, yaw), (0.0, 0.0, wz), joints, [0.0] * 12, ops
         )

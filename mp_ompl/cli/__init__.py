@@ -1,5 +1,8 @@
 """The ``mp-ompl`` console script.
 
+Subcommands are plugins: each package of the distribution (or any other installed
+distribution) declares its subcommand modules under the entry-point group
+``mp_ompl.subcommands`` (``pyproject.toml``), so this module names no package above it.
 Each subcommand lives in the package it belongs to and exposes two names:
 ``register(subparsers)``, which adds its parser and sets ``run`` (``args -> exit code``)
 as the parser default, and ``ERRORS``, the tuple of exception types that are the
@@ -12,12 +15,25 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import importlib.metadata
 import os
 import sys
 from collections.abc import Sequence
 
+#: Entry-point group of the subcommand modules.
+ENTRY_POINT_GROUP = "mp_ompl.subcommands"
+
+
+def discover_subcommands() -> tuple[str, ...]:
+    """Modules declared under :data:`ENTRY_POINT_GROUP`, ordered by subcommand name; this
+    package's own ``plan`` alone when the distribution's metadata is not installed."""
+    points = importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)
+    found = tuple(dict.fromkeys(p.value for p in sorted(points, key=lambda p: p.name)))
+    return found or ("mp_ompl.cli.plan",)
+
+
 #: Modules providing subcommands, in the order ``--help`` lists them.
-SUBCOMMAND_MODULES: tuple[str, ...] = ("mp_ompl.cli.plan", "sim.cli", "control.cli")
+SUBCOMMAND_MODULES: tuple[str, ...] = discover_subcommands()
 
 EXIT_USAGE = 2
 

@@ -12,11 +12,9 @@ from control.controllers.land import LandController
 from control.controllers.lie import LieController
 from control.controllers.stand import StandController
 from control.controllers.walk import WalkController
-from control.errors import ControlInputError, ControllerNotResetError
-from control.model import A1Model, a1_model
-from control.poses import STAND_LEG_RAD, all_legs
+from control.model import Robot, default_robot
 from control.qp import QPGains
-from mp_ompl.errors import ArgumentCountError, ArgumentOutOfRangeError
+from mp_ompl.errors import ArgumentOutOfRangeError, MalformedArrayError, NotReadyError
 
 CONTROLLERS = {
     "lie": (LieController, ()),
@@ -27,9 +25,9 @@ CONTROLLERS = {
 
 
 def _standing_x() -> np.ndarray:
-    q = pin.neutral(a1_model().model)
+    q = pin.neutral(default_robot().model)
     q[2] = 0.2686
-    q[7:] = all_legs(STAND_LEG_RAD)
+    q[7:] = default_robot().stand_joints()
     return np.concatenate([q, np.zeros(18)])
 
 
@@ -40,7 +38,7 @@ def test_torques_finite_and_within_limits_on_perturbed_states(name):
     rng = np.random.default_rng(7)
     x0 = _standing_x()
     ctrl.reset(x0, xi, 0.0)
-    robot = a1_model()
+    robot = default_robot()
     for k in range(50):
         x = x0.copy()
         x[7:19] += rng.normal(scale=0.1, size=12)
@@ -56,28 +54,28 @@ def test_torques_finite_and_within_limits_on_perturbed_states(name):
 
 
 def test_compute_before_reset_raises():
-    with pytest.raises(ControllerNotResetError, match="reset"):
+    with pytest.raises(NotReadyError, match="reset"):
         StandController().compute(np.zeros(19), np.zeros(18), np.ones(4, bool), 0.0)
 
 
 def test_bad_state_raises_with_the_field():
     ctrl = LieController()
-    with pytest.raises(ControlInputError, match=r"x0: shape \(36,\), expected \(37,\)"):
+    with pytest.raises(MalformedArrayError, match=r"^x0\.shape=\(36,\) not in \(37,\)$"):
         ctrl.reset(np.zeros(36))
     x = _standing_x()
     x[20] = np.nan
-    with pytest.raises(ControlInputError, match=r"v\[1\]: nan is not finite"):
+    with pytest.raises(MalformedArrayError, match=r"^v\[1\]=nan not in finite values$"):
         ctrl.reset(x)
     x = _standing_x()
     x[6] = 0.5
-    with pytest.raises(ControlInputError, match="quaternion norm"):
+    with pytest.raises(MalformedArrayError, match="quaternion norm"):
         ctrl.reset(x)
     ctrl.reset(_standing_x())
     q = _standing_x()[:19]
     q[0] = np.inf
-    with pytest.raises(ControlInputError, match=r"q\[0\]: inf is not finite"):
+    with pytest.raises(MalformedArrayError, match=r"^q\[0\]=inf not in finite values$"):
         ctrl.compute(q, np.zeros(18), np.ones(4, bool), 0.0)
-    with pytest.raises(ControlInputError, match=r"contacts: shape \(3,\), expected \(4,\)"):
+    with pytest.raises(MalformedArrayError, match=r"^contacts\.shape=\(3,\) not in \(4,\) bool$"):
         ctrl.compute(_standing_x()[:19], np.zeros(18), [True, True, True], 0.0)
     # a list of flags is accepted
     tau = ctrl.compute(_standing_x()[:19], np.zeros(18), [1, 1, 1, 1], 0.0)
@@ -86,21 +84,21 @@ def test_bad_state_raises_with_the_field():
 
 def test_arguments_outside_xi_raise_with_the_range():
     ctrl = StandController()
-    lo, hi = StandController.args.low[0], StandController.args.high[0]
+    lo, hi = default_robot().stand_args.low[0], default_robot().stand_args.high[0]
     with pytest.raises(
-        ArgumentOutOfRangeError, match=rf"stand: h=0.42 not in \[{lo:g}, {hi:g}\] m"
+        ArgumentOutOfRangeError, match=rf"^stand\.h=0\.42 not in \[{lo:g}, {hi:g}\] m"
     ):
         ctrl.reset(_standing_x(), (0.42, 0.0, 0.0, 0.0))
-    with pytest.raises(ArgumentCountError):
+    with pytest.raises(MalformedArrayError):
         ctrl.reset(_standing_x(), (0.25,))
-    with pytest.raises(ArgumentOutOfRangeError, match="walk: vx=3 not in"):
+    with pytest.raises(ArgumentOutOfRangeError, match=r"^walk\.vx=3 not in"):
         WalkController().reset(_standing_x(), (0.25, 3.0, 0.0, 0.0))
 
 
 def test_qp_failure_sends_the_damping_fallback_and_is_counted():
-    weak = A1Model()
+    weak = Robot()
     weak.tau_max = np.full(12, 0.01)  # 0.01 N·m cannot press each foot with 60 N
-    ctrl = StandController(QPGains(fz_min_n=60.0), model=weak, fallback_damping_nms=2.0)
+    ctrl = StandController(QPGains(fz_min_n=60.0), robot=weak, fallback_damping_nms=2.0)
     x0 = _standing_x()
     ctrl.reset(x0, (0.25, 0.0, 0.0, 0.0))
     v = np.zeros(18)

@@ -6,11 +6,11 @@ import numpy as np
 import pinocchio as pin
 
 from control.feet import foot_terms_function
-from control.model import a1_model
+from control.model import default_robot
 
 
 def test_foot_terms_match_pinocchio():
-    robot = a1_model()
+    robot = default_robot()
     fn = foot_terms_function(robot.geometry)
     data = robot.create_data()
     rng = np.random.default_rng(5)

@@ -8,13 +8,13 @@ import pinocchio as pin
 import pytest
 
 from control import kinematics as kin
-from control.model import a1_model
+from control.model import default_robot
 from mp_ompl.ops import CASADI
 
 
 @pytest.fixture(scope="module")
 def robot():
-    return a1_model()
+    return default_robot()
 
 
 def _random_q(robot, rng: np.random.Generator, thigh_max: float = np.pi - 0.1) -> np.ndarray:

@@ -7,14 +7,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from control.arguments import (
-    STAND_ARGS,
-    WALK_ARGS,
-    pose_feasible,
-    stand_height_range_m,
-)
+from control.arguments import pose_feasible, stand_height_range_m
 from control.kinematics import feet_world
-from control.model import FOOT_RADIUS_M, a1_model
+from control.model import default_robot
 from control.primitives import PRIMITIVES, LandPrimitive, LiePrimitive, StandPrimitive
 from control.primitives.lie import lie_height_m
 from mp_ompl import CASADI, MotionPrimitive
@@ -41,23 +36,23 @@ def test_every_primitive_is_a_motion_primitive(primitives):
     for name, p in primitives.items():
         assert isinstance(p, MotionPrimitive)
         assert p.name == name and p.state_dim == 37
-    assert STAND_ARGS.names == ("h", "theta_x", "theta_y", "theta_z")
-    assert WALK_ARGS.names == ("h", "vx", "vy", "wz")
+    assert default_robot().stand_args.names == ("h", "theta_x", "theta_y", "theta_z")
+    assert default_robot().walk_args.names == ("h", "vx", "vy", "wz")
 
 
 def test_stand_height_bounds_are_the_kinematic_limits():
     """Inside at the bounds, outside 5 mm beyond, at the worst attitude corner."""
-    robot = a1_model()
+    robot = default_robot()
     geom = robot.geometry
     feet = np.zeros((4, 3))
     feet[:, :2] = geom.nominal_feet_base
-    feet[:, 2] = FOOT_RADIUS_M
-    lo, hi = stand_height_range_m()
+    feet[:, 2] = default_robot().foot_radius_m
+    lo, hi = stand_height_range_m(default_robot())
     corners = [(r, p, y) for r in (-0.2, 0.2) for p in (-0.22, 0.22) for y in (-0.2, 0.2)]
 
     def ok(h):
         base = np.array([0.0, 0.0, h])
-        return all(pose_feasible(geom, robot.q_min, robot.q_max, base, c, feet) for c in corners)
+        return all(pose_feasible(robot, base, c, feet) for c in corners)
 
     assert ok(lo) and ok(hi) and ok(0.5 * (lo + hi))
     assert not ok(lo - 0.005) and not ok(hi + 0.005)
@@ -70,7 +65,7 @@ def test_stand_setpoint_reaches_the_goal(primitives):
     xi = XI["stand"]
     np.testing.assert_allclose(p.setpoint(x0, xi, 0.0)[:19], x0[:19], atol=1e-9)
     x_end = p.setpoint(x0, xi, 10.0)
-    robot = a1_model()
+    robot = default_robot()
     R = pin.Quaternion(x_end[3:7]).toRotationMatrix()
     rpy = pin.rpy.matrixToRpy(R)
     np.testing.assert_allclose(rpy, xi[1:], atol=1e-9)  # the feet's heading is 0 here
@@ -82,7 +77,7 @@ def test_stand_setpoint_reaches_the_goal(primitives):
         np.testing.assert_allclose(data.oMf[int(fid)].translation, feet0[i], atol=1e-9)
     # height above the ground under the feet, CoM over their centroid (within the constant
     # CoM offset's approximation, a few mm)
-    ground = feet0[:, 2].mean() - FOOT_RADIUS_M
+    ground = feet0[:, 2].mean() - default_robot().foot_radius_m
     assert x_end[2] - ground == pytest.approx(xi[0], abs=1e-12)
     com = pin.centerOfMass(robot.model, data, x_end[:19])
     assert np.linalg.norm(com[:2] - feet0[:, :2].mean(axis=0)) < 0.005
@@ -92,9 +87,9 @@ def test_stand_setpoint_reaches_the_goal(primitives):
 def test_lie_setpoint_ends_lying(primitives):
     p: LiePrimitive = primitives["lie"]
     x_end = p.setpoint(_x(standing_state()), XI["lie"], 10.0)
-    assert x_end[2] == pytest.approx(lie_height_m())
-    feet = np.array(feet_world(x_end, a1_model().geometry))
-    assert feet[:, 2].min() - FOOT_RADIUS_M == pytest.approx(0.0, abs=1e-12)
+    assert x_end[2] == pytest.approx(lie_height_m(default_robot()))
+    feet = np.array(feet_world(x_end, default_robot().geometry))
+    assert feet[:, 2].min() - default_robot().foot_radius_m == pytest.approx(0.0, abs=1e-12)
     assert p.safe_set.contains(x_end, XI["lie"])
 
 

@@ -7,15 +7,14 @@ import pinocchio as pin
 import pytest
 
 from control.dynamics import WholeBodyTerms
-from control.model import GRAVITY_MPS2, a1_model
-from control.poses import STAND_LEG_RAD, all_legs
+from control.model import GRAVITY_MPS2, default_robot
 from control.qp import FEASIBILITY_TOL_SQ, SOLVER_OPTIONS, InverseDynamicsQP, QPGains
 
 
 def _standing():
-    q = pin.neutral(a1_model().model)
+    q = pin.neutral(default_robot().model)
     q[2] = 0.2686
-    q[7:] = all_legs(STAND_LEG_RAD)
+    q[7:] = default_robot().stand_joints()
     return q, np.zeros(18)
 
 
@@ -30,7 +29,7 @@ def _load(qp: InverseDynamicsQP, terms: WholeBodyTerms, q, v, stance) -> None:
 
 @pytest.mark.parametrize("solver", ["daqp", "qpoases", "osqp"])
 def test_standing_solution_satisfies_dynamics_and_constraints(solver):
-    robot = a1_model()
+    robot = default_robot()
     qp = InverseDynamicsQP(
         robot.tau_max, robot.mass_kg * GRAVITY_MPS2, robot.geometry, solver=solver
     )
@@ -55,7 +54,7 @@ def test_standing_solution_satisfies_dynamics_and_constraints(solver):
 
 
 def test_swing_feet_carry_no_force():
-    robot = a1_model()
+    robot = default_robot()
     qp = InverseDynamicsQP(robot.tau_max, robot.mass_kg * GRAVITY_MPS2, robot.geometry)
     terms = WholeBodyTerms(robot)
     q, v = _standing()
@@ -70,7 +69,7 @@ def test_swing_feet_carry_no_force():
 
 def test_infeasible_problem_is_reported():
     """0.01 N·m motors cannot press each foot with 60 N: no feasible point exists."""
-    robot = a1_model()
+    robot = default_robot()
     weak = np.full(12, 0.01)
     gains = QPGains(fz_min_n=60.0)
     qp = InverseDynamicsQP(weak, robot.mass_kg * GRAVITY_MPS2, robot.geometry, gains=gains)
@@ -82,6 +81,6 @@ def test_infeasible_problem_is_reported():
 
 
 def test_every_listed_solver_builds():
-    robot = a1_model()
+    robot = default_robot()
     for solver in SOLVER_OPTIONS:
         InverseDynamicsQP(robot.tau_max, 100.0, robot.geometry, solver=solver)

@@ -252,7 +252,9 @@ def test_read_buffers_are_reused_and_state_copies_are_not(sim_flat: A1Sim) -> No
 def test_divergence_raises_instead_of_silently_resetting() -> None:
     sim = A1Sim("flat", 0, initial_state=airborne_state(height_m=1.0))
     sim.data.qvel[6] = 1e12  # beyond MuJoCo's 1e10 sanity bound
-    with pytest.raises(PhysicsDivergedError, match=r"^mujoco: simulation diverged at t=0\.0010 s \(mjWARN_"):
+    with pytest.raises(
+        PhysicsDivergedError, match=r"^mujoco: simulation diverged at t=0\.0010 s \(mjWARN_"
+    ):
         sim.step_passive()
     assert sim.mujoco_warnings >= 1
     assert sim.time_s > 0.0  # the diverged state is kept, not reset to t = 0

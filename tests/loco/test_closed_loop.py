@@ -9,8 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from control.model import default_robot
 from control.primitives.lie import lie_height_m
-from control.runner import RunResult, run_primitive
+from loco.runner import RunResult, run_primitive
 
 pytestmark = pytest.mark.slow
 
@@ -76,7 +77,7 @@ def test_lie_from_standing_reaches_the_lying_pose_and_stand_gets_up_again():
     _check_common(lie)
     assert lie.tracking["joints"] < 0.03
     assert np.abs(lie.log.q[-1, 7:] - np.tile([0.0, 1.2, -2.6], 4)).max() < 0.03
-    assert abs(lie.log.q[-1, 2] - lie_height_m()) < HEIGHT_TOL_M
+    assert abs(lie.log.q[-1, 2] - lie_height_m(default_robot())) < HEIGHT_TOL_M
     assert lie.log.contacts[-1].all()
     stand = run_primitive("stand", {"h": 0.25}, start=_final_state(lie), duration_s=3.0)
     _check_common(stand)
@@ -142,10 +143,10 @@ def test_land_from_05_m_touches_down_on_its_feet_and_stops(vx):
     assert r.stopped_after_touchdown_s is not None
     assert r.stopped_after_touchdown_s < 1.5
     # and it stays stopped: speed below 0.1 m/s from 1.5 s after touchdown to the end
-    from control.runner import _world_velocity
+    from control.kinematics import world_velocity_rows
 
     later = slice(k_td + 1500, None)
-    speed = np.linalg.norm(_world_velocity(r.log.q[later], r.log.v[later]), axis=1)
+    speed = np.linalg.norm(world_velocity_rows(r.log.q[later], r.log.v[later]), axis=1)
     assert speed.max() < 0.1
 
 

@@ -7,9 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from control import cli
-from control.primitives import PRIMITIVES
-from control.runner import STARTS
+from control.model import default_robot
 from mp_ompl.cli import main
 
 
@@ -17,11 +15,6 @@ def _error_line(capsys) -> str:
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
     return err[0]
-
-
-def test_names_and_starts_mirror_the_registry():
-    assert tuple(PRIMITIVES) == cli.NAMES
-    assert cli.STARTS == STARTS
 
 
 def test_unknown_primitive_lists_the_names(capsys):
@@ -35,28 +28,29 @@ def test_unknown_primitive_lists_the_names(capsys):
 def test_unknown_argument_key_lists_the_keys(capsys):
     assert main(["run-primitive", "walk", "--arg", "speed=0.2"]) == 2
     assert _error_line(capsys) == (
-        "mp-ompl run-primitive: error: unknown argument of walk 'speed'; "
-        "choose one of: h, vx, vy, wz"
+        "mp-ompl run-primitive: error: argument of walk='speed' not in {h, vx, vy, wz}"
     )
 
 
 def test_argument_out_of_range_gives_the_range(capsys):
     assert main(["run-primitive", "stand", "--arg", "h=0.42"]) == 2
+    lo, hi = default_robot().stand_args.low[0], default_robot().stand_args.high[0]
     assert (
-        _error_line(capsys) == "mp-ompl run-primitive: error: stand: h=0.42 not in [0.194, 0.31] m"
+        _error_line(capsys)
+        == f"mp-ompl run-primitive: error: stand.h=0.42 not in [{lo:g}, {hi:g}] m"
     )
 
 
 def test_primitive_without_arguments_rejects_any(capsys):
     assert main(["run-primitive", "land", "--arg", "h=0.3"]) == 2
-    assert "unknown argument of land 'h'; choose one of: (none)" in _error_line(capsys)
+    assert "argument of land='h' not in {}" in _error_line(capsys)
 
 
 def test_malformed_argument_and_bad_duration(capsys):
     assert main(["run-primitive", "stand", "--arg", "h"]) == 2
     assert "--arg='h' not in KEY=VALUE" in _error_line(capsys)
     assert main(["run-primitive", "stand", "--arg", "h=abc"]) == 2
-    assert "--arg h='abc' not in a number" in _error_line(capsys)
+    assert "--arg h='abc' not in numbers" in _error_line(capsys)
     assert main(["run-primitive", "stand", "--duration", "-1"]) == 2
     assert "duration_s=-1.0 not in (0, 600] s" in _error_line(capsys)
 

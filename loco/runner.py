@@ -11,8 +11,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from control.errors import InvalidOptionError, UnknownChoiceError
+from control.kinematics import world_velocity_rows
 from control.primitives import PRIMITIVES
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
 #: Starts the runner accepts (names of sim.initial_states.INITIAL_STATES).
 STARTS: tuple[str, ...] = ("lying", "standing", "airborne")
@@ -82,68 +83,6 @@ class RunResult(NamedTuple):
         return out
 
 
-def _rpy(q: np.ndarray) -> np.ndarray:
-    """Roll-pitch-yaw (n, 3) of the quaternions (x, y, z, w) in q (n, 19)."""
-    x, y, z, w = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.stack([roll, pitch, yaw], axis=1)
-
-
-def _rms(e: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(np.square(e))))
-
-
-def tracking_errors(name: str, xi: np.ndarray, controller, log: RunLog, ground_z_m: float):
-    """RMS errors over the final half of ``log`` per commanded quantity (see RunResult)."""
-    n = log.t_s.size
-    q, v = log.q[n // 2 :], log.v[n // 2 :]
-    rpy = _rpy(q)
-    if name == "stand":
-        yaw_goal = float(controller.plan.rpy1[2])
-        ground = float(controller.plan.p1[2]) - float(xi[0])
-        dyaw = np.angle(np.exp(1j * (rpy[:, 2] - yaw_goal)))
-        return {
-            "h": _rms(q[:, 2] - ground - xi[0]),
-            "theta_x": _rms(rpy[:, 0] - xi[1]),
-            "theta_y": _rms(rpy[:, 1] - xi[2]),
-            "theta_z": _rms(dyaw),
-        }
-    if name == "walk":
-        # velocity in the heading frame: base-frame velocity rotated by roll and pitch only
-        cy, sy = np.cos(rpy[:, 2]), np.sin(rpy[:, 2])
-        v_world = _world_velocity(q, v)
-        v_head_x = cy * v_world[:, 0] + sy * v_world[:, 1]
-        v_head_y = -sy * v_world[:, 0] + cy * v_world[:, 1]
-        yaw_rate = np.gradient(np.unwrap(rpy[:, 2]), log.t_s[n // 2 :])
-        return {
-            "h": _rms(q[:, 2] - controller._ground - xi[0]),
-            "vx": _rms(v_head_x - xi[1]),
-            "vy": _rms(v_head_y - xi[2]),
-            "wz": _rms(yaw_rate - xi[3]),
-        }
-    if name == "lie":
-        return {"joints": _rms(q[:, 7:] - controller.q_goal)}
-    return {"speed": _rms(np.linalg.norm(_world_velocity(q, v), axis=1))}
-
-
-def _world_velocity(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Base linear velocity in the world (n, 3) from pinocchio's base-frame v."""
-    x, y, z, w = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-    R = np.empty((q.shape[0], 3, 3))
-    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    R[:, 0, 1] = 2 * (x * y - z * w)
-    R[:, 0, 2] = 2 * (x * z + y * w)
-    R[:, 1, 0] = 2 * (x * y + z * w)
-    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    R[:, 1, 2] = 2 * (y * z - x * w)
-    R[:, 2, 0] = 2 * (x * z - y * w)
-    R[:, 2, 1] = 2 * (y * z + x * w)
-    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return np.einsum("nij,nj->ni", R, v[:, 0:3])
-
-
 def run_primitive(
     name: str,
     args: Mapping[str, float] | None = None,
@@ -161,30 +100,30 @@ def run_primitive(
     scheduled ``disturbances``.
 
     Raises:
-        UnknownChoiceError: unknown primitive or start name.
-        mp_ompl.errors.UnknownNameError: an argument name not in Ξ (lists the allowed).
-        mp_ompl.errors.ArgumentOutOfRangeError: an argument outside Ξ (gives the range).
-        InvalidOptionError: duration not in (0, 600] s or seed not an int in [0, 2**32).
+        UnknownNameError: unknown primitive or start name, or an argument name not in Ξ.
+        ArgumentOutOfRangeError: an argument outside Ξ (gives the range).
+        OutOfRangeError: duration not in (0, 600] s or seed not an int in [0, 2**32).
     """
     from sim.a1_sim import A1Sim  # heavy: MuJoCo
 
     if name not in PRIMITIVES:
-        raise UnknownChoiceError("primitive", name, PRIMITIVES)
+        raise UnknownNameError("primitive", name, PRIMITIVES)
     if isinstance(start, str) and start not in STARTS:
-        raise UnknownChoiceError("start", start, STARTS)
+        raise UnknownNameError("start", start, STARTS)
     if not (isinstance(duration_s, (int, float)) and 0.0 < duration_s <= MAX_DURATION_S):
-        raise InvalidOptionError("duration_s", duration_s, f"(0, {MAX_DURATION_S:g}] s")
+        raise OutOfRangeError("duration_s", duration_s, f"(0, {MAX_DURATION_S:g}] s")
     if not (isinstance(seed, (int, np.integer)) and 0 <= int(seed) < 2**32):
-        raise InvalidOptionError("seed", seed, "[0, 2**32) (int)")
+        raise OutOfRangeError("seed", seed, "[0, 2**32) (int)")
     primitive = PRIMITIVES[name]()
     xi = primitive.args.from_mapping(dict(args or {}), name)
-    options = {"solver": solver} if name in ("stand", "walk") else {}  # the ID-QP users
+    options = {"solver": solver} if "solver" in primitive.controller_options else {}
     controller = primitive.make_controller(**options)
     sim = A1Sim(arena, int(seed), initial_state=start, disturbances=tuple(disturbances))
     ground_z = float(sim.arena.spawn_height_m)
     n = round(duration_s / sim.dt_s)
+    robot = primitive.robot
     log = RunLog(
-        np.zeros(n), np.zeros((n, 19)), np.zeros((n, 18)), np.zeros((n, 12)),
+        np.zeros(n), np.zeros((n, robot.nq)), np.zeros((n, robot.nv)), np.zeros((n, robot.nj)),
         np.zeros((n, 4), dtype=bool), np.zeros(n),
     )  # fmt: skip
     controller.reset(np.concatenate([sim.q, sim.v]), xi, sim.time_s)
@@ -210,7 +149,7 @@ def run_primitive(
         if hits.size:
             k_td = int(hits[0])
             touchdown = float(log.t_s[k_td])
-            speed = np.linalg.norm(_world_velocity(log.q, log.v), axis=1)
+            speed = np.linalg.norm(world_velocity_rows(log.q, log.v), axis=1)
             slow = np.flatnonzero(speed[k_td:] < LAND_STOP_SPEED_MPS)
             if slow.size:
                 stopped = float(log.t_s[k_td + int(slow[0])] - touchdown)
@@ -223,7 +162,9 @@ def run_primitive(
         seed=int(seed),
         fell=bool(sim.has_fallen),
         fall_time_s=sim.fall_time_s,
-        tracking=tracking_errors(name, xi, controller, log, ground_z),
+        tracking=primitive.tracking_errors(
+            xi, controller, log.t_s[n // 2 :], log.q[n // 2 :], log.v[n // 2 :]
+        ),
         controller_ms={
             "median": float(np.median(ctrl_ms)),
             "p99": float(np.percentile(ctrl_ms, 99)),

@@ -11,31 +11,19 @@ import json
 import sys
 from pathlib import Path
 
-from control.errors import ControlError, InvalidOptionError
-from mp_ompl.errors import MpOmplError
-from sim.errors import InvalidArgumentError, UnknownNameError
+from mp_ompl.errors import MpOmplError, OutOfRangeError
 
-#: Primitive names and starts (mirrors control.primitives.PRIMITIVES and
-#: control.runner.STARTS, which the tests check; kept here so --help needs no import).
-NAMES: tuple[str, ...] = ("lie", "stand", "walk", "land")
-STARTS: tuple[str, ...] = ("lying", "standing", "airborne")
-
-ERRORS: tuple[type[BaseException], ...] = (
-    ControlError,
-    MpOmplError,
-    InvalidArgumentError,
-    UnknownNameError,
-)
+ERRORS: tuple[type[BaseException], ...] = (MpOmplError,)
 
 
 def _parse_arg(text: str) -> tuple[str, float]:
     key, sep, value = text.partition("=")
     if not sep or not key:
-        raise InvalidOptionError("--arg", text, "KEY=VALUE")
+        raise OutOfRangeError("--arg", text, "KEY=VALUE")
     try:
         return key, float(value)
     except ValueError:
-        raise InvalidOptionError(f"--arg {key}", value, "a number") from None
+        raise OutOfRangeError(f"--arg {key}", value, "numbers") from None
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -45,7 +33,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="run one A1 motion primitive closed loop in the simulation",
         description=__doc__.splitlines()[0],
     )
-    p.add_argument("name", choices=NAMES, help="the primitive")
+    # The names come from the registries themselves (cheap imports: no MuJoCo, no QP).
+    from control.primitives import PRIMITIVES
+    from loco.runner import STARTS
+
+    p.add_argument("name", choices=tuple(PRIMITIVES), help="the primitive")
     p.add_argument(
         "--arg",
         action="append",
@@ -64,7 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the primitive; prints the summary. Exit code 0."""
-    from control.runner import run_primitive, write_run
+    from loco.runner import run_primitive, write_run
 
     values: dict[str, float] = {}
     for text in args.arg:

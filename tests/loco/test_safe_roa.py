@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from control.kinematics import world_velocity_rows
 from control.primitives import PRIMITIVES
-from control.runner import _world_velocity, run_primitive
+from loco.runner import run_primitive
 from sim.initial_states import airborne_state, standing_state
 
 pytestmark = pytest.mark.slow
@@ -82,7 +83,7 @@ def test_land_stops_from_the_boundary_of_its_estimate(seed):
     assert not r.fell and r.max_abs_torque_nm <= r.torque_limit_nm
     assert r.stopped_after_touchdown_s is not None and r.stopped_after_touchdown_s < 1.5
     k = int(np.searchsorted(r.log.t_s, r.touchdown_s)) + 1500
-    speed = np.linalg.norm(_world_velocity(r.log.q[k:], r.log.v[k:]), axis=1)
+    speed = np.linalg.norm(world_velocity_rows(r.log.q[k:], r.log.v[k:]), axis=1)
     assert speed.max() < 0.1
 
 

@@ -1,0 +1,1 @@
+"""Subcommands of ``mp-ompl`` that run planner, controllers and simulator together."""
