@@ -25,8 +25,6 @@ class ControlParams:
     """A robot's control-side design choices (the numbers no URDF gives).
 
     Attributes:
-        stand_leg_rad: per leg (hip, thigh, calf) nominal stance, rad (the sim's standing
-            start: base 0.2686 m above flat ground with the A1's link lengths).
         lie_leg_rad: Lie's goal per leg, rad: legs folded under the hips with the calf
             0.1 rad inside its -2.6965 rad limit, feet on the ground, trunk 7 cm above it;
             the crouch keeps four feet in contact, which Lie's safe set needs.
@@ -39,7 +37,6 @@ class ControlParams:
         reach_fraction: largest hip-to-foot distance as a fraction of thigh + calf.
     """
 
-    stand_leg_rad: tuple[float, float, float] = (0.0, 0.9, -1.8)
     lie_leg_rad: tuple[float, float, float] = (0.0, 1.2, -2.6)
     stand_attitude_rad: tuple[float, float, float] = (0.2, 0.22, 0.2)
     walk_command: tuple[float, float, float] = (0.4, 0.25, 0.6)
@@ -187,8 +184,9 @@ class Robot:
         return tuple(float(c) for c in data.com[0])  # type: ignore[return-value]
 
     def stand_joints(self) -> np.ndarray:
-        """Joint angles (nj,) of the nominal stance (every leg at ``stand_leg_rad``)."""
-        return np.tile(np.asarray(self.params.stand_leg_rad, dtype=float), self.description.n_legs)
+        """Joint angles (nj,) of the description's nominal stance, every leg alike."""
+        stance = np.asarray(self.description.nominal_stance_rad, dtype=float)
+        return np.tile(stance, self.description.n_legs)
 
     def lie_joints(self) -> np.ndarray:
         """Joint angles (nj,) of Lie's goal (every leg at ``lie_leg_rad``)."""

@@ -107,3 +107,44 @@ def test_qp_failure_sends_the_damping_fallback_and_is_counted():
     np.testing.assert_allclose(tau, np.clip(-2.0 * v[6:], -0.01, 0.01))
     diag = ctrl.diagnostics
     assert diag.qp_failures == 1 and not diag.last_qp_ok
+
+
+def _support_forces_n(robot: Robot, q: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Foot forces (4, 3) (world, N) that make τ a static equilibrium at q (v = 0, a = 0):
+    the joint rows of g(q) = Sᵀτ + Jᵀf, solved for f (12 equations, 12 unknowns)."""
+    data = robot.create_data()
+    g = pin.computeGeneralizedGravity(robot.model, data, q)
+    pin.computeJointJacobians(robot.model, data, q)
+    pin.updateFramePlacements(robot.model, data)
+    J = np.vstack(
+        [
+            pin.getFrameJacobian(robot.model, data, int(f), pin.LOCAL_WORLD_ALIGNED)[:3]
+            for f in robot.foot_frame_ids
+        ]
+    )  # (12, 18)
+    f = np.linalg.solve(J[:, 6:].T, g[6:] - tau)
+    return f.reshape(4, 3)
+
+
+@pytest.mark.parametrize("name", ["lie", "stand", "walk"])
+def test_standing_still_the_torques_carry_the_robots_weight(name):
+    """Physics, not the code: at rest on four feet, the torques a stance controller sends
+    must be those of feet pushing up with the robot's weight m·g (pinocchio's gravity
+    terms, independent of the controllers). A zero-torque or wrong-sign law fails this:
+    with τ = 0 the feet would carry only the legs' own weight."""
+    cls, xi = CONTROLLERS[name]
+    robot = default_robot()
+    ctrl = cls()
+    x0 = _standing_x()
+    ctrl.reset(x0, xi, 0.0)
+    tau = ctrl.compute(x0[:19], x0[19:], np.ones(4, bool), 0.0)
+    f = _support_forces_n(robot, x0[:19], tau)
+    weight_n = robot.mass_kg * 9.81
+    assert f[:, 2].sum() == pytest.approx(weight_n, rel=0.15)
+    if name == "walk":  # a trot: one diagonal pair (FL+RR or FR+RL) carries the weight
+        pair = max(f[[0, 3], 2].sum(), f[[1, 2], 2].sum())
+        assert pair > 0.85 * weight_n
+    else:
+        assert (f[:, 2] > 0.1 * weight_n / 4).all()  # every foot pushes (none pulls)
+    zero = _support_forces_n(robot, x0[:19], np.zeros(12))
+    assert zero[:, 2].sum() < 0.5 * weight_n  # the check can tell a limp robot

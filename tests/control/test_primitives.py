@@ -7,7 +7,6 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from control.arguments import pose_feasible, stand_height_range_m
 from control.kinematics import feet_world
 from control.model import default_robot
 from control.primitives import PRIMITIVES, LandPrimitive, LiePrimitive, StandPrimitive
@@ -40,23 +39,54 @@ def test_every_primitive_is_a_motion_primitive(primitives):
     assert default_robot().walk_args.names == ("h", "vx", "vy", "wz")
 
 
-def test_stand_height_bounds_are_the_kinematic_limits():
-    """Inside at the bounds, outside 5 mm beyond, at the worst attitude corner."""
-    robot = default_robot()
+def _pose_ok_by_pinocchio(robot, h: float, rpy, feet_world_m: np.ndarray) -> bool:
+    """Whether the trunk at (0, 0, h), attitude rpy, reaches the feet (4, 3) by pinocchio's
+    account: the joints the analytic IK proposes must place the feet there under
+    pinocchio's forward kinematics (1e-6 m), keep the URDF's limits with the 0.1 rad
+    margin, and keep every thigh-joint-to-foot distance within 90% of thigh + calf."""
+    from control.primitives.base import joints_for_feet
+    from mp_ompl.ops import NUMPY
+
+    joints = np.array(joints_for_feet(robot, (0.0, 0.0, h), rpy, feet_world_m, NUMPY), float)
+    if not np.isfinite(joints).all():
+        return False
+    q = pin.neutral(robot.model)
+    q[2] = h
+    q[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(*rpy)).coeffs()
+    q[7:] = joints
+    data = robot.create_data()
+    pin.framesForwardKinematics(robot.model, data, q)
     geom = robot.geometry
+    for i, fid in enumerate(robot.foot_frame_ids):
+        if np.linalg.norm(data.oMf[int(fid)].translation - feet_world_m[i]) > 1e-6:
+            return False  # the IK had to project the target: out of reach
+        thigh = data.oMi[robot.model.getJointId(f"{robot.description.leg_names[i]}_thigh_joint")]
+        reach = np.linalg.norm(feet_world_m[i] - thigh.translation)
+        if reach > 0.9 * (geom.thigh_length_m + geom.calf_length_m) + 1e-9:
+            return False
+    lo = robot.model.lowerPositionLimit[7:] + 0.1
+    hi = robot.model.upperPositionLimit[7:] - 0.1
+    return bool(((joints >= lo - 1e-9) & (joints <= hi + 1e-9)).all())
+
+
+def test_stand_height_bounds_are_the_kinematic_limits():
+    """Ξ's h range checked by pinocchio (its FK, its URDF limits), not by the scan that
+    made it: feasible at the bounds at every attitude corner, infeasible 5 mm beyond."""
+    robot = default_robot()
     feet = np.zeros((4, 3))
-    feet[:, :2] = geom.nominal_feet_base
-    feet[:, 2] = default_robot().foot_radius_m
-    lo, hi = stand_height_range_m(default_robot())
+    feet[:, :2] = robot.geometry.nominal_feet_base
+    feet[:, 2] = robot.foot_radius_m
+    box = robot.stand_args
+    lo, hi = box.low[0], box.high[0]
     corners = [(r, p, y) for r in (-0.2, 0.2) for p in (-0.22, 0.22) for y in (-0.2, 0.2)]
 
     def ok(h):
-        base = np.array([0.0, 0.0, h])
-        return all(pose_feasible(robot, base, c, feet) for c in corners)
+        return all(_pose_ok_by_pinocchio(robot, h, c, feet) for c in corners)
 
     assert ok(lo) and ok(hi) and ok(0.5 * (lo + hi))
     assert not ok(lo - 0.005) and not ok(hi + 0.005)
     assert lo <= 0.20 and hi >= 0.30  # the range the tests command
+    assert box.low[1:] == (-0.2, -0.22, -0.2)  # the attitude box the corners above use
 
 
 def test_stand_setpoint_reaches_the_goal(primitives):

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from control.kinematics import rpy_rows
 from control.model import default_robot
 from control.primitives.lie import lie_height_m
 from loco.runner import RunResult, run_primitive
@@ -17,14 +18,6 @@ pytestmark = pytest.mark.slow
 
 ATTITUDE_TOL_RAD = np.deg2rad(2.0)
 HEIGHT_TOL_M = 0.01
-
-
-def _rpy(q: np.ndarray) -> np.ndarray:
-    x, y, z, w = q[..., 3], q[..., 4], q[..., 5], q[..., 6]
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.stack([roll, pitch, yaw], axis=-1)
 
 
 def _final_state(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
@@ -48,7 +41,7 @@ def test_stand_holds_height_and_attitude_from_standing():
     _check_common(r)
     late = _after(r, 2.0)
     assert np.abs(r.log.q[late, 2] - 0.25).max() < HEIGHT_TOL_M
-    assert np.abs(_rpy(r.log.q[late])).max() < ATTITUDE_TOL_RAD
+    assert np.abs(rpy_rows(r.log.q[late])).max() < ATTITUDE_TOL_RAD
 
 
 def test_stand_tracks_a_height_change_from_020_to_030():
@@ -59,14 +52,14 @@ def test_stand_tracks_a_height_change_from_020_to_030():
     _check_common(high)
     late = _after(high, 2.0)
     assert np.abs(high.log.q[late, 2] - 0.30).max() < HEIGHT_TOL_M
-    assert np.abs(_rpy(high.log.q[late])).max() < ATTITUDE_TOL_RAD
+    assert np.abs(rpy_rows(high.log.q[late])).max() < ATTITUDE_TOL_RAD
 
 
 def test_stand_tracks_a_pitch_of_02_rad():
     r = run_primitive("stand", {"h": 0.25, "theta_y": 0.2}, start="standing", duration_s=3.0)
     _check_common(r)
     late = _after(r, 2.0)
-    rpy = _rpy(r.log.q[late])
+    rpy = rpy_rows(r.log.q[late])
     assert np.abs(rpy[:, 1] - 0.2).max() < ATTITUDE_TOL_RAD
     assert np.abs(rpy[:, [0, 2]]).max() < ATTITUDE_TOL_RAD
     assert np.abs(r.log.q[late, 2] - 0.25).max() < HEIGHT_TOL_M
@@ -83,7 +76,7 @@ def test_lie_from_standing_reaches_the_lying_pose_and_stand_gets_up_again():
     _check_common(stand)
     late = _after(stand, 2.0)
     assert np.abs(stand.log.q[late, 2] - 0.25).max() < HEIGHT_TOL_M
-    assert np.abs(_rpy(stand.log.q[late])).max() < ATTITUDE_TOL_RAD
+    assert np.abs(rpy_rows(stand.log.q[late])).max() < ATTITUDE_TOL_RAD
 
 
 def test_stand_gets_up_from_the_unactuated_lying_start():
@@ -91,7 +84,7 @@ def test_stand_gets_up_from_the_unactuated_lying_start():
     assert r.qp_failures == 0 and r.max_abs_torque_nm <= r.torque_limit_nm
     late = _after(r, 2.5)
     assert np.abs(r.log.q[late, 2] - 0.25).max() < HEIGHT_TOL_M
-    assert np.abs(_rpy(r.log.q[late])).max() < ATTITUDE_TOL_RAD
+    assert np.abs(rpy_rows(r.log.q[late])).max() < ATTITUDE_TOL_RAD
 
 
 def _mean_heading_velocity(r: RunResult) -> tuple[float, float, float]:
@@ -99,7 +92,7 @@ def _mean_heading_velocity(r: RunResult) -> tuple[float, float, float]:
     second half, from the trunk's displacement."""
     half = r.log.t_s.size // 2
     q = r.log.q[half:]
-    yaw = np.unwrap(_rpy(q)[:, 2])
+    yaw = np.unwrap(rpy_rows(q)[:, 2])
     dt = r.log.t_s[-1] - r.log.t_s[half]
     d = np.diff(q[:, 0:2], axis=0)
     c, s = np.cos(yaw[:-1]), np.sin(yaw[:-1])

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from control.kinematics import world_velocity_rows
+from control.kinematics import rpy_rows, world_velocity_rows
 from control.primitives import PRIMITIVES
 from loco.runner import run_primitive
 from sim.initial_states import airborne_state, standing_state
@@ -30,11 +30,8 @@ def _kicked_standing(rng: np.random.Generator, speed: float, omega: float):
 
 
 def _rpy_max(q: np.ndarray) -> float:
-    x, y, w = q[:, 3], q[:, 4], q[:, 6]
-    z = q[:, 5]
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    return float(np.abs(np.stack([roll, pitch])).max())
+    """Largest |roll| or |pitch| (rad) over the rows of q (n, 19)."""
+    return float(np.abs(rpy_rows(q)[:, :2]).max())
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
