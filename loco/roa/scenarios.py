@@ -1,0 +1,277 @@
+"""Where the A1's primitives start in practice: seeded samplers of simulated situations.
+
+A safe region of attraction is only as good as the starts it was estimated from. Each
+sampler here builds a situation in the simulator — a kick while standing or walking, a
+pull on a rear foot, a lying pose, a toss in the air, walking on stones — and the moment
+the tested primitive takes over. The trial (:mod:`loco.roa.trial`) replays the situation
+from its seed, so a start is fully described by ``(primitive, seed)``: no MuJoCo state
+crosses a process boundary, and the same seed gives the same start on any worker.
+
+Every draw comes from one ``np.random.Generator`` seeded by the trial's seed, in a fixed
+order, so adding a sampler does not change the draws of another.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from mp_ompl.errors import UnknownNameError
+
+
+@dataclass(frozen=True)
+class Situation:
+    """A simulated lead-up to a primitive switch.
+
+    Attributes:
+        kind: the sampler's name (``"kick-stand"``...).
+        arena: sim arena (``"flat"``, ``"stones"``, ``"ledge"``).
+        initial: ``"standing"``, ``"lying"``, ``"airborne"`` or ``"custom"``.
+        initial_kw: keyword arguments of the named initial state (``sim.initial_state``).
+        extra_v: added to the initial velocity v (18,) (base frame), or None.
+        lead: the primitive that runs before the switch (None: unactuated) and its ξ.
+        lead_xi: ξ of the lead primitive.
+        switch_s: sim time of the switch to the tested primitive (s).
+        disturbances: ``("kick", impulse_ns (3,), start_s)`` or ``("pull", leg, force_n
+            (3,), start_s, duration_s)`` tuples, in sim time.
+        xi: ξ of the tested primitive.
+    """
+
+    kind: str
+    arena: str
+    initial: str
+    initial_kw: dict[str, Any] = field(default_factory=dict)
+    extra_v: tuple[float, ...] | None = None
+    lead: str | None = None
+    lead_xi: tuple[float, ...] = ()
+    switch_s: float = 0.0
+    disturbances: tuple[tuple, ...] = ()
+    xi: tuple[float, ...] = ()
+
+    def describe(self) -> dict[str, object]:
+        """Scalar columns for a results table (the disturbance's size, the lead...)."""
+        kick = next((d for d in self.disturbances if d[0] == "kick"), None)
+        pull = next((d for d in self.disturbances if d[0] == "pull"), None)
+        return {
+            "kind": self.kind,
+            "arena": self.arena,
+            "lead": self.lead or "none",
+            "switch_s": self.switch_s,
+            "kick_ns": float(np.linalg.norm(kick[1])) if kick else 0.0,
+            "pull_n": float(np.linalg.norm(pull[2])) if pull else 0.0,
+        }
+
+
+def _uniform_in(box_low: tuple, box_high: tuple, rng: np.random.Generator) -> tuple:
+    return tuple(float(v) for v in rng.uniform(box_low, box_high)) if box_low else ()
+
+
+def _unit_horizontal(rng: np.random.Generator) -> np.ndarray:
+    heading = rng.uniform(-np.pi, np.pi)
+    return np.array([np.cos(heading), np.sin(heading), 0.0])
+
+
+def _velocity_kick(rng: np.random.Generator, speed_mps: float, omega_radps: float) -> tuple:
+    v = np.zeros(18)
+    v[0:3] = rng.uniform(0.0, speed_mps) * _unit_horizontal(rng)
+    w = rng.normal(size=3)
+    v[3:6] = rng.uniform(0.0, omega_radps) * w / np.linalg.norm(w)
+    return tuple(float(c) for c in v)
+
+
+# -- the samplers: (rng, Ξ low, Ξ high) -> Situation ---------------------------------------
+Sampler = Callable[[np.random.Generator, tuple, tuple], Situation]
+
+
+def standing_perturbed(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """Standing on flat ground with a random base velocity (≤ 0.6 m/s, ≤ 1.5 rad/s)."""
+    return Situation(
+        "standing-perturbed",
+        "flat",
+        "standing",
+        extra_v=_velocity_kick(rng, 0.6, 1.5),
+        xi=_uniform_in(low, high, rng),
+    )
+
+
+def kick_stand(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """Stand(h = 0.25) kicked horizontally with 0–20 N·s in any direction at 0.5–1 s; the
+    switch comes 0–0.3 s after the kick (the planner's reaction lands anywhere there)."""
+    impulse = rng.uniform(0.0, 20.0) * _unit_horizontal(rng)
+    kick_s = rng.uniform(0.5, 1.0)
+    return Situation(
+        "kick-stand",
+        "flat",
+        "standing",
+        lead="stand",
+        lead_xi=(0.25, 0.0, 0.0, 0.0),
+        switch_s=kick_s + 0.01 + rng.uniform(0.0, 0.3),
+        disturbances=(("kick", tuple(impulse), kick_s),),
+        xi=_uniform_in(low, high, rng),
+    )
+
+
+def kick_walk(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """Walk(0.25, 0.2) kicked with 0–20 N·s at a random gait phase (1–2 s in)."""
+    impulse = rng.uniform(0.0, 20.0) * _unit_horizontal(rng)
+    kick_s = rng.uniform(1.0, 2.0)
+    return Situation(
+        "kick-walk",
+        "flat",
+        "standing",
+        lead="walk",
+        lead_xi=(0.25, 0.2, 0.0, 0.0),
+        switch_s=kick_s + 0.01 + rng.uniform(0.0, 0.3),
+        disturbances=(("kick", tuple(impulse), kick_s),),
+        xi=_uniform_in(low, high, rng),
+    )
+
+
+def walking(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """Walking at a random command for 1–3 s (any gait phase), on flat ground or stones."""
+    lead_xi = (
+        float(rng.uniform(0.22, 0.28)),
+        float(rng.uniform(-0.3, 0.3)),
+        float(rng.uniform(-0.15, 0.15)),
+        float(rng.uniform(-0.4, 0.4)),
+    )
+    return Situation(
+        "walking",
+        "stones" if rng.random() < 0.5 else "flat",
+        "standing",
+        lead="walk",
+        lead_xi=lead_xi,
+        switch_s=float(rng.uniform(1.0, 3.0)),
+        xi=_uniform_in(low, high, rng),
+    )
+
+
+def leg_pull(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """Walk(0.25, 0.2) with a rear foot pulled backward at 40–160 N for 0.5–2 s; the switch
+    comes during or after the pull."""
+    force = float(rng.uniform(40.0, 160.0))
+    start_s = float(rng.uniform(1.0, 1.5))
+    duration_s = float(rng.uniform(0.5, 2.0))
+    leg = "RL" if rng.random() < 0.5 else "RR"
+    return Situation(
+        "leg-pull",
+        "flat",
+        "standing",
+        lead="walk",
+        lead_xi=(0.25, 0.2, 0.0, 0.0),
+        switch_s=start_s + float(rng.uniform(0.1, duration_s + 0.3)),
+        disturbances=(("pull", leg, (-force, 0.0, 0.0), start_s, duration_s),),
+        xi=_uniform_in(low, high, rng),
+    )
+
+
+def lying(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """Lying unactuated after a random fold of the legs (hip ±0.3, thigh/calf ±0.25 rad
+    about the lying pose), settled 0.3–1 s."""
+    from sim.initial_states import LYING_RAD
+
+    folded = (
+        float(np.clip(LYING_RAD[0] + rng.uniform(-0.3, 0.3), -0.8, 0.8)),
+        float(LYING_RAD[1] + rng.uniform(-0.25, 0.25)),
+        float(np.clip(LYING_RAD[2] + rng.uniform(0.0, 0.25), -2.69, -1.0)),
+    )
+    return Situation(
+        "lying",
+        "flat",
+        "lying",
+        initial_kw={"folded_rad": folded, "yaw_rad": float(rng.uniform(-np.pi, np.pi))},
+        switch_s=float(rng.uniform(0.3, 1.0)),
+        xi=_uniform_in(low, high, rng),
+    )
+
+
+def airborne(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """Tossed: 0.3–0.6 m above the ground, horizontal speed ≤ 2 m/s in any direction,
+    vertical −0.5–1 m/s, tilted ≤ 0.3 rad, spinning ≤ 1 rad/s; Land takes over at once."""
+    speed = rng.uniform(0.0, 2.0) * _unit_horizontal(rng)
+    speed[2] = rng.uniform(-0.5, 1.0)
+    w = rng.normal(size=3)
+    return Situation(
+        "airborne",
+        "flat",
+        "airborne",
+        initial_kw={
+            "height_m": float(rng.uniform(0.3, 0.6)),
+            "velocity_world_mps": tuple(float(c) for c in speed),
+            "angular_velocity_world_radps": tuple(
+                float(c) for c in rng.uniform(0.0, 1.0) * w / np.linalg.norm(w)
+            ),
+            "rpy_rad": (*(float(c) for c in rng.uniform(-0.3, 0.3, size=2)), 0.0),
+        },
+        xi=_uniform_in(low, high, rng),
+    )
+
+
+def after_primitive(lead: str, lead_xi: tuple, initial: str, kind: str, span_s: tuple) -> Sampler:
+    """A sampler: ``lead`` runs from ``initial`` for a random time in ``span_s``, then the
+    tested primitive takes over (a planned transition, e.g. Lie → Stand)."""
+
+    def sample(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+        return Situation(
+            kind,
+            "flat",
+            initial,
+            lead=lead,
+            lead_xi=lead_xi,
+            switch_s=float(rng.uniform(*span_s)),
+            xi=_uniform_in(low, high, rng),
+        )
+
+    sample.__doc__ = f"{lead} from {initial} for {span_s[0]} to {span_s[1]} s, then the switch."
+    return sample
+
+
+#: The situations each primitive meets in practice, drawn uniformly per trial.
+SAMPLERS: dict[str, dict[str, Sampler]] = {
+    "stand": {
+        "standing-perturbed": standing_perturbed,
+        "kick-stand": kick_stand,
+        "walking": walking,
+        "after-lie": after_primitive("lie", (), "standing", "after-lie", (1.0, 3.0)),
+        "after-land": after_primitive("land", (), "airborne", "after-land", (1.0, 2.0)),
+    },
+    "walk": {
+        "standing-perturbed": standing_perturbed,
+        "kick-walk": kick_walk,
+        "walking": walking,
+        "leg-pull": leg_pull,
+        "after-stand": after_primitive(
+            "stand", (0.25, 0.0, 0.0, 0.0), "standing", "after-stand", (0.5, 2.0)
+        ),
+    },
+    "lie": {
+        "standing-perturbed": standing_perturbed,
+        "kick-stand": kick_stand,
+        "lying": lying,
+        "after-land": after_primitive("land", (), "airborne", "after-land", (0.5, 2.0)),
+        "kick-walk": kick_walk,
+    },
+    "land": {
+        "airborne": airborne,
+        "kick-stand": kick_stand,
+        "lying": lying,
+        "standing-perturbed": standing_perturbed,
+    },
+}
+
+
+def draw_situation(primitive: str, seed: int, low: tuple, high: tuple) -> Situation:
+    """The situation of trial ``seed`` for ``primitive`` (Ξ = [low, high]).
+
+    Raises:
+        UnknownNameError: ``primitive`` has no samplers.
+    """
+    if primitive not in SAMPLERS:
+        raise UnknownNameError("primitive", primitive, SAMPLERS)
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x5A3]))
+    kinds = SAMPLERS[primitive]
+    name = tuple(kinds)[int(rng.integers(len(kinds)))]
+    return kinds[name](rng, tuple(low), tuple(high))

@@ -1,0 +1,166 @@
+"""One safe-RoA trial: replay a situation, switch to the tested primitive, record the run.
+
+The trial is what a robot executing a planned transition does: the lead primitive (or
+nothing) runs until the switch, then the tested primitive's controller is reset from the
+measured state x0 with its ξ at the switch time t0, and runs for ``duration_s``. The run is
+recorded at ``record_hz`` (states, and whether they lie in the primitive's safe set C) for
+the identification in :mod:`mp_ompl.identify`.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import NamedTuple
+
+import numpy as np
+
+from control.primitives import PRIMITIVES, A1Primitive
+from loco.roa.scenarios import Situation, draw_situation
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
+
+#: How long each primitive runs after the switch in a trial (s of sim time).
+TRIAL_DURATION_S: dict[str, float] = {"stand": 4.0, "walk": 4.0, "lie": 4.0, "land": 3.0}
+
+
+class TrialRun(NamedTuple):
+    """A recorded trial.
+
+    Attributes:
+        primitive, seed: what was run.
+        situation: the lead-up (:class:`loco.roa.scenarios.Situation`).
+        x0: (37,) measured state at the switch; xi: ξ; t0_s: switch time (sim, s).
+        t_s: (n,) record times after the switch (s, from 0); x: (n, 37) states.
+        in_c: (n,) whether each recorded state lies in the primitive's C.
+        fell: the trunk, a hip or a thigh touched the ground after the switch (a start
+            already on the ground counts only once it has left it).
+        qp_failures: ticks whose controller fell back to damping.
+        wall_s: wall time of the trial (s).
+    """
+
+    primitive: str
+    seed: int
+    situation: Situation
+    x0: np.ndarray
+    xi: np.ndarray
+    t0_s: float
+    t_s: np.ndarray
+    x: np.ndarray
+    in_c: np.ndarray
+    fell: bool
+    qp_failures: int
+    wall_s: float
+
+    @property
+    def safe(self) -> bool:
+        """Stayed in C at every record and did not fall."""
+        return bool(self.in_c.all()) and not self.fell
+
+
+def _disturbances(situation: Situation) -> list:
+    from sim import LegPull, TrunkKick
+
+    out = []
+    for d in situation.disturbances:
+        if d[0] == "kick":
+            out.append(TrunkKick(impulse_ns=np.array(d[1]), start_s=float(d[2])))
+        else:
+            _, leg, force, start_s, duration_s = d
+            out.append(
+                LegPull(
+                    leg=leg,
+                    force_n=np.array(force),
+                    start_s=float(start_s),
+                    duration_s=float(duration_s),
+                )
+            )
+    return out
+
+
+def run_trial(
+    primitive: str | A1Primitive,
+    seed: int,
+    *,
+    duration_s: float | None = None,
+    record_hz: float = 100.0,
+) -> TrialRun:
+    """Replay trial ``seed`` of ``primitive`` (a name of ``control.primitives.PRIMITIVES``,
+    or an instance, e.g. with other sets) and record it.
+
+    Raises:
+        UnknownNameError: an unknown primitive.
+        OutOfRangeError: duration not in (0, 60] s, record rate not in [1, 1000] Hz.
+    """
+    from sim import A1Sim
+
+    wall0 = time.perf_counter()
+    if isinstance(primitive, str):
+        if primitive not in PRIMITIVES:
+            raise UnknownNameError("primitive", primitive, PRIMITIVES)
+        primitive = PRIMITIVES[primitive]()
+    name = primitive.name
+    duration_s = TRIAL_DURATION_S.get(name, 4.0) if duration_s is None else duration_s
+    if not 0.0 < duration_s <= 60.0:
+        raise OutOfRangeError("duration_s", duration_s, "(0, 60] s")
+    if not 1.0 <= record_hz <= 1000.0:
+        raise OutOfRangeError("record_hz", record_hz, "[1, 1000] Hz")
+    box = primitive.args
+    situation = draw_situation(name, seed, box.low, box.high)
+    start = situation.initial
+    sim = A1Sim(situation.arena, int(seed) % 2**32, initial_state="standing")
+    state = sim.named_state(start, **situation.initial_kw)
+    if situation.extra_v is not None:
+        state = type(state)(state.q, state.v + np.asarray(situation.extra_v))
+    sim.reset(initial_state=state, disturbances=_disturbances(situation))
+
+    n_switch = round(situation.switch_s / sim.dt_s)
+    if situation.lead is not None:
+        lead = PRIMITIVES[situation.lead](robot=primitive.robot)
+        ctrl = lead.make_controller()
+        ctrl.reset(np.concatenate([sim.q, sim.v]), situation.lead_xi, sim.time_s)
+        for _ in range(n_switch):
+            sim.step(ctrl.compute(sim.q, sim.v, sim.foot_contacts, sim.time_s))
+    else:
+        for _ in range(n_switch):
+            sim.step_passive()
+
+    x0 = np.concatenate([sim.q, sim.v])
+    xi = np.asarray(situation.xi, dtype=float)
+    t0 = float(sim.time_s)
+    ctrl = primitive.make_controller()
+    ctrl.reset(x0, xi, t0)
+    every = max(1, round(1.0 / (record_hz * sim.dt_s)))
+    n = round(duration_s / sim.dt_s)
+    records = n // every + 1
+    t_s = np.empty(records)
+    x = np.empty((records, primitive.state_dim))
+    in_c = np.empty(records, dtype=bool)
+    grounded = sim.fell  # a start on the ground (lying) is not a fall until it leaves it
+    fell = False
+    r = 0
+    for k in range(n + 1):
+        if k % every == 0:
+            t_s[r] = sim.time_s - t0
+            x[r, : sim.q.size] = sim.q
+            x[r, sim.q.size :] = sim.v
+            in_c[r] = primitive.safe_set.contains(x[r], xi)
+            now_fell = sim.fell
+            grounded = grounded and now_fell
+            fell = fell or (now_fell and not grounded)
+            r += 1
+        if k == n:
+            break
+        sim.step(ctrl.compute(sim.q, sim.v, sim.foot_contacts, sim.time_s))
+    return TrialRun(
+        name,
+        int(seed),
+        situation,
+        x0,
+        xi,
+        t0,
+        t_s[:r],
+        x[:r],
+        in_c[:r],
+        bool(fell),
+        int(ctrl.diagnostics.qp_failures),
+        time.perf_counter() - wall0,
+    )
