@@ -2,7 +2,10 @@
 
 Example: ``mp-ompl sim --scenario drop --controller passive --seed 0 --json``.
 With ``--json`` one JSON object is printed; ``--out DIR`` writes ``log.npz`` (states,
-contacts, torques) and, where offscreen rendering works, ``video.mp4``.
+contacts, torques) and, where offscreen rendering works, ``video.mp4`` (encoded by
+imageio-ffmpeg's bundled ffmpeg). Where it does not — no display and no OSMesa, or
+``MUJOCO_GL=disable`` to skip the video on purpose — the run still completes and one line
+``mp-ompl sim: no video: <reason>`` goes to stderr.
 Imports only the registries until ``run`` is called (MuJoCo loads there).
 """
 
@@ -14,6 +17,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from mp_ompl.errors import MpOmplError
 from sim.controllers import CONTROLLERS
 from sim.errors import InvalidArgumentError, SimError, UnknownNameError
 from sim.scenarios import SCENARIOS
@@ -24,7 +28,7 @@ if TYPE_CHECKING:
     from sim.video import Mp4Writer
 
 #: Exception types that are the user's fault: one line on stderr, exit code 2.
-ERRORS: tuple[type[BaseException], ...] = (SimError,)
+ERRORS: tuple[type[BaseException], ...] = (SimError, MpOmplError)
 
 #: Video settings for --out.
 VIDEO_WIDTH = 320
@@ -53,7 +57,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--duration", type=float, default=None, help="simulated time, s (default: scenario's)"
     )
-    parser.add_argument("--out", type=Path, default=None, help="directory for log.npz, video")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="directory for log.npz and video.mp4 (no video where rendering is unavailable, "
+        "or with MUJOCO_GL=disable; one 'no video:' line says why)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
@@ -154,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
 def _open_video(
     sim: A1Sim, path: Path
 ) -> tuple[OffscreenRenderer | None, Mp4Writer | None, str | None]:
-    """(renderer, writer, None) or (None, None, reason) when video cannot be made."""
+    """(renderer, writer, None) or (None, None, reason) when video cannot be made here."""
     from sim.render import OffscreenRenderer, rendering_unavailable_reason
     from sim.video import Mp4Writer, video_unavailable_reason
 
@@ -164,7 +174,7 @@ def _open_video(
     renderer = OffscreenRenderer(sim.model, width=VIDEO_WIDTH, height=VIDEO_HEIGHT)
     try:
         writer = Mp4Writer(path, width=VIDEO_WIDTH, height=VIDEO_HEIGHT, fps=VIDEO_FPS)
-    except SimError:
+    except BaseException:
         renderer.close()
         raise
     return renderer, writer, None

@@ -8,8 +8,8 @@ from types import TracebackType
 import mujoco
 import numpy as np
 
-from sim._gl import preferred_backend
-from sim.errors import InvalidArgumentError, RenderingUnavailableError
+from mp_ompl.errors import OutOfRangeError, UnavailableError, UnknownNameError
+from sim._gl import backend_note, preferred_backend
 from sim.model import TRACKING_CAMERA
 
 _PROBE_XML = """
@@ -29,10 +29,10 @@ def _gl_context_class(backend: str) -> type:
         from mujoco.osmesa import GLContext
     elif backend == "egl":
         from mujoco.egl import GLContext
-    elif backend in ("glfw", "1", "true", "on", "enable", "enabled"):
+    elif backend == "glfw":
         from mujoco.glfw import GLContext
     else:
-        raise ImportError(f"MUJOCO_GL={backend!r} is not osmesa, egl or glfw")
+        raise ImportError(f"MUJOCO_GL={backend!r} is not osmesa, egl, glfw or disable")
     return GLContext
 
 
@@ -80,12 +80,15 @@ def _first_line(exc: BaseException) -> str:
 def rendering_unavailable_reason() -> str | None:
     """``None`` if offscreen rendering works here, otherwise one line saying why not.
 
-    Works means: a context can be created for the preferred backend (``MUJOCO_GL``, or
-    OSMesa when headless, see :mod:`sim._gl`) and a probe scene renders to a frame that is
-    not all black (EGL without a GPU produces black frames).
+    Works means: the preferred backend (:func:`sim._gl.preferred_backend`: ``MUJOCO_GL``,
+    or OSMesa where it loads when headless) is not ``disable``, creates a context, and a
+    probe scene renders a frame that is not uniform (EGL without a GPU renders black).
     """
     backend = preferred_backend()
-    hint = "install Debian's libosmesa6 and use MUJOCO_GL=osmesa"
+    note = backend_note()
+    hint = f"{note}; for OSMesa install Debian's libosmesa6 and unset MUJOCO_GL"
+    if backend == "disable":
+        return f"rendering disabled, {note}"
     model = mujoco.MjModel.from_xml_string(_PROBE_XML)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
@@ -99,8 +102,8 @@ def rendering_unavailable_reason() -> str | None:
     finally:
         if context is not None:
             context.close()
-    if int(frame.max()) == 0:
-        return f"OpenGL backend MUJOCO_GL={backend} renders black frames; {hint}"
+    if int(frame.max()) == int(frame.min()):
+        return f"OpenGL backend MUJOCO_GL={backend} renders uniform frames; {hint}"
     return None
 
 
@@ -116,8 +119,8 @@ class OffscreenRenderer:
         camera: camera name, or ``None`` for MuJoCo's default free camera.
 
     Raises:
-        RenderingUnavailableError: no working backend (one-line reason).
-        InvalidArgumentError: bad size or unknown camera.
+        UnavailableError: no working backend (``feature="rendering"``, one-line reason).
+        OutOfRangeError: bad size. UnknownNameError: unknown camera.
     """
 
     def __init__(
@@ -131,17 +134,19 @@ class OffscreenRenderer:
         self._context: _Context | None = None
         max_w, max_h = int(model.vis.global_.offwidth), int(model.vis.global_.offheight)
         if not 16 <= width <= max_w:
-            raise InvalidArgumentError("width", width, f"[16, {max_w}] pixels")
+            raise OutOfRangeError("width", width, f"[16, {max_w}] pixels")
         if not 16 <= height <= max_h:
-            raise InvalidArgumentError("height", height, f"[16, {max_h}] pixels")
+            raise OutOfRangeError("height", height, f"[16, {max_h}] pixels")
         camera_id = -1
         if camera is not None:
             camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
             if camera_id < 0:
-                raise InvalidArgumentError("camera", camera, "the model's camera names")
+                cam = mujoco.mjtObj.mjOBJ_CAMERA
+                names = [mujoco.mj_id2name(model, cam, i) for i in range(model.ncam)]
+                raise UnknownNameError("camera", camera, names)
         reason = rendering_unavailable_reason()
         if reason is not None:
-            raise RenderingUnavailableError(reason)
+            raise UnavailableError("rendering", reason)
         self._model = model
         self._context = _Context(model, width, height)
         if camera_id >= 0:
@@ -153,7 +158,7 @@ class OffscreenRenderer:
     def render(self, data: mujoco.MjData) -> np.ndarray:
         """A new RGB frame (height, width, 3) uint8 of ``data``'s current state."""
         if self._context is None:
-            raise RenderingUnavailableError("renderer is closed")
+            raise UnavailableError("rendering", "renderer is closed")
         return self._context.render(self._model, data)
 
     def close(self) -> None:
