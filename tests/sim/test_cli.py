@@ -3,16 +3,22 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
+import imageio_ffmpeg
 import numpy as np
 import pytest
 
 import mp_ompl.cli
+from sim.cli import VIDEO_FPS, VIDEO_HEIGHT, VIDEO_WIDTH
 from sim.render import rendering_unavailable_reason
 from sim.video import video_unavailable_reason
+
+#: Why this machine makes no video (None: it does). The bundled ffmpeg is always there.
+RENDER_REASON = rendering_unavailable_reason() or video_unavailable_reason()
 
 REQUIRED_KEYS = {
     "fell",
@@ -62,9 +68,9 @@ def test_same_seed_same_report(main, capsys) -> None:
         assert a[key] == b[key]
 
 
-def test_out_writes_log_and_video(main, capsys, tmp_path: Path) -> None:
-    report = run_json(main, capsys, "--duration", "0.5", "--out", str(tmp_path / "run"))
-    log = np.load(tmp_path / "run" / "log.npz")
+def check_log(path: Path) -> None:
+    """log.npz of a 0.5 s passive drop from 0.5 m: shapes, times, a fall, unit quaternions."""
+    log = np.load(path)
     assert log["q"].shape == (501, 19) and log["v"].shape == (501, 18)
     assert log["foot_contacts"].shape == (501, 4) and log["foot_contacts"].dtype == bool
     assert log["tau_nm"].shape == (500, 12) and np.all(log["tau_nm"] == 0.0)
@@ -72,12 +78,83 @@ def test_out_writes_log_and_video(main, capsys, tmp_path: Path) -> None:
     assert log["q"][0, 2] == pytest.approx(0.5) and log["q"][-1, 2] < 0.2
     assert log["foot_contacts"][0].sum() == 0 and log["foot_contacts"][-1].all()
     np.testing.assert_allclose(np.linalg.norm(log["q"][:, 3:7], axis=1), 1.0, atol=1e-9)
-    if rendering_unavailable_reason() is None and video_unavailable_reason() is None:
-        video = Path(report["video"])
-        assert video.is_file() and b"ftyp" in video.read_bytes()[:32]
+
+
+#: Frames of a 0.5 s run: one at t = 0, then one every round(1000 / 30) = 33 physics steps.
+FRAMES_IN_HALF_A_SECOND = 1 + 500 // round(1000 / VIDEO_FPS)
+
+
+@pytest.mark.skipif(RENDER_REASON is not None, reason=f"no rendering: {RENDER_REASON}")
+def test_out_writes_log_and_a_video_that_decodes(main, capsys, tmp_path: Path) -> None:
+    """Rendering path: log.npz, and an MP4 of 16 frames of 320x240 showing a robot that
+    falls (first and last frames differ), and no "no video" line."""
+    code = main(["sim", "--duration", "0.5", "--out", str(tmp_path / "run"), "--json"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    report = json.loads(captured.out.strip().splitlines()[-1])
+    assert "no video" not in captured.err
+    check_log(tmp_path / "run" / "log.npz")
+    video = Path(report["video"])
+    assert video == tmp_path / "run" / "video.mp4"
+    reader = imageio_ffmpeg.read_frames(str(video))
+    meta = next(reader)
+    assert tuple(meta["size"]) == (VIDEO_WIDTH, VIDEO_HEIGHT)
+    frames = [np.frombuffer(f, np.uint8).reshape(VIDEO_HEIGHT, VIDEO_WIDTH, 3) for f in reader]
+    assert len(frames) == FRAMES_IN_HALF_A_SECOND == 16
+    assert all(f.std() > 10.0 for f in frames)  # rendered scenes, not blank frames
+    assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).mean() > 1.0
+
+
+def no_render_run(out_dir: Path, *extra: str) -> subprocess.CompletedProcess[str]:
+    """``mp-ompl sim --out`` in a subprocess with ``MUJOCO_GL=disable`` and no display: the
+    no-rendering path, forced even on a machine that could render."""
+    code = (
+        "import sys, mp_ompl.cli\n"
+        "mp_ompl.cli.SUBCOMMAND_MODULES = ('sim.cli',)\n"
+        "sys.exit(mp_ompl.cli.main(sys.argv[1:]))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["MUJOCO_GL"] = "disable"
+    args = ["sim", "--duration", "0.5", "--out", str(out_dir), *extra]
+    return subprocess.run(
+        [sys.executable, "-c", code, *args], capture_output=True, text=True, env=env, timeout=180
+    )
+
+
+@pytest.mark.parametrize("as_json", [True, False])
+def test_out_without_rendering_writes_the_log_and_says_so_once(
+    tmp_path: Path, as_json: bool
+) -> None:
+    """No-rendering path: exit 0, log.npz written, no video file, and exactly one stderr
+    line saying there is no video and why."""
+    out = no_render_run(tmp_path / "run", *(["--json"] if as_json else []))
+    assert out.returncode == 0, out.stderr
+    assert out.stderr.splitlines() == [
+        "mp-ompl sim: no video: rendering disabled, MUJOCO_GL=disable set by the user"
+    ]
+    check_log(tmp_path / "run" / "log.npz")
+    assert not (tmp_path / "run" / "video.mp4").exists()
+    if as_json:
+        (line,) = out.stdout.strip().splitlines()
+        report = json.loads(line)
+        assert report["video"] is None and report["log"] == str(tmp_path / "run" / "log.npz")
+        assert report["fell"] is True
+    else:
+        assert f"log: {tmp_path / 'run' / 'log.npz'}" in out.stdout
+        assert "video:" not in out.stdout
+
+
+def test_in_process_run_matches_this_machine(main, capsys, tmp_path: Path) -> None:
+    """Whatever this machine has: a video exactly when rendering works, else one line."""
+    assert main(["sim", "--duration", "0.2", "--out", str(tmp_path), "--json"]) == 0
+    captured = capsys.readouterr()
+    report = json.loads(captured.out.strip().splitlines()[-1])
+    notes = [line for line in captured.err.splitlines() if "no video" in line]
+    if RENDER_REASON is None:
+        assert report["video"] == str(tmp_path / "video.mp4") and notes == []
     else:
         assert report["video"] is None
-        assert "no video:" in capsys.readouterr().err
+        assert notes == [f"mp-ompl sim: no video: {RENDER_REASON}"]
 
 
 def test_human_readable_summary(main, capsys) -> None:
