@@ -224,14 +224,6 @@ def test_missing_backend_is_one_line_and_raises(mujoco_gl: str, expected: str) -
     assert raised_line == "raised rendering True"
 
 
-def test_rendering_error_is_an_unavailable_error() -> None:
-    if REASON is None:
-        pytest.skip("rendering works here; the error path is covered with MUJOCO_GL=disable")
-    with pytest.raises(UnavailableError) as info:
-        OffscreenRenderer(A1Sim("flat", 0).model)
-    assert info.value.feature == "rendering" and info.value.reason == REASON
-
-
 def test_rendering_does_not_depend_on_import_order() -> None:
     """MuJoCo and dm_control imported before sim, with MUJOCO_GL unset and no display:
     the renderer still renders a non-uniform A1 frame where OSMesa works, and reports

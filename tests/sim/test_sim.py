@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -257,22 +258,44 @@ def test_divergence_raises_instead_of_silently_resetting() -> None:
 
 
 # ---------------------------------------------------------------- seeded sweep (slow)
+GRAVITY_MPS2 = 9.81
+LOWEST_TOSS_M = 0.4  # the tosses below start 0.4-0.8 m above the ground
+
+
+def robot_com_and_velocity(sim: A1Sim) -> tuple[np.ndarray, np.ndarray]:
+    """The whole robot's centre of mass (3,) and its velocity (3,), world frame (m, m/s),
+    of the state in ``sim.data`` (call ``sim.forward()`` first after a step)."""
+    model, data = sim.model, sim.data
+    trunk = model.body("trunk").id
+    jac = np.zeros((3, model.nv))
+    mujoco.mj_jacSubtreeCom(model, data, jac, trunk)
+    return data.subtree_com[trunk].copy(), jac @ data.qvel
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize(("arena", "min_at_rest"), [("flat", 20), ("stones", 20), ("ledge", 17)])
-def test_seeded_tosses_settle_without_warnings_in_every_arena(arena: str, min_at_rest: int) -> None:
-    """20 seeded tosses per arena (random height, velocity, attitude, kick), motors off:
-    every run stays finite and warning-free; runs end at rest within 4 s (max |v| < 0.05)
-    — all of them on flat ground and stones, at least 17 on the ledge. There a robot that
-    ends lying across the edge keeps a foot on it that MuJoCo's soft contact lets creep
-    (measured: 19 of these 20 at rest, the 20th at 0.054 rad/s; over 8 s, 2 of 20 creep
-    at 0.03-0.15 rad/s)."""
+@pytest.mark.parametrize("arena", ["flat", "stones", "ledge"])
+def test_seeded_tosses_fly_ballistically_and_come_to_rest(arena: str) -> None:
+    """20 seeded tosses per arena (random height, velocity, attitude, kick), motors off,
+    checked against physics rather than against a measured success count:
+
+    - free flight: until the robot first touches anything (or the kick starts) its centre
+      of mass follows Newton's parabola com0 + v0 t - g t²/2 — whatever the tumbling —
+      within g·dt·t, the global error bound of MuJoCo's first-order integrator (its
+      semi-implicit Euler lags the parabola by g·dt·t/2);
+    - every run stays finite and warning-free;
+    - every run comes to rest: after 4 s the kinetic energy of the whole scene is below
+      0.1 % of m·g·0.4 m, the least potential energy a toss releases. A robot still
+      bouncing or sliding (1 cm/s of the 12 kg trunk is 0.6 mJ; the bound is ~50 mJ)
+      fails. On flat ground and stones every run also has max |v| < 0.05 (rad/s, m/s);
+      on the ledge that joint-speed bound is not asserted: a robot lying across the edge
+      keeps a foot on it that MuJoCo's soft contact lets creep at ~0.05 rad/s, which the
+      energy bound rightly counts as rest (~2e-4 J)."""
     rng = np.random.RandomState(1234)
     spawn_x = 0.9 if arena == "stones" else 0.0
     ground = 0.5 if arena == "ledge" else 0.0
-    at_rest = 0
     for seed in range(20):
         start = airborne_state(
-            height_m=rng.uniform(0.4, 0.8),
+            height_m=rng.uniform(LOWEST_TOSS_M, 0.8),
             ground_z_m=ground,
             base_xy_m=(spawn_x, 0.0),
             velocity_world_mps=(rng.uniform(-1.5, 1.5), rng.uniform(-0.5, 0.5), 0.0),
@@ -281,9 +304,35 @@ def test_seeded_tosses_settle_without_warnings_in_every_arena(arena: str, min_at
         )
         kick = TrunkKick.random(rng, impulse_range_ns=(0.0, 10.0), start_range_s=(0.0, 1.0))
         sim = A1Sim(arena, seed, initial_state=start, disturbances=[kick])
+        model, data = sim.model, sim.data
+        model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+        robot_geoms = set(
+            np.flatnonzero(model.body_rootid[model.geom_bodyid] == model.body("trunk").id)
+        )
+        com0, vcom0 = robot_com_and_velocity(sim)
+        flying, flight_s = True, 0.0
         for _ in range(4000):
             sim.step_passive()
+            if not flying:
+                continue
+            sim.forward()
+            touching = any(
+                c.geom1 in robot_geoms or c.geom2 in robot_geoms for c in data.contact[: data.ncon]
+            )
+            if touching or sim.time_s >= kick.start_s:
+                flying = False
+                continue
+            flight_s = t = sim.time_s
+            com, _ = robot_com_and_velocity(sim)
+            parabola = com0 + vcom0 * t - 0.5 * np.array([0.0, 0.0, GRAVITY_MPS2]) * t * t
+            bound = GRAVITY_MPS2 * sim.dt_s * t
+            assert np.abs(com - parabola).max() <= bound, (arena, seed, t)
+        assert flight_s >= 0.1, (arena, seed)  # at least 0.1 s of free flight was checked
         assert sim.mujoco_warnings == 0, (arena, seed)
-        assert np.all(np.isfinite(sim.data.qpos)), (arena, seed)
-        at_rest += int(np.abs(sim.v).max() < 0.05)
-    assert at_rest >= min_at_rest
+        assert np.all(np.isfinite(data.qpos)), (arena, seed)
+        sim.forward()
+        mass_kg = model.body_subtreemass[model.body("trunk").id]
+        kinetic_j = data.energy[1]
+        assert kinetic_j < 1e-3 * mass_kg * GRAVITY_MPS2 * LOWEST_TOSS_M, (arena, seed)
+        if arena != "ledge":
+            assert np.abs(sim.v).max() < 0.05, (arena, seed)
