@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnavailableError, UnknownNameError
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnknownNameError
 from sim import A1Sim, Mp4Writer, OffscreenRenderer, airborne_state, rendering_unavailable_reason
 from sim._gl import osmesa_unavailable_reason
 from sim.model import TRACKING_CAMERA
