@@ -84,7 +84,7 @@ def check_log(path: Path) -> None:
 FRAMES_IN_HALF_A_SECOND = 1 + 500 // round(1000 / VIDEO_FPS)
 
 
-@pytest.mark.skipif(RENDER_REASON is not None, reason=f"no rendering: {RENDER_REASON}")
+@pytest.mark.usefixtures("needs_rendering")  # skips (or fails, see conftest)
 def test_out_writes_log_and_a_video_that_decodes(main, capsys, tmp_path: Path) -> None:
     """Rendering path: log.npz, and an MP4 of 16 frames of 320x240 showing a robot that
     falls (first and last frames differ), and no "no video" line."""

@@ -20,13 +20,12 @@ import numpy as np
 import pytest
 
 from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnknownNameError
-from sim import A1Sim, Mp4Writer, OffscreenRenderer, airborne_state, rendering_unavailable_reason
+from sim import A1Sim, Mp4Writer, OffscreenRenderer, airborne_state
 from sim._gl import osmesa_unavailable_reason
 from sim.model import TRACKING_CAMERA
 from sim.video import find_encoder, video_unavailable_reason
 
-REASON = rendering_unavailable_reason()
-needs_gl = pytest.mark.skipif(REASON is not None, reason=f"no rendering: {REASON}")
+needs_gl = pytest.mark.usefixtures("needs_rendering")  # skips (or fails, see conftest)
 WIDTH, HEIGHT = 160, 120
 
 
