@@ -139,6 +139,8 @@ def test_the_encoder_is_the_bundled_ffmpeg() -> None:
     assert encoder is not None
     assert encoder.source == "imageio-ffmpeg"
     assert encoder.path == imageio_ffmpeg.get_ffmpeg_exe()
+    if "IMAGEIO_FFMPEG_EXE" not in os.environ:  # imageio-ffmpeg's own override
+        assert Path(encoder.path).is_relative_to(Path(imageio_ffmpeg.__file__).parent)
     assert encoder.codec == "libx264"
 
 
@@ -193,6 +195,29 @@ def test_headless_import_is_silent_and_picks_osmesa_only_where_it_loads() -> Non
     exported = out.stdout.split()[-1]
     works = ctypes.util.find_library("OSMesa") is not None and osmesa_unavailable_reason() is None
     assert exported == ("osmesa" if works else "disable")
+
+
+@pytest.mark.parametrize(
+    ("extra_env", "exported", "preferred"),
+    [
+        ({"DISPLAY": ":99"}, None, "glfw"),  # a display: left to MuJoCo/dm_control (GLFW)
+        ({"MUJOCO_GL": "egl"}, "egl", "egl"),  # an explicit choice is kept
+        ({"MUJOCO_GL": "off"}, "off", "disable"),  # dm_control's and MuJoCo's alias
+        ({"MUJOCO_GL": "1"}, "1", "glfw"),
+    ],
+)
+def test_explicit_choices_and_displays_are_respected(
+    extra_env: dict[str, str], exported: str | None, preferred: str
+) -> None:
+    code = (
+        "import os, sys, sim, sim._gl\n"
+        "assert 'mujoco' not in sys.modules\n"
+        "print(repr(os.environ.get('MUJOCO_GL')), sim._gl.preferred_backend())\n"
+    )
+    out = run_python(code, headless_env(**extra_env))
+    assert out.returncode == 0, out.stderr
+    value, backend = out.stdout.split()
+    assert ast.literal_eval(value) == exported and backend == preferred
 
 
 @pytest.mark.parametrize(
