@@ -49,9 +49,10 @@ over the same model, with observation specs ``q``, ``v``, ``foot_contacts`` and 
 
 Rendering: ``rendering_unavailable_reason()`` (``None`` when offscreen rendering works,
 otherwise one line), ``OffscreenRenderer`` (frames from the tracking camera), ``Mp4Writer``
-(ffmpeg). The renderer creates its own GL context for ``MUJOCO_GL`` — or OSMesa when it is
-unset and there is no display — so it works whatever was imported first; importing
-:mod:`sim` also exports that choice as ``MUJOCO_GL`` for dm_control (see :mod:`sim._gl`).
+(the ffmpeg binary PyPI's imageio-ffmpeg ships). Importing :mod:`sim` on a Linux machine
+without a display picks ``MUJOCO_GL`` before MuJoCo or dm_control read it: ``osmesa`` where
+OSMesa creates a context, else ``disable`` (runs work and say once that there is no video);
+an explicit ``MUJOCO_GL`` is kept (see :mod:`sim._gl`).
 
 Names are exported lazily, so ``import sim`` (and the CLI) stays cheap until one is used.
 """

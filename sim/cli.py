@@ -2,7 +2,10 @@
 
 Example: ``mp-ompl sim --scenario drop --controller passive --seed 0 --json``.
 With ``--json`` one JSON object is printed; ``--out DIR`` writes ``log.npz`` (states,
-contacts, torques) and, where offscreen rendering works, ``video.mp4``.
+contacts, torques) and, where offscreen rendering works, ``video.mp4`` (encoded by
+imageio-ffmpeg's bundled ffmpeg). Where it does not — no display and no OSMesa, or
+``MUJOCO_GL=disable`` to skip the video on purpose — the run still completes and one line
+``mp-ompl sim: no video: <reason>`` goes to stderr.
 Imports only the registries until ``run`` is called (MuJoCo loads there).
 """
 
@@ -53,7 +56,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--duration", type=float, default=None, help="simulated time, s (default: scenario's)"
     )
-    parser.add_argument("--out", type=Path, default=None, help="directory for log.npz, video")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="directory for log.npz and video.mp4 (no video where rendering is unavailable, "
+        "or with MUJOCO_GL=disable; one 'no video:' line says why)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
@@ -154,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
 def _open_video(
     sim: A1Sim, path: Path
 ) -> tuple[OffscreenRenderer | None, Mp4Writer | None, str | None]:
-    """(renderer, writer, None) or (None, None, reason) when video cannot be made."""
+    """(renderer, writer, None) or (None, None, reason) when video cannot be made here."""
     from sim.render import OffscreenRenderer, rendering_unavailable_reason
     from sim.video import Mp4Writer, video_unavailable_reason
 
@@ -164,7 +173,7 @@ def _open_video(
     renderer = OffscreenRenderer(sim.model, width=VIDEO_WIDTH, height=VIDEO_HEIGHT)
     try:
         writer = Mp4Writer(path, width=VIDEO_WIDTH, height=VIDEO_HEIGHT, fps=VIDEO_FPS)
-    except MpOmplError:
+    except BaseException:
         renderer.close()
         raise
     return renderer, writer, None
