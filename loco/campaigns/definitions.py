@@ -1,0 +1,105 @@
+"""The robustness campaigns: what is commanded, what disturbs it, over which grid.
+
+Each campaign is a grid of *cells* (a disturbance level, and for kicks a direction) with
+``trials_per_cell`` seeded trials in each; a trial's remaining randomness (kick time, gait
+phase, stone layout, which rear foot) comes from its seed. A trial succeeds when, at the
+end, the commanded primitive is active and converged (:func:`loco.campaigns.trial.converged`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
+
+#: Commands of the campaigns (the paper's): Stand(h = 0.25) and Walk(0.25, 0.2).
+STAND_XI = (0.25, 0.0, 0.0, 0.0)
+WALK_XI = (0.25, 0.2, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """One campaign.
+
+    Attributes:
+        name: ``kick-stand``, ``kick-walk``, ``leg-pull``, ``stones``, ``ledge``.
+        command, command_xi: the commanded primitive and its ξ.
+        arena: the sim arena.
+        level: the swept quantity's column name (``impulse_ns``...), and ``unit``.
+        duration_s: sim time of a trial (s).
+        cells: the grid, one dict of scalars per cell (``level`` and any other inputs).
+    """
+
+    name: str
+    command: str
+    command_xi: tuple[float, ...]
+    arena: str
+    level: str
+    unit: str
+    duration_s: float
+    cells: Callable[[], list[dict[str, float | str]]]
+
+    def grid(self, trials_per_cell: int) -> list[dict[str, float | str]]:
+        """Every trial's inputs: each cell repeated ``trials_per_cell`` times.
+
+        Raises:
+            OutOfRangeError: trials_per_cell not an int in [1, 1000].
+        """
+        if isinstance(trials_per_cell, bool) or not isinstance(trials_per_cell, int):
+            raise OutOfRangeError("trials_per_cell", trials_per_cell, "integers in [1, 1000]")
+        if not 1 <= trials_per_cell <= 1000:
+            raise OutOfRangeError("trials_per_cell", trials_per_cell, "integers in [1, 1000]")
+        return [dict(cell) for cell in self.cells() for _ in range(trials_per_cell)]
+
+
+def _kick_cells() -> list[dict[str, float | str]]:
+    # 12 horizontal directions × 2–20 N·s in 2 N·s steps
+    return [
+        {"impulse_ns": float(impulse), "direction_deg": float(direction)}
+        for impulse in np.arange(2.0, 20.0 + 1e-9, 2.0)
+        for direction in np.arange(0.0, 360.0, 30.0)
+    ]
+
+
+def _pull_cells() -> list[dict[str, float | str]]:
+    # 40–160 N in 20 N steps × 0.5–2 s in 0.5 s steps
+    return [
+        {"force_n": float(force), "pull_s": float(duration)}
+        for force in np.arange(40.0, 160.0 + 1e-9, 20.0)
+        for duration in (0.5, 1.0, 1.5, 2.0)
+    ]
+
+
+def _stones_cells() -> list[dict[str, float | str]]:
+    return [{"stones": 1.0}]  # the layout is the seed's
+
+
+def _ledge_cells() -> list[dict[str, float | str]]:
+    # toss speeds 0–1.5 m/s in 0.25 m/s steps; the heading is the seed's
+    return [{"speed_mps": float(s)} for s in np.arange(0.0, 1.5 + 1e-9, 0.25)]
+
+
+CAMPAIGNS: dict[str, Campaign] = {
+    c.name: c
+    for c in (
+        Campaign("kick-stand", "stand", STAND_XI, "flat", "impulse_ns", "N·s", 6.0, _kick_cells),
+        Campaign("kick-walk", "walk", WALK_XI, "flat", "impulse_ns", "N·s", 6.0, _kick_cells),
+        Campaign("leg-pull", "walk", WALK_XI, "flat", "force_n", "N", 6.0, _pull_cells),
+        Campaign("stones", "walk", WALK_XI, "stones", "stones", "layout", 20.0, _stones_cells),
+        Campaign("ledge", "walk", WALK_XI, "ledge", "speed_mps", "m/s", 6.0, _ledge_cells),
+    )
+}
+
+
+def campaign(name: str) -> Campaign:
+    """The campaign ``name``.
+
+    Raises:
+        UnknownNameError: not a key of :data:`CAMPAIGNS`.
+    """
+    if name not in CAMPAIGNS:
+        raise UnknownNameError("campaign", name, CAMPAIGNS)
+    return CAMPAIGNS[name]

@@ -1,0 +1,201 @@
+"""``mp-ompl report DIR``: success curves with 95% Wilson intervals, per-direction polar
+plots, recovery-time distributions and a Markdown summary of every campaign table in DIR.
+
+A campaign table is a Parquet file written by :func:`loco.campaigns.run.run_campaign_cli`
+(``<campaign>-<method>[-<planner>].parquet``): one row per trial with at least the
+columns ``campaign``, ``method``, ``planner``, the campaign's level column, ``success``,
+``fell``, ``recover_s`` and ``error``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+from mp_ompl.identify.binomial import wilson_bounds
+
+from loco.campaigns.definitions import CAMPAIGNS
+from mp_ompl.errors import OutOfRangeError
+
+
+class LevelRate(NamedTuple):
+    """Success at one level: trials, successes, rate and its 95% Wilson interval."""
+
+    level: float
+    trials: int
+    successes: int
+    rate: float
+    lower95: float
+    upper95: float
+
+
+def variant(row_method: str, row_planner: str) -> str:
+    """The label of a method (``mpg/rrt`` for the executive on RRT)."""
+    return row_method if row_method != "mpg" else f"mpg/{row_planner}"
+
+
+def by_level(table: pd.DataFrame, level: str) -> list[LevelRate]:
+    """Success rate per value of ``level`` (trials that raised are left out)."""
+    ok = table[table["error"].isna()]
+    out = []
+    for value, group in ok.groupby(level, sort=True):
+        n = len(group)
+        k = int(group["success"].sum())
+        lo, hi = wilson_bounds(k, n, 0.95)
+        out.append(LevelRate(float(value), n, k, k / n, lo, hi))
+    return out
+
+
+def read_tables(directory: Path) -> pd.DataFrame:
+    """Every campaign table in ``directory``, concatenated.
+
+    Raises:
+        OutOfRangeError: the directory has no campaign table.
+    """
+    from mp_ompl.campaign import read_campaign
+
+    paths = sorted(p for p in Path(directory).glob("*.parquet") if p.stem.split("-")[0])
+    frames = [read_campaign(p) for p in paths]
+    frames = [f for f in frames if {"campaign", "method", "success"} <= set(f.columns)]
+    if not frames:
+        raise OutOfRangeError("DIR", str(directory), "a directory with campaign tables")
+    return pd.concat(frames, ignore_index=True)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_success_curves(table: pd.DataFrame, campaign: str, path: Path) -> Path:
+    """Success rate against the campaign's level, one line per method, 95% Wilson bands."""
+    plt = _pyplot()
+    spec = CAMPAIGNS[campaign]
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    for (method, planner), group in table.groupby(["method", "planner"], sort=True):
+        rates = by_level(group, spec.level)
+        x = [r.level for r in rates]
+        ax.plot(x, [r.rate for r in rates], marker="o", label=variant(method, planner))
+        ax.fill_between(x, [r.lower95 for r in rates], [r.upper95 for r in rates], alpha=0.2)
+    ax.set_xlabel(f"{spec.level} ({spec.unit})")
+    ax.set_ylabel("success rate")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_title(f"{campaign}: success (95% Wilson intervals)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_directions(table: pd.DataFrame, campaign: str, path: Path) -> Path:
+    """Polar plot of success per kick direction, one line per method."""
+    plt = _pyplot()
+    fig = plt.figure(figsize=(4.2, 4.2))
+    ax = fig.add_subplot(projection="polar")
+    ok = table[table["error"].isna()]
+    for (method, planner), group in ok.groupby(["method", "planner"], sort=True):
+        rate = group.groupby("direction_deg")["success"].mean().sort_index()
+        theta = np.deg2rad(np.append(rate.index.to_numpy(), rate.index.to_numpy()[0]))
+        ax.plot(theta, np.append(rate.to_numpy(), rate.to_numpy()[0]), marker="o",
+                label=variant(method, planner))  # fmt: skip
+    ax.set_ylim(0.0, 1.0)
+    ax.set_title(f"{campaign}: success per kick direction", fontsize=9)
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.15, -0.15))
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_recovery_times(table: pd.DataFrame, campaign: str, path: Path) -> Path:
+    """Distribution of the time to recover (successful trials), one box per method."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.0, 3.2))
+    ok = table[table["error"].isna() & table["success"].astype(bool)]
+    labels, data = [], []
+    for (method, planner), group in ok.groupby(["method", "planner"], sort=True):
+        values = group["recover_s"].dropna().to_numpy(dtype=float)
+        if values.size:
+            labels.append(variant(method, planner))
+            data.append(values)
+    if data:
+        ax.boxplot(data, tick_labels=labels)
+    ax.set_ylabel("time to recover (s)")
+    ax.set_title(f"{campaign}: recovery time of the successful trials", fontsize=9)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def summary_markdown(table: pd.DataFrame, campaigns: Sequence[str]) -> str:
+    """One table per campaign: per method, trials, success with its interval, falls and
+    the median time to recover; then the success per level."""
+    lines = ["# Robustness campaigns", ""]
+    for name in campaigns:
+        spec = CAMPAIGNS[name]
+        sub = table[table["campaign"] == name]
+        lines += [
+            f"## {name}",
+            "",
+            f"Command: {spec.command}{spec.command_xi}, arena {spec.arena}.",
+            "",
+        ]
+        lines += ["| method | trials | success | 95% Wilson | fell | median recover (s) | errors |"]
+        lines += ["|---|---|---|---|---|---|---|"]
+        for (method, planner), group in sub.groupby(["method", "planner"], sort=True):
+            ok = group[group["error"].isna()]
+            n, k = len(ok), int(ok["success"].sum()) if len(ok) else 0
+            lo, hi = wilson_bounds(k, n, 0.95) if n else (float("nan"),) * 2
+            rec = ok.loc[ok["success"].astype(bool), "recover_s"].dropna()
+            med = f"{rec.median():.2f}" if len(rec) else "–"
+            lines.append(
+                f"| {variant(method, planner)} | {n} | {k / n if n else float('nan'):.3f} | "
+                f"[{lo:.3f}, {hi:.3f}] | {int(ok['fell'].sum()) if n else 0} | {med} | "
+                f"{int(group['error'].notna().sum())} |"
+            )
+        lines += ["", f"Success per {spec.level} ({spec.unit}):", ""]
+        variants = sorted(
+            {variant(m, p) for m, p in zip(sub["method"], sub["planner"], strict=True)}
+        )
+        lines += ["| " + spec.level + " | " + " | ".join(variants) + " |"]
+        lines += ["|---" * (len(variants) + 1) + "|"]
+        rows: dict[float, dict[str, str]] = {}
+        for (method, planner), group in sub.groupby(["method", "planner"], sort=True):
+            for r in by_level(group, spec.level):
+                rows.setdefault(r.level, {})[variant(method, planner)] = (
+                    f"{r.rate:.2f} [{r.lower95:.2f}, {r.upper95:.2f}] (n={r.trials})"
+                )
+        for level in sorted(rows):
+            cells = [rows[level].get(v, "–") for v in variants]
+            lines.append(f"| {level:g} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_report(directory: Path) -> list[Path]:
+    """Figures and ``report.md`` for every campaign table in ``directory``; their paths."""
+    directory = Path(directory)
+    table = read_tables(directory)
+    names = [n for n in CAMPAIGNS if n in set(table["campaign"])]
+    out = []
+    for name in names:
+        sub = table[table["campaign"] == name]
+        out.append(plot_success_curves(sub, name, directory / f"{name}-success.png"))
+        if "direction_deg" in sub.columns and sub["direction_deg"].notna().any():
+            out.append(plot_directions(sub, name, directory / f"{name}-directions.png"))
+        out.append(plot_recovery_times(sub, name, directory / f"{name}-recovery.png"))
+    md = directory / "report.md"
+    md.write_text(summary_markdown(table, names))
+    out.append(md)
+    return out
