@@ -158,7 +158,7 @@ def summary_markdown(table: pd.DataFrame, campaigns: Sequence[str]) -> str:
             n, k = len(ok), int(ok["success"].sum()) if len(ok) else 0
             lo, hi = wilson_bounds(k, n, 0.95) if n else (float("nan"),) * 2
             rec = ok.loc[ok["success"].astype(bool), "recover_s"].dropna()
-            med = f"{rec.median():.2f}" if len(rec) else "–"
+            med = f"{rec.median():.2f}" if len(rec) else "-"
             lines.append(
                 f"| {variant(method, planner)} | {n} | {k / n if n else float('nan'):.3f} | "
                 f"[{lo:.3f}, {hi:.3f}] | {int(ok['fell'].sum()) if n else 0} | {med} | "
@@ -177,7 +177,7 @@ def summary_markdown(table: pd.DataFrame, campaigns: Sequence[str]) -> str:
                     f"{r.rate:.2f} [{r.lower95:.2f}, {r.upper95:.2f}] (n={r.trials})"
                 )
         for level in sorted(rows):
-            cells = [rows[level].get(v, "–") for v in variants]
+            cells = [rows[level].get(v, "-") for v in variants]
             lines.append(f"| {level:g} | " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)
