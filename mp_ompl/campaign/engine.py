@@ -1,0 +1,323 @@
+"""Run N seeded trials of a user function, serially or on a Dask cluster, into one table.
+
+A trial is ``trial(params, seed) -> {name: value}``: a function importable by name (Dask
+pickles it by reference) that builds whatever it needs (a simulator, a controller) from its
+scalar parameters and its seed. Its seed is :func:`~mp_ompl.campaign.seeds.trial_seed` of the
+campaign seed and its index, so the table does not depend on the backend, the number of
+workers or the order trials finish in.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+import traceback
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from mp_ompl.campaign import store
+from mp_ompl.campaign.seeds import check_campaign_seed, trial_seed
+from mp_ompl.campaign.timeout import Deadline, TrialTimeout
+from mp_ompl.errors import (
+    DuplicateNameError,
+    MalformedArrayError,
+    OutOfRangeError,
+    SolverError,
+    UnknownNameError,
+)
+
+#: A trial's parameter or scalar output.
+Scalar = bool | int | float | str | None
+#: ``trial(params, seed) -> outputs``; outputs are scalars or 1-D float sequences.
+TrialFn = Callable[[Mapping[str, Scalar], int], Mapping[str, Any]]
+
+BACKENDS = ("serial", "dask")
+#: Environment of worker processes: one thread each (BLAS/OpenMP pools would oversubscribe).
+WORKER_ENV = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "NUMEXPR_NUM_THREADS": "1",
+}
+
+
+def _check_scalar_param(i: int, key: object, value: object) -> None:
+    if not isinstance(key, str) or not key:
+        raise OutOfRangeError(f"params[{i}] key", key, "non-empty strings")
+    if key in store.RESERVED:
+        raise DuplicateNameError("campaign column", key)
+    if not isinstance(value, bool | int | float | str | np.integer | np.floating):
+        raise OutOfRangeError(
+            f"params[{i}][{key!r}]", type(value).__name__, "bool, int, float, str"
+        )
+
+
+def _normalise_params(
+    params: Mapping[str, Scalar] | Sequence[Mapping[str, Scalar]], n_trials: int | None
+) -> list[dict[str, Scalar]]:
+    if isinstance(params, Mapping):
+        if n_trials is None:
+            raise OutOfRangeError("n_trials", None, "an int >= 0 when params is one mapping")
+        rows = [dict(params)] * _check_count(n_trials)
+    else:
+        rows = [dict(p) for p in params]
+        if n_trials is not None and n_trials != len(rows):
+            raise OutOfRangeError("n_trials", n_trials, f"{{None, len(params)={len(rows)}}}")
+    keys = list(rows[0]) if rows else []
+    for i, row in enumerate(rows):
+        if set(row) != set(keys):
+            extra = sorted(set(row) ^ set(keys))[0]
+            raise UnknownNameError(f"params[{i}] key", extra, keys)
+        for k, v in row.items():
+            _check_scalar_param(i, k, v)
+    # Python scalars only: the table's columns must not depend on NumPy scalar types.
+    return [{k: (v.item() if isinstance(v, np.generic) else v) for k, v in r.items()} for r in rows]
+
+
+def _check_count(n: object) -> int:
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or int(n) < 0:
+        raise OutOfRangeError("n_trials", n, "integers >= 0")
+    return int(n)
+
+
+def _clean_value(name: str, value: Any) -> Any:
+    if value is None or isinstance(value, bool | str):
+        return value
+    if isinstance(value, int | np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        return float(value)
+    arr = np.asarray(value)
+    if arr.ndim == 1 and arr.dtype.kind in "biuf":
+        return arr.astype(float).tolist()
+    raise MalformedArrayError(
+        f"output {name!r}", getattr(arr, "shape", type(value)), "a scalar or 1-D numbers"
+    )
+
+
+def run_trial(
+    trial: TrialFn,
+    index: int,
+    seed: int,
+    params: Mapping[str, Scalar],
+    timeout_s: float | None,
+) -> dict[str, Any]:
+    """One record: index, seed, params, outputs, error text (None when it worked), wall time.
+
+    Never raises for the trial's own failures (an exception, a timeout, bad outputs): they
+    become the record's ``error``; its outputs are then missing.
+    """
+    record: dict[str, Any] = {store.TRIAL: index, store.SEED: seed, **params}
+    start = time.perf_counter()
+    error = None
+    outputs: dict[str, Any] = {}
+    try:
+        with Deadline(timeout_s):
+            raw = trial(params, seed)
+        if not isinstance(raw, Mapping):
+            raise MalformedArrayError("trial output", type(raw).__name__, "a mapping name -> value")
+        for key, value in raw.items():
+            if not isinstance(key, str) or key in record or key in store.RESERVED:
+                raise DuplicateNameError("trial output (inputs and reserved columns)", str(key))
+            outputs[key] = _clean_value(key, value)
+    except TrialTimeout:
+        outputs = {}
+        error = f"TrialTimeout: exceeded {timeout_s:g} s"
+    except Exception as e:  # a trial's failure is data, not a crash of the campaign
+        outputs = {}
+        last = traceback.extract_tb(e.__traceback__)[-1:]
+        # The function and line, not the file: a function Dask pickled by value has none.
+        where = f" (in {last[0].name}, line {last[0].lineno})" if last else ""
+        error = f"{type(e).__name__}: {e}{where}"
+    record.update(outputs)
+    record[store.ERROR] = error
+    record[store.WALL] = time.perf_counter() - start
+    return record
+
+
+def _default_progress() -> bool:
+    return sys.stderr.isatty()
+
+
+def run_campaign(
+    trial: TrialFn,
+    params: Mapping[str, Scalar] | Sequence[Mapping[str, Scalar]],
+    *,
+    seed: int,
+    n_trials: int | None = None,
+    backend: str = "serial",
+    n_workers: int | None = None,
+    scheduler_address: str | None = None,
+    timeout_s: float | None = None,
+    out_path: str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    flush_every: int = 50,
+    progress: bool | None = None,
+    description: str = "trials",
+) -> pd.DataFrame:
+    """Run trials 0 .. N-1 and return their table (also written to ``out_path``).
+
+    Args:
+        trial: ``trial(params, seed) -> {name: scalar or 1-D numbers}``, importable by name
+            for the Dask backend (a module-level function).
+        params: one mapping for every trial (then give ``n_trials``) or one per trial; the
+            values are scalars (bool, int, float, str) and become the table's input columns.
+        seed: the campaign seed (int >= 0); trial i gets ``trial_seed(seed, i)``.
+        backend: ``"serial"`` (in this process) or ``"dask"``.
+        n_workers: Dask LocalCluster worker processes (default: one per core); ignored
+            with ``scheduler_address``.
+        scheduler_address: an existing Dask scheduler (``tcp://host:8786``).
+        timeout_s: per-trial deadline (s, > 0); an overrunning trial is recorded as failed.
+        out_path: the Parquet file; parts are flushed next to it every ``flush_every``
+            results and merged at the end.
+        resume: with ``out_path``: skip the trials already recorded there (their seeds must
+            match this campaign's), run the rest, merge.
+        progress: a tqdm bar on stderr (default: when stderr is a terminal).
+
+    Returns:
+        The table sorted by trial: ``trial, seed, <params>, <outputs, sorted>, error,
+        wall_s`` (``error`` None for a trial that worked).
+
+    Raises:
+        UnknownNameError: an unknown backend, or params whose keys differ between trials.
+        OutOfRangeError: a bad seed, count, timeout, worker count or flush size; an existing
+            ``out_path`` without ``resume``; a stored trial whose seed disagrees.
+        DuplicateNameError: a parameter named like a reserved column.
+        SolverError: Dask could not start or reach the cluster.
+    """
+    seed = check_campaign_seed(seed)
+    if backend not in BACKENDS:
+        raise UnknownNameError("backend", backend, BACKENDS)
+    rows = _normalise_params(params, n_trials)
+    input_names = list(rows[0]) if rows else []
+    if timeout_s is not None and not (math.isfinite(timeout_s) and timeout_s > 0):
+        raise OutOfRangeError("timeout_s", timeout_s, "(0, inf) s or None")
+    if isinstance(flush_every, bool) or not isinstance(flush_every, int) or flush_every < 1:
+        raise OutOfRangeError("flush_every", flush_every, "integers >= 1")
+    if n_workers is not None and (
+        isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1
+    ):
+        raise OutOfRangeError("n_workers", n_workers, "integers >= 1 or None")
+    path = None if out_path is None else Path(out_path)
+    if resume and path is None:
+        raise OutOfRangeError("resume", resume, "{False} without out_path")
+    done: list = []
+    done_idx: set[int] = set()
+    if path is not None:
+        existing = store.read_tables(path)
+        if existing and not resume:
+            raise OutOfRangeError("out_path", str(path), "a new file (or resume=True)")
+        if existing:
+            old = store.merge(existing, input_names)
+            for i, s in zip(
+                old.column(store.TRIAL).to_pylist(), old.column(store.SEED).to_pylist(), strict=True
+            ):
+                if i < len(rows) and s != trial_seed(seed, i):
+                    raise OutOfRangeError(
+                        f"stored seed of trial {i}", s, f"{{{trial_seed(seed, i)}}} (seed={seed})"
+                    )
+                done_idx.add(int(i))
+            done.append(old)
+    todo = [i for i in range(len(rows)) if i not in done_idx]
+    show = _default_progress() if progress is None else progress
+
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=len(rows), initial=len(rows) - len(todo), desc=description, disable=not show)
+    buffer: list[dict[str, Any]] = []
+    fresh: list[dict[str, Any]] = []  # everything this run produced when there is no file
+
+    def collect(record: dict[str, Any]) -> None:
+        bar.update(1)
+        if path is None:
+            fresh.append(record)
+            return
+        buffer.append(record)
+        if len(buffer) >= flush_every:
+            store.write_part(path, buffer, input_names)
+            buffer.clear()
+
+    jobs = [(i, trial_seed(seed, i), rows[i]) for i in todo]
+    try:
+        if backend == "serial":
+            for i, s, p in jobs:
+                collect(run_trial(trial, i, s, p, timeout_s))
+        else:
+            _run_dask(trial, jobs, timeout_s, n_workers, scheduler_address, collect)
+    finally:
+        bar.close()
+        if path is not None and buffer:
+            store.write_part(path, buffer, input_names)
+            buffer.clear()
+    if path is None:
+        tables = [*done, store.records_to_table(fresh)] if fresh else done
+        return store.to_frame(store.merge(tables, input_names))
+    merged = store.merge(store.read_tables(path), input_names)
+    store.write_final(path, merged)
+    return store.to_frame(merged)
+
+
+def _run_dask(
+    trial: TrialFn,
+    jobs: list[tuple[int, int, dict[str, Scalar]]],
+    timeout_s: float | None,
+    n_workers: int | None,
+    scheduler_address: str | None,
+    collect: Callable[[dict[str, Any]], None],
+) -> None:
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError as e:  # pragma: no cover - distributed is a dependency
+        raise SolverError("dask", f"distributed is not importable: {e}") from e
+    cluster = None
+    try:
+        if scheduler_address is None:
+            cluster = LocalCluster(
+                n_workers=n_workers or os.cpu_count() or 1,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                env=WORKER_ENV,
+            )
+            client = Client(cluster)
+        else:
+            client = Client(scheduler_address, timeout=30)
+    except (OSError, TimeoutError, ValueError) as e:
+        if cluster is not None:
+            cluster.close()
+        raise SolverError("dask", f"cannot start or reach the cluster: {e}") from e
+    try:
+        # A bounded window of futures keeps the scheduler's memory flat on long campaigns.
+        n_slots = max(1, 4 * len(client.nthreads()))
+        pending = iter(jobs)
+        by_future: dict[Any, tuple[int, int, dict[str, Scalar]]] = {}
+
+        def submit(job: tuple[int, int, dict[str, Scalar]]) -> Any:
+            i, s, p = job
+            fut = client.submit(run_trial, trial, i, s, p, timeout_s, pure=False, retries=0)
+            by_future[fut] = job
+            return fut
+
+        queue = as_completed([submit(j) for _, j in zip(range(n_slots), pending, strict=False)])
+        for fut in queue:
+            i, s, p = by_future.pop(fut)
+            try:
+                record = fut.result()
+            except Exception as e:  # the worker died (segfault, OOM): record it, go on
+                record = {store.TRIAL: i, store.SEED: s, **p}
+                record[store.ERROR] = f"worker lost: {type(e).__name__}: {e}"
+                record[store.WALL] = float("nan")
+            collect(record)
+            nxt = next(pending, None)
+            if nxt is not None:
+                queue.add(submit(nxt))
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,195 @@
+"""The campaign engine: seeds, backends agree, failures recorded, resume, bad input."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mp_ompl.campaign import read_campaign, run_campaign, trial_seed, trial_seeds
+from mp_ompl.campaign.store import parts_dir
+from mp_ompl.errors import DuplicateNameError, MpOmplError, OutOfRangeError, UnknownNameError
+
+
+def noisy_trial(params, seed):
+    """A seeded trial with scalar and array outputs; index 3 of every 7 raises."""
+    rng = np.random.default_rng(seed)
+    if params["k"] % 7 == 3:
+        raise ValueError(f"k={params['k']} is cursed")
+    x = rng.normal(size=4) * params["scale"]
+    return {"mean": float(x.mean()), "trace": np.cumsum(x), "count": 4, "ok": bool(x[0] > 0)}
+
+
+def spin_trial(params, seed):
+    """Busy-waits ``params['spin_s']`` seconds (a pure-Python loop the deadline interrupts)."""
+    end = time.perf_counter() + params["spin_s"]
+    n = 0
+    while time.perf_counter() < end:
+        n += 1
+    return {"n": n > 0}
+
+
+def _params(n):
+    return [{"k": i, "scale": 0.5 + 0.1 * i} for i in range(n)]
+
+
+def _same(a: pd.DataFrame, b: pd.DataFrame) -> None:
+    """Equal tables except wall time (arrays compared element-wise)."""
+    a, b = a.drop(columns="wall_s"), b.drop(columns="wall_s")
+    assert list(a.columns) == list(b.columns)
+    assert list(a.dtypes) == list(b.dtypes)
+    for col in a.columns:
+        for u, v in zip(a[col], b[col], strict=True):
+            if isinstance(u, np.ndarray):
+                np.testing.assert_array_equal(u, v)
+            elif u is None or (isinstance(u, float) and np.isnan(u)):
+                assert v is None or (isinstance(v, float) and np.isnan(v))
+            else:
+                assert u == v, (col, u, v)
+
+
+def test_trial_seed_is_a_function_of_campaign_seed_and_index_only():
+    s = trial_seeds(11, 5)
+    assert [trial_seed(11, i) for i in (4, 0, 2)] == [s[4], s[0], s[2]]
+    assert len(set(s.tolist())) == 5 and all(0 <= v < 2**63 for v in s.tolist())
+    assert trial_seed(12, 0) != trial_seed(11, 0)
+    # The documented stream: the index-th spawned child of SeedSequence(seed).
+    child = np.random.SeedSequence(11).spawn(3)[2]
+    assert trial_seed(11, 2) == int(child.generate_state(1, np.uint64)[0]) & (2**63 - 1)
+
+
+def test_serial_table_layout_and_failures_recorded():
+    table = run_campaign(noisy_trial, _params(10), seed=5, progress=False)
+    assert list(table.columns) == [
+        "trial", "seed", "k", "scale", "count", "mean", "ok", "trace", "error", "wall_s",
+    ]  # fmt: skip
+    assert table["trial"].tolist() == list(range(10))
+    assert table["seed"].tolist() == trial_seeds(5, 10).tolist()
+    failed = table["error"].notna()
+    assert table.loc[failed, "k"].tolist() == [3]
+    assert table.loc[3, "error"].startswith("ValueError: k=3 is cursed (in noisy_trial, line ")
+    assert table.loc[~failed, "mean"].notna().all() and np.isnan(table.loc[3, "mean"])
+    # The outputs are the trial's, recomputed from the recorded seed.
+    again = noisy_trial({"k": 4, "scale": 0.9}, int(table.loc[4, "seed"]))
+    assert table.loc[4, "mean"] == again["mean"]
+    np.testing.assert_array_equal(table.loc[4, "trace"], again["trace"])
+
+
+def test_timeout_is_recorded_and_the_rest_finish():
+    params = [{"spin_s": s} for s in (0.0, 5.0, 0.0)]
+    t0 = time.perf_counter()
+    table = run_campaign(spin_trial, params, seed=0, timeout_s=0.3, progress=False)
+    assert time.perf_counter() - t0 < 2.0
+    assert table["error"].isna().tolist() == [True, False, True]
+    assert table.loc[1, "error"] == "TrialTimeout: exceeded 0.3 s"
+    assert 0.25 < table.loc[1, "wall_s"] < 1.0
+
+
+@pytest.fixture(scope="module")
+def serial_reference():
+    return run_campaign(noisy_trial, _params(12), seed=21, progress=False)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_dask_matches_serial(serial_reference, workers, tmp_path):
+    out = tmp_path / "t.parquet"
+    table = run_campaign(
+        noisy_trial, _params(12), seed=21, backend="dask", n_workers=workers,
+        out_path=out, flush_every=5, progress=False,
+    )  # fmt: skip
+    _same(table, serial_reference)
+    _same(read_campaign(out), serial_reference)
+    assert not parts_dir(out).exists()
+
+
+def test_dask_timeout_on_a_worker(tmp_path):
+    params = [{"spin_s": s} for s in (0.0, 5.0)]
+    t0 = time.perf_counter()
+    table = run_campaign(
+        spin_trial, params, seed=0, backend="dask", n_workers=1, timeout_s=0.3, progress=False
+    )
+    assert time.perf_counter() - t0 < 15.0
+    assert table["error"].tolist()[1] == "TrialTimeout: exceeded 0.3 s"
+    assert table["error"].isna().tolist() == [True, False]
+
+
+class _InterruptError(Exception):
+    pass
+
+
+def test_resume_after_interruption_gives_the_same_table(serial_reference, tmp_path, monkeypatch):
+    out = tmp_path / "r.parquet"
+    import mp_ompl.campaign.engine as engine
+
+    real = engine.run_trial
+    calls = {"n": 0}
+
+    def dying(trial, index, seed, params, timeout_s):
+        calls["n"] += 1
+        if calls["n"] == 8:  # the driver dies mid-run (Ctrl-C, a lost node...)
+            raise _InterruptError
+        return real(trial, index, seed, params, timeout_s)
+
+    monkeypatch.setattr(engine, "run_trial", dying)
+    with pytest.raises(_InterruptError):
+        run_campaign(noisy_trial, _params(12), seed=21, out_path=out, flush_every=3, progress=False)
+    partial = read_campaign(out)  # the flushed parts plus the buffer flushed on the way out
+    assert partial["trial"].tolist() == list(range(7))
+    monkeypatch.setattr(engine, "run_trial", real)
+
+    ran = []
+
+    def counting(params, seed):
+        ran.append(params["k"])
+        return noisy_trial(params, seed)
+
+    with pytest.raises(OutOfRangeError, match="out_path="):
+        run_campaign(counting, _params(12), seed=21, out_path=out, progress=False)
+    table = run_campaign(counting, _params(12), seed=21, out_path=out, resume=True, progress=False)
+    assert ran == list(range(7, 12))
+    _same(table, serial_reference)
+    _same(read_campaign(out), serial_reference)
+    # Resuming a finished campaign runs nothing; another seed is refused.
+    ran.clear()
+    run_campaign(counting, _params(12), seed=21, out_path=out, resume=True, progress=False)
+    assert ran == []
+    with pytest.raises(OutOfRangeError, match="stored seed of trial 0"):
+        run_campaign(counting, _params(12), seed=22, out_path=out, resume=True, progress=False)
+
+
+def test_bad_inputs_raise_named_errors(tmp_path):
+    with pytest.raises(UnknownNameError, match="backend='ray' not in"):
+        run_campaign(noisy_trial, _params(2), seed=0, backend="ray")
+    with pytest.raises(OutOfRangeError, match="seed=-1 not in integers >= 0"):
+        run_campaign(noisy_trial, _params(2), seed=-1)
+    with pytest.raises(OutOfRangeError, match="n_trials=None"):
+        run_campaign(noisy_trial, {"k": 1, "scale": 1.0}, seed=0)
+    with pytest.raises(OutOfRangeError, match="timeout_s=0 not in"):
+        run_campaign(noisy_trial, _params(2), seed=0, timeout_s=0.0)
+    with pytest.raises(OutOfRangeError, match="n_workers=0"):
+        run_campaign(noisy_trial, _params(2), seed=0, backend="dask", n_workers=0)
+    with pytest.raises(DuplicateNameError, match="campaign column='seed'"):
+        run_campaign(noisy_trial, [{"seed": 1}], seed=0)
+    with pytest.raises(UnknownNameError, match=r"params\[1\] key='j'"):
+        run_campaign(noisy_trial, [{"k": 1}, {"j": 2}], seed=0)
+    with pytest.raises(OutOfRangeError, match=r"params\[0\]\['k'\]=.list"):
+        run_campaign(noisy_trial, [{"k": [1, 2]}], seed=0)
+    with pytest.raises(OutOfRangeError, match="resume=True"):
+        run_campaign(noisy_trial, _params(2), seed=0, resume=True)
+    for cls in (UnknownNameError, OutOfRangeError, DuplicateNameError):
+        assert issubclass(cls, MpOmplError)
+
+
+def test_bad_outputs_are_recorded_not_raised():
+    def clash(params, seed):
+        return {"k": 1.0}
+
+    def matrix(params, seed):
+        return {"m": np.zeros((2, 2))}
+
+    table = run_campaign(clash, [{"k": 0}], seed=0, progress=False)
+    assert "DuplicateNameError" in table.loc[0, "error"]
+    table = run_campaign(matrix, [{"k": 0}], seed=0, progress=False)
+    assert table.loc[0, "error"].startswith("MalformedArrayError: output 'm'=(2, 2)")
