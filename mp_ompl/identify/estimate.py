@@ -1,0 +1,326 @@
+"""Identification end to end: campaign -> labels -> ε, (M, α) -> S -> soundness, coverage.
+
+    from mp_ompl.identify import FitConfig, estimate_roa
+    result, table = estimate_roa("mp_ompl.identify.toy:toy_system", {}, n_samples=2000, seed=0)
+    result.save("toy.json")
+    prim.safe_roa = result.state_set(features); prim.convergence = result.convergence()
+
+Labels of a run (Definition 1, Proposition 1):
+  safe       the rollout reported no failure and every sample lay in C(ξ);
+  converged  ||W(x(t) - x*(t))|| <= ε for all t >= t0 + Δt_min(x0, ξ, t0), with the run
+             lasting at least that long (a run too short to tell is not converged);
+  success    safe and converged.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from mp_ompl.campaign import run_campaign
+from mp_ompl.errors import OutOfRangeError, SolverError
+from mp_ompl.identify.binomial import METHODS, BinomialEstimate, estimate
+from mp_ompl.identify.envelope import Trace, dt_min_s, fit_convergence
+from mp_ompl.identify.region import FAMILIES, certify_scale, grow_region
+from mp_ompl.identify.result import IdentifiedRoa, code_version
+from mp_ompl.identify.system import SYSTEM_KEY, build_system, identification_trial
+
+
+@dataclass(frozen=True)
+class FitConfig:
+    """Settings of :func:`fit_roa` (defaults: the issue's 0.99 at 95 %, Clopper–Pearson).
+
+    Attributes:
+        target: required one-sided lower bound of P(success | x0 ∈ S).
+        confidence: of every bound (one-sided).
+        interval_method: ``"clopper-pearson"`` or ``"wilson"``.
+        family: ``"box"`` or ``"ellipsoid"``.
+        holdout_fraction: the last fraction of trials, used only to certify and report.
+        epsilon_quantile, epsilon_margin: ε is the margin times this order statistic of
+            the settled errors of safe runs (see :func:`~mp_ompl.identify.envelope.fit_convergence`).
+        envelope_quantile: the envelope must hold for this fraction of the runs it is fitted
+            on (1: all).
+        settle_fraction: the settled error is sup e(t) over this last fraction of a run.
+        center: S's nominal centre in features (None: median of successful fit starts).
+        feature_scale: initial extent unit per feature (None: std of the fit starts).
+        growth_step, scale_step: relative steps of the S search.
+    """
+
+    target: float = 0.99
+    confidence: float = 0.95
+    interval_method: str = "clopper-pearson"
+    family: str = "box"
+    holdout_fraction: float = 0.5
+    epsilon_quantile: float = 0.999
+    envelope_quantile: float = 1.0
+    settle_fraction: float = 0.25
+    epsilon_margin: float = 2.0
+    center: tuple[float, ...] | None = None
+    feature_scale: tuple[float, ...] | None = None
+    growth_step: float = 0.05
+    scale_step: float = 0.02
+
+    def __post_init__(self) -> None:
+        for name, lo, hi in (
+            ("target", 0.0, 1.0), ("confidence", 0.5, 1.0), ("holdout_fraction", 0.0, 1.0),
+        ):  # fmt: skip
+            v = getattr(self, name)
+            if not (lo < v < hi):
+                raise OutOfRangeError(name, v, f"({lo:g}, {hi:g})")
+        if self.interval_method not in METHODS:
+            raise OutOfRangeError("interval_method", self.interval_method, "|".join(METHODS))
+        if self.family not in FAMILIES:
+            raise OutOfRangeError("family", self.family, "|".join(FAMILIES))
+
+
+class RunLabels(NamedTuple):
+    """Per-run labels (r,) under given constants (see the module text)."""
+
+    safe: np.ndarray
+    converged: np.ndarray
+    success: np.ndarray
+    within_eps_at_dt_min: np.ndarray
+    dt_min_s: np.ndarray
+
+
+def _ok_rows(table: pd.DataFrame) -> pd.DataFrame:
+    return table[table["error"].isna()].reset_index(drop=True)
+
+
+def traces_of(table: pd.DataFrame) -> list[Trace]:
+    """The error traces of a campaign table's rows (trials that raised excluded)."""
+    return [
+        Trace(np.asarray(t, dtype=float), np.asarray(e, dtype=float), float(d))
+        for t, e, d in zip(table["tau_s"], table["err"], table["d0"], strict=True)
+    ]
+
+
+def label_runs(
+    table: pd.DataFrame, m: float, alpha_per_s: float, epsilon: float, floor: float
+) -> RunLabels:
+    """Labels of the rows of ``table`` (rows whose trial raised must be removed first)."""
+    traces = traces_of(table)
+    dt = dt_min_s(table["d0"].to_numpy(float), m, alpha_per_s, epsilon, floor)
+    safe = (table["rollout_safe"].to_numpy(bool)) & (table["in_safe_set"].to_numpy(bool))
+    conv = np.zeros(len(traces), dtype=bool)
+    at = np.zeros(len(traces), dtype=bool)
+    for i, tr in enumerate(traces):
+        if tr.tau_s[-1] < dt[i]:
+            continue  # too short to tell
+        after = tr.tau_s >= dt[i]
+        conv[i] = bool(np.all(tr.err[after] <= epsilon))
+        at[i] = bool(tr.err[np.argmax(after)] <= epsilon)
+    return RunLabels(safe, conv, safe & conv, at, dt)
+
+
+def _features(table: pd.DataFrame) -> np.ndarray:
+    return np.stack([np.asarray(f, dtype=float) for f in table["features"]])  # (r, k)
+
+
+def fit_roa(
+    table: pd.DataFrame,
+    *,
+    primitive: str,
+    feature_id: str,
+    feature_names: tuple[str, ...],
+    feature_units: tuple[str, ...],
+    campaign_seed: int,
+    system: str = "",
+    system_params: Mapping[str, Any] | None = None,
+    config: FitConfig = FitConfig(),
+) -> IdentifiedRoa:
+    """Fit ε, (M, α) and S from an identification campaign table.
+
+    The first (1 - holdout_fraction) of the trials (by index) fit ε, the envelope and S's
+    shape; the rest only certify S's scale and give soundness, coverage and
+    within-ε-at-Δt_min.
+
+    Raises:
+        OutOfRangeError: a table without the identification columns, or too few trials.
+        SolverError: nothing to fit (no safe run, no decay).
+    """
+    need = {"trial", "error", "tau_s", "err", "d0", "features", "rollout_safe", "in_safe_set"}
+    missing = sorted(need - set(table.columns))
+    if missing:
+        raise OutOfRangeError("campaign table columns", missing, "identification_trial's outputs")
+    n_samples = len(table)
+    n_fit = int(round((1.0 - config.holdout_fraction) * n_samples))
+    if n_fit < 2 or n_samples - n_fit < 2:
+        raise OutOfRangeError("n_samples", n_samples, "enough for a fit and a held-out split")
+    is_fit_all = table["trial"].to_numpy() < n_fit
+    ok = table["error"].isna().to_numpy()
+    n_errors = int((~ok).sum())
+    rows = table[ok].reset_index(drop=True)
+    is_fit = is_fit_all[ok]
+    fit_rows = rows[is_fit].reset_index(drop=True)
+
+    # ε: what safe runs settle to.
+    fit_traces = traces_of(fit_rows)
+    fit_safe = fit_rows["rollout_safe"].to_numpy(bool) & fit_rows["in_safe_set"].to_numpy(bool)
+    safe_traces = [tr for tr, ok_ in zip(fit_traces, fit_safe, strict=True) if ok_]
+    conv = fit_convergence(
+        safe_traces, config.epsilon_quantile, config.envelope_quantile, config.settle_fraction,
+        config.epsilon_margin,
+    )
+    eps, env = conv.epsilon, conv.envelope
+    floor = eps
+
+    labels = label_runs(rows, env.m, env.alpha_per_s, eps, floor)
+    phi = _features(rows)
+    phi_fit, ok_fit = phi[is_fit], labels.success[is_fit]
+    phi_hold, ok_hold = phi[~is_fit], labels.success[~is_fit]
+    if config.center is not None:
+        center = np.asarray(config.center, dtype=float)
+    elif ok_fit.any():
+        center = np.median(phi_fit[ok_fit], axis=0)
+    else:
+        raise SolverError("identify", "no successful run in the fit split to centre S on")
+    if config.feature_scale is not None:
+        scale = np.asarray(config.feature_scale, dtype=float)
+    else:
+        scale = phi_fit.std(axis=0)
+        scale = np.where(scale > 0, scale, 1.0)
+    if center.shape != (phi.shape[1],) or scale.shape != (phi.shape[1],):
+        raise OutOfRangeError("center / feature_scale", (center.shape, scale.shape), f"({phi.shape[1]},)")
+    shape = grow_region(
+        phi_fit, ok_fit, center, scale, config.family, config.target, config.confidence,
+        config.interval_method, step=config.growth_step,
+    )  # fmt: skip
+    s, sound, met = certify_scale(
+        shape, phi_hold, ok_hold, config.target, config.confidence, config.interval_method,
+        step=config.scale_step,
+    )  # fmt: skip
+    region = shape.scaled(s)
+    in_hold = region.contains(phi_hold)
+    cover = estimate(
+        int((in_hold & ok_hold).sum()), int(ok_hold.sum()), config.confidence, config.interval_method
+    )
+    at_hold = labels.within_eps_at_dt_min[~is_fit]
+    within = estimate(
+        int((at_hold & in_hold).sum()), int(in_hold.sum()), config.confidence, config.interval_method
+    )
+    settings = {
+        k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(config).items()
+    }
+    settings["envelope_runs"] = env.n_runs
+    settings["envelope_missed"] = env.n_missed
+    return IdentifiedRoa(
+        primitive=primitive, feature_id=feature_id, feature_names=tuple(feature_names),
+        feature_units=tuple(feature_units), region=region, scale=s, m=env.m,
+        alpha_per_s=env.alpha_per_s, epsilon=eps, deviation_floor=floor, tau_c_s=env.tau_c_s,
+        target=config.target, confidence=config.confidence,
+        interval_method=config.interval_method, soundness=sound, coverage=cover,
+        within_eps_at_dt_min=within, meets_target=met, n_samples=n_samples, n_fit=n_fit,
+        n_holdout=n_samples - n_fit, n_trial_errors=n_errors, campaign_seed=int(campaign_seed),
+        system=system, system_params=dict(system_params or {}), settings=settings,
+        code_version=code_version(),
+    )  # fmt: skip
+
+
+def run_identification_campaign(
+    system: str, system_params: Mapping[str, Any], *, n_samples: int, seed: int, **campaign: Any
+) -> pd.DataFrame:
+    """The campaign of :func:`identification_trial` (keyword arguments: :func:`run_campaign`'s)."""
+    params = {SYSTEM_KEY: system, **system_params}
+    campaign.setdefault("description", f"identify {system}")
+    return run_campaign(identification_trial, params, n_trials=n_samples, seed=seed, **campaign)
+
+
+def estimate_roa(
+    system: str,
+    system_params: Mapping[str, Any] | None = None,
+    *,
+    n_samples: int,
+    seed: int,
+    config: FitConfig = FitConfig(),
+    out_dir: str | os.PathLike[str] | None = None,
+    **campaign: Any,
+) -> tuple[IdentifiedRoa, pd.DataFrame]:
+    """Run the campaign, fit, and (with ``out_dir``) write the table, the data file and figures.
+
+    ``out_dir`` receives ``<primitive>.parquet`` (resumable: pass ``resume=True``),
+    ``<primitive>.json``, ``<primitive>_starts.png`` and ``<primitive>_envelope.png``.
+    Remaining keyword arguments go to :func:`~mp_ompl.campaign.run_campaign` (backend,
+    n_workers, scheduler_address, timeout_s, progress, resume, flush_every).
+    """
+    params = dict(system_params or {})
+    sys_obj = build_system(system, params)
+    name = sys_obj.primitive.name
+    out = None if out_dir is None else Path(out_dir)
+    if out is not None:
+        campaign["out_path"] = out / f"{name}.parquet"
+    table = run_identification_campaign(system, params, n_samples=n_samples, seed=seed, **campaign)
+    feats = sys_obj.features
+    result = fit_roa(
+        table, primitive=name, feature_id=feats.feature_id, feature_names=feats.names,
+        feature_units=feats.units, campaign_seed=seed, system=system, system_params=params,
+        config=config,
+    )  # fmt: skip
+    if out is not None:
+        from mp_ompl.identify.figures import plot_envelope, plot_starts
+
+        result.save(out / f"{name}.json")
+        plot_starts(result, table, out / f"{name}_starts.png")
+        plot_envelope(result, table, out / f"{name}_envelope.png")
+    return result, table
+
+
+class Validation(NamedTuple):
+    """Fresh-sample measurement of an identified primitive (the ``roa validate`` JSON)."""
+
+    primitive: str
+    samples: int
+    soundness: BinomialEstimate
+    coverage: BinomialEstimate
+    within_eps_at_dt_min: BinomialEstimate
+    n_trial_errors: int
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "primitive": self.primitive,
+            "samples": self.samples,
+            "soundness": self.soundness.as_dict(),
+            "coverage": self.coverage.as_dict(),
+            "within_eps_at_dt_min": self.within_eps_at_dt_min.as_dict(),
+            "trial_errors": self.n_trial_errors,
+        }
+
+
+def validate_table(result: IdentifiedRoa, table: pd.DataFrame) -> Validation:
+    """Soundness, coverage and within-ε-at-Δt_min of ``result`` on a fresh campaign table.
+
+    Trials that raised have no features to place in or out of S: they are counted
+    (``n_trial_errors``) and left out of the rates.
+    """
+    rows = _ok_rows(table)
+    if rows.empty:
+        raise SolverError("identify", "every validation trial raised")
+    lab = label_runs(rows, result.m, result.alpha_per_s, result.epsilon, result.deviation_floor)
+    inside = result.region.contains(_features(rows))
+    conf, meth = result.confidence, result.interval_method
+    sound = estimate(int((lab.success & inside).sum()), int(inside.sum()), conf, meth)
+    cover = estimate(int((lab.success & inside).sum()), int(lab.success.sum()), conf, meth)
+    within = estimate(int((lab.within_eps_at_dt_min & inside).sum()), int(inside.sum()), conf, meth)
+    return Validation(result.primitive, len(table), sound, cover, within, len(table) - len(rows))
+
+
+def validate_roa(
+    result: IdentifiedRoa, *, n_samples: int, seed: int, **campaign: Any
+) -> tuple[Validation, pd.DataFrame]:
+    """Run ``n_samples`` fresh trials (use a seed other than the estimate's) and measure.
+
+    Raises:
+        OutOfRangeError: ``seed`` equal to the campaign seed that made ``result``.
+    """
+    if seed == result.campaign_seed:
+        raise OutOfRangeError("seed", seed, f"any seed but the estimate's ({result.campaign_seed})")
+    table = run_identification_campaign(
+        result.system, result.system_params, n_samples=n_samples, seed=seed, **campaign
+    )
+    return validate_table(result, table), table

@@ -1,0 +1,110 @@
+"""Feature maps φ(x0, ξ) ∈ R^k: the coordinates a safe region of attraction is fitted over.
+
+A feature map is written against ``ops`` (like a setpoint), so the identified set's margins
+run in NumPy for the planner and in CasADi for refinement.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError
+from mp_ompl.ops import NUMPY, Ops, Vector
+
+
+class FeatureMap(ABC):
+    """φ: (x (n,), ξ (a,)) -> (k,), with names, units and a stable identifier.
+
+    Attributes:
+        feature_id: names the map in data files (``"a1.stand.v1"``): a data file is only
+            loaded against the map that made it.
+        names, units: one per feature.
+    """
+
+    feature_id: str
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+
+    def _init(self, feature_id: str, names: Sequence[str], units: Sequence[str] | None) -> None:
+        if not isinstance(feature_id, str) or not feature_id:
+            raise OutOfRangeError("feature_id", feature_id, "non-empty strings")
+        names = tuple(names)
+        units = tuple(units) if units is not None else ("",) * len(names)
+        if not names or len(units) != len(names) or len(set(names)) != len(names):
+            raise OutOfRangeError("feature names/units", (names, units), "k >= 1 unique names, k units")
+        self.feature_id, self.names, self.units = feature_id, names, units
+
+    @property
+    def dim(self) -> int:
+        """k."""
+        return len(self.names)
+
+    @abstractmethod
+    def __call__(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
+        """φ(x, ξ) (k,) in either backend."""
+
+    @property
+    def depends_on_args(self) -> bool:
+        return True
+
+    def numeric(self, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        """φ(x, ξ) as a finite float array (k,).
+
+        Raises:
+            MalformedArrayError: the map returned the wrong shape or a non-finite value.
+        """
+        phi = np.asarray(self(x, xi, NUMPY), dtype=float).reshape(-1)
+        if phi.shape != (self.dim,) or not np.all(np.isfinite(phi)):
+            raise MalformedArrayError(f"features {self.feature_id}", phi, f"finite ({self.dim},)")
+        return phi
+
+
+class CoordinateFeatures(FeatureMap):
+    """φ(x) = x[dims]: state coordinates as features (independent of ξ)."""
+
+    def __init__(
+        self,
+        dims: Sequence[int],
+        names: Sequence[str],
+        units: Sequence[str] | None = None,
+        feature_id: str | None = None,
+    ) -> None:
+        self.dims = tuple(int(d) for d in dims)
+        if len(self.dims) != len(tuple(names)) or any(d < 0 for d in self.dims):
+            raise OutOfRangeError("dims", dims, f"{len(tuple(names))} indices >= 0")
+        self._init(feature_id or f"coords{list(self.dims)}", names, units)
+
+    def __call__(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
+        if ops.symbolic:
+            return ops.vector([x[d] for d in self.dims])
+        return np.asarray(x, dtype=float)[list(self.dims)]
+
+    @property
+    def depends_on_args(self) -> bool:
+        return False
+
+
+class FunctionFeatures(FeatureMap):
+    """φ given by a user function ``fn(x, xi, ops) -> (k,)`` written against ``ops``."""
+
+    def __init__(
+        self,
+        fn: Callable[[Vector, Vector, Ops], Vector],
+        names: Sequence[str],
+        feature_id: str,
+        units: Sequence[str] | None = None,
+        depends_on_args: bool = True,
+    ) -> None:
+        self._fn = fn
+        self._depends = bool(depends_on_args)
+        self._init(feature_id, names, units)
+
+    def __call__(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
+        return self._fn(x, xi, ops)
+
+    @property
+    def depends_on_args(self) -> bool:
+        return self._depends

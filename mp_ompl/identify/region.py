@@ -1,0 +1,198 @@
+"""Parametric regions in feature space and the search for the largest sound one.
+
+Two families, both about a nominal centre c:
+
+* ``box``: c - lo <= φ <= c + hi (2k extents, one per side: height and tilt need not be
+  symmetric);
+* ``ellipsoid``: Σ ((φ_i - c_i) / r_i)² <= 1 (k semi-axes, axis-aligned).
+
+Fitting has two stages on disjoint samples. On the fit split the extents grow
+round-robin by a factor (1 + step), each growth kept while the region's empirical success
+rate is not confidently below the target (its one-sided upper bound stays >= target),
+so isolated failures do not stop it but a wall of failures does. On the held-out split
+the region is then scaled down, s = 1, 0.98, 0.96, ..., until the one-sided lower bound of
+its success rate is >= the target: the largest member of the fitted shape's family that
+the held-out data certifies.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
+from mp_ompl.identify.binomial import BinomialEstimate, estimate
+from mp_ompl.ops import NUMPY, Ops, Vector
+
+FAMILIES = ("box", "ellipsoid")
+
+
+@dataclass(frozen=True)
+class FeatureRegion:
+    """A box or axis-aligned ellipsoid in feature space.
+
+    Attributes:
+        family: ``"box"`` or ``"ellipsoid"``.
+        center: c (k,).
+        extent_low, extent_high: (k,) distances from c to the lower and upper faces (box);
+            for the ellipsoid both are the semi-axes r.
+    """
+
+    family: str
+    center: tuple[float, ...]
+    extent_low: tuple[float, ...]
+    extent_high: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if self.family not in FAMILIES:
+            raise UnknownNameError("region family", self.family, FAMILIES)
+        k = len(self.center)
+        if not (len(self.extent_low) == len(self.extent_high) == k >= 1):
+            raise OutOfRangeError("region extents", (self.extent_low, self.extent_high), f"{k} each")
+        for name, vals in (("extent_low", self.extent_low), ("extent_high", self.extent_high)):
+            if any(not (math.isfinite(v) and v >= 0.0) for v in vals):
+                raise OutOfRangeError(f"region {name}", vals, "finite values >= 0")
+        if self.family == "ellipsoid" and self.extent_low != self.extent_high:
+            raise OutOfRangeError("ellipsoid extents", self.extent_low, "extent_low == extent_high")
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.asarray(self.center) - np.asarray(self.extent_low)
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.asarray(self.center) + np.asarray(self.extent_high)
+
+    def scaled(self, s: float) -> FeatureRegion:
+        """The region with every extent multiplied by s >= 0."""
+        return replace(
+            self,
+            extent_low=tuple(float(s * v) for v in self.extent_low),
+            extent_high=tuple(float(s * v) for v in self.extent_high),
+        )
+
+    def contains(self, phi: np.ndarray) -> np.ndarray:
+        """Membership (r,) bool of feature points (r, k)."""
+        phi = np.atleast_2d(phi)
+        c = np.asarray(self.center)
+        if self.family == "box":
+            return np.all((phi >= self.lower) & (phi <= self.upper), axis=1)
+        r = np.asarray(self.extent_high)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = np.where(r > 0, (phi - c) / r, np.where(phi == c, 0.0, np.inf))
+        return np.sum(u * u, axis=1) <= 1.0
+
+    def margins(self, phi: Vector, ops: Ops = NUMPY) -> Vector:
+        """Smooth margins, >= 0 inside: 2k face distances (box, feature units) or one
+        (1 - Σ u²)/2 (ellipsoid, dimensionless)."""
+        k = len(self.center)
+        if self.family == "box":
+            lo, hi = self.lower, self.upper
+            items = [phi[i] - float(lo[i]) for i in range(k)]
+            items += [float(hi[i]) - phi[i] for i in range(k)]
+            return ops.vector(items) if ops.symbolic else np.array(items, dtype=float)
+        terms = [((phi[i] - self.center[i]) / self.extent_high[i]) ** 2 for i in range(k)]
+        value = 0.5 * (1.0 - sum(terms))
+        return ops.vector([value]) if ops.symbolic else np.array([float(value)])
+
+    @property
+    def n_margins(self) -> int:
+        return 2 * len(self.center) if self.family == "box" else 1
+
+
+def grow_region(
+    phi: np.ndarray,
+    success: np.ndarray,
+    center: np.ndarray,
+    scale: np.ndarray,
+    family: str,
+    target: float,
+    confidence: float,
+    method: str,
+    step: float = 0.05,
+    start: float = 0.05,
+    max_steps: int = 2000,
+) -> FeatureRegion:
+    """Grow a region about ``center`` on the fit samples (see the module text).
+
+    Args:
+        phi: (r, k) features of the fit samples; success: (r,) bool.
+        center: (k,); scale: (k,) > 0, the initial extents are ``start * scale``.
+        family: ``"box"`` or ``"ellipsoid"``.
+
+    Raises:
+        UnknownNameError: an unknown family.
+        OutOfRangeError: a non-positive scale or step.
+    """
+    if family not in FAMILIES:
+        raise UnknownNameError("region family", family, FAMILIES)
+    if np.any(~(scale > 0)) or not step > 0:
+        raise OutOfRangeError("feature scale / growth step", (scale, step), "> 0")
+    k = center.size
+    n_dirs = 2 * k if family == "box" else k
+    ext = np.concatenate([start * scale] * (2 if family == "box" else 1))  # (n_dirs,)
+    # Extents never pass the sampled range: nothing beyond it was tested.
+    reach = np.concatenate([center - phi.min(axis=0), phi.max(axis=0) - center])
+    if family == "ellipsoid":
+        reach = np.maximum(reach[:k], reach[k:])
+    ext = np.minimum(ext, reach)
+
+    c = tuple(float(v) for v in center)
+
+    def region(e: np.ndarray) -> FeatureRegion:
+        ext = tuple(float(v) for v in e)
+        if family == "box":
+            return FeatureRegion(family, c, ext[:k], ext[k:])
+        return FeatureRegion(family, c, ext, ext)
+
+    def acceptable(e: np.ndarray) -> bool:
+        inside = region(e).contains(phi)
+        n = int(inside.sum())
+        if n == 0:
+            return True
+        return estimate(int(success[inside].sum()), n, confidence, method).upper >= target
+
+    frozen = np.zeros(n_dirs, dtype=bool)
+    for _ in range(max_steps):
+        if frozen.all():
+            break
+        for j in range(n_dirs):
+            if frozen[j]:
+                continue
+            trial = ext.copy()
+            trial[j] = min(trial[j] * (1.0 + step), reach[j])
+            if trial[j] <= ext[j] or not acceptable(trial):
+                frozen[j] = True
+            else:
+                ext = trial
+    return region(ext)
+
+
+def certify_scale(
+    region: FeatureRegion,
+    phi: np.ndarray,
+    success: np.ndarray,
+    target: float,
+    confidence: float,
+    method: str,
+    step: float = 0.02,
+) -> tuple[float, BinomialEstimate, bool]:
+    """The largest s in {1, 1 - step, ...} whose held-out success bound is >= target.
+
+    Returns:
+        (s, the held-out estimate inside s·region, whether the target was met); when no s
+        meets it, the s with the highest lower bound.
+    """
+    best: tuple[float, BinomialEstimate] | None = None
+    for s in np.arange(1.0, 0.0, -step):
+        inside = region.scaled(float(s)).contains(phi)
+        est = estimate(int(success[inside].sum()), int(inside.sum()), confidence, method)
+        if est.lower >= target:
+            return float(s), est, True
+        if best is None or est.lower > best[1].lower:
+            best = (float(s), est)
+    if best is None:
+        raise OutOfRangeError("scale step", step, "(0, 1)")
+    return best[0], best[1], False

@@ -1,0 +1,154 @@
+"""What identification needs from a robot, and the campaign trial that runs one sample.
+
+A robot package provides a *system factory*: a module-level function, named
+``"package.module:function"``, that takes scalar keyword parameters and returns an
+:class:`IdentificationSystem`. Every campaign worker calls it itself (cached per process),
+so only the factory's name, its parameters and a seed cross process boundaries.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnknownNameError
+from mp_ompl.identify.features import FeatureMap
+from mp_ompl.primitive import MotionPrimitive
+
+
+class StartSample(NamedTuple):
+    """One start of a primitive: state x0 (n,), arguments ξ (a,), initial time t0 (s)."""
+
+    x0: np.ndarray
+    xi: np.ndarray
+    t0_s: float
+
+
+class ClosedLoopRun(NamedTuple):
+    """A closed-loop run of the primitive's controller from a start.
+
+    Attributes:
+        times_s: (m,) primitive time of each sample (s), increasing, times_s[0] = t0.
+        states: (m, n) the state at each sample.
+        safe: False if the rollout saw a failure C cannot express (a fall, a simulator
+            error); True otherwise.
+        failure: what failed ("" when nothing did).
+    """
+
+    times_s: np.ndarray
+    states: np.ndarray
+    safe: bool
+    failure: str = ""
+
+
+#: ``sample_start(rng) -> StartSample``.
+StartSampler = Callable[[np.random.Generator], StartSample]
+#: ``rollout(x0, xi, t0_s, rng) -> ClosedLoopRun``: the closed loop from (x0, ξ, t0).
+RolloutFn = Callable[[np.ndarray, np.ndarray, float, np.random.Generator], ClosedLoopRun]
+
+
+class IdentificationSystem(NamedTuple):
+    """A primitive with the sampler of its starts, its rollout and the features of S."""
+
+    primitive: MotionPrimitive
+    sample_start: StartSampler
+    rollout: RolloutFn
+    features: FeatureMap
+
+
+_CACHE: dict[tuple[str, tuple[tuple[str, Any], ...]], IdentificationSystem] = {}
+SYSTEM_KEY = "system"
+
+
+def load_factory(name: str) -> Callable[..., IdentificationSystem]:
+    """The factory ``"package.module:function"``.
+
+    Raises:
+        UnknownNameError: malformed name, or no such module or attribute.
+    """
+    if not isinstance(name, str) or name.count(":") != 1:
+        raise UnknownNameError("system factory", name, ("package.module:function",))
+    module_name, attr = name.split(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as e:
+        raise UnknownNameError("system factory module", module_name, ("importable modules",)) from e
+    fn = getattr(module, attr, None)
+    if not callable(fn):
+        raise UnknownNameError(f"system factory in {module_name}", attr, ("callables",))
+    return fn
+
+
+def build_system(factory: str, params: Mapping[str, Any]) -> IdentificationSystem:
+    """``factory(**params)``, built once per process and parameter set.
+
+    Raises:
+        UnknownNameError: see :func:`load_factory`.
+        OutOfRangeError: the factory did not return an IdentificationSystem.
+    """
+    key = (factory, tuple(sorted(params.items())))
+    system = _CACHE.get(key)
+    if system is None:
+        system = load_factory(factory)(**params)
+        if not isinstance(system, IdentificationSystem):
+            raise OutOfRangeError(f"{factory}() result", type(system).__name__, "IdentificationSystem")
+        _CACHE[key] = system
+    return system
+
+
+def _check_run(run: ClosedLoopRun, dim: int, t0_s: float) -> tuple[np.ndarray, np.ndarray]:
+    times = np.asarray(run.times_s, dtype=float)
+    states = np.asarray(run.states, dtype=float)
+    if times.ndim != 1 or times.size < 1 or states.shape != (times.size, dim):
+        raise MalformedArrayError("rollout (times_s, states)", (times.shape, states.shape), f"(m,), (m, {dim})")
+    if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0) or abs(times[0] - t0_s) > 1e-9:
+        raise MalformedArrayError("rollout times_s", times[:3], f"finite, increasing, from t0={t0_s:g}")
+    return times, states
+
+
+def tracking_errors(
+    primitive: MotionPrimitive, x0: np.ndarray, xi: np.ndarray, times_s: np.ndarray, states: np.ndarray
+) -> np.ndarray:
+    """e(t) = ||W (x(t) - x*(x0, ξ, t))|| (m,) along a run (W: the deviation weights)."""
+    w = primitive.deviation_weights
+    ref = np.array([primitive.setpoint(x0, xi, float(t)) for t in times_s])  # (m, n)
+    return np.linalg.norm((states - ref) * w, axis=1)
+
+
+def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]:
+    """Campaign trial: sample a start, roll the closed loop out, measure it.
+
+    ``params[SYSTEM_KEY]`` names the factory; the other entries are its keyword arguments.
+    Outputs: x0, xi, t0_s, features (k,), d0 (the initial deviation ||W(x0 - x*(t0))||),
+    tau_s (times since t0), err (e(t)), rollout_safe, in_safe_set (every sample in C),
+    failure (text).
+    """
+    factory = params[SYSTEM_KEY]
+    system = build_system(factory, {k: v for k, v in params.items() if k != SYSTEM_KEY})
+    prim = system.primitive
+    rng = np.random.default_rng(seed)
+    start = system.sample_start(rng)
+    x0 = np.asarray(start.x0, dtype=float)
+    xi = np.asarray(start.xi, dtype=float).reshape(-1)
+    t0 = float(start.t0_s)
+    if x0.shape != (prim.state_dim,) or not np.all(np.isfinite(x0)):
+        raise MalformedArrayError("sampled x0", x0.shape, f"finite ({prim.state_dim},)")
+    run = system.rollout(x0, xi, t0, rng)
+    times, states = _check_run(run, prim.state_dim, t0)
+    err = tracking_errors(prim, x0, xi, times, states)
+    in_c = all(prim.safe_set.contains(x, xi) for x in states)
+    return {
+        "x0": x0,
+        "xi": xi,
+        "t0_s": t0,
+        "features": system.features.numeric(x0, xi),
+        "d0": float(np.sqrt(prim.deviation_sq(x0, xi, t0))),
+        "tau_s": times - t0,
+        "err": err,
+        "rollout_safe": bool(run.safe),
+        "in_safe_set": bool(in_c),
+        "failure": str(run.failure),
+    }
