@@ -61,7 +61,9 @@ class FlooredExponentialConvergence(ExponentialConvergence):
         return super().dt_min_from_sq(dist_sq + self.deviation_floor**2, ops)
 
 
-def dt_min_s(d0: np.ndarray, m: float, alpha_per_s: float, epsilon: float, floor: float) -> np.ndarray:
+def dt_min_s(
+    d0: np.ndarray, m: float, alpha_per_s: float, epsilon: float, floor: float
+) -> np.ndarray:
     """The smooth Δt_min (s) of each initial deviation d0 (r,), as the planner computes it."""
     d_sq = np.asarray(d0, dtype=float) ** 2 + floor**2
     return np.log1p((m / epsilon) ** 2 * d_sq) / (2.0 * alpha_per_s)
@@ -164,12 +166,10 @@ def fit_envelope(
         tau_c = float(max(last)) or 1.0
 
     # The envelope may miss floor((1 - quantile) · runs) of the runs: the worst ones.
-    n_skip = min(int(math.floor((1.0 - quantile) * n_runs + 1e-9)), len(hulls) - 1)
+    n_skip = min(math.floor((1.0 - quantile) * n_runs + 1e-9), len(hulls) - 1)
 
     def log_m(alpha: float) -> float:
         need = np.sort([np.max(y + alpha * t) for t, y in hulls])
-        if n_skip >= len(hulls):
-            return 0.0
         return max(0.0, float(need[-1 - n_skip]))
 
     def cost(alpha: float) -> float:
@@ -198,7 +198,9 @@ def fit_envelope(
         else:
             left = mid
     if k in (0, grid.size - 1) or not math.isfinite(cost(alpha)):
-        raise SolverError("identify", "error traces do not decay exponentially (α unbounded)")
+        raise SolverError(
+            "identify", "error traces do not decay exponentially (no finite rate fits)"
+        )
     lm = log_m(alpha)
     missed = sum(1 for t, y in hulls if np.max(y + alpha * t) > lm + 1e-12)
     return Envelope(math.exp(lm), float(alpha), tau_c, n_runs, missed)

@@ -43,7 +43,8 @@ class FitConfig:
         family: ``"box"`` or ``"ellipsoid"``.
         holdout_fraction: the last fraction of trials, used only to certify and report.
         epsilon_quantile, epsilon_margin: ε is the margin times this order statistic of
-            the settled errors of safe runs (see :func:`~mp_ompl.identify.envelope.fit_convergence`).
+            the settled errors of safe runs (see
+            :func:`~mp_ompl.identify.envelope.fit_convergence`).
         envelope_quantile: the envelope must hold for this fraction of the runs it is fitted
             on (1: all).
         settle_fraction: the settled error is sup e(t) over this last fraction of a run.
@@ -150,7 +151,7 @@ def fit_roa(
     if missing:
         raise OutOfRangeError("campaign table columns", missing, "identification_trial's outputs")
     n_samples = len(table)
-    n_fit = int(round((1.0 - config.holdout_fraction) * n_samples))
+    n_fit = round((1.0 - config.holdout_fraction) * n_samples)
     if n_fit < 2 or n_samples - n_fit < 2:
         raise OutOfRangeError("n_samples", n_samples, "enough for a fit and a held-out split")
     is_fit_all = table["trial"].to_numpy() < n_fit
@@ -165,7 +166,10 @@ def fit_roa(
     fit_safe = fit_rows["rollout_safe"].to_numpy(bool) & fit_rows["in_safe_set"].to_numpy(bool)
     safe_traces = [tr for tr, ok_ in zip(fit_traces, fit_safe, strict=True) if ok_]
     conv = fit_convergence(
-        safe_traces, config.epsilon_quantile, config.envelope_quantile, config.settle_fraction,
+        safe_traces,
+        config.epsilon_quantile,
+        config.envelope_quantile,
+        config.settle_fraction,
         config.epsilon_margin,
     )
     eps, env = conv.epsilon, conv.envelope
@@ -187,7 +191,9 @@ def fit_roa(
         scale = phi_fit.std(axis=0)
         scale = np.where(scale > 0, scale, 1.0)
     if center.shape != (phi.shape[1],) or scale.shape != (phi.shape[1],):
-        raise OutOfRangeError("center / feature_scale", (center.shape, scale.shape), f"({phi.shape[1]},)")
+        raise OutOfRangeError(
+            "center / feature_scale", (center.shape, scale.shape), f"({phi.shape[1]},)"
+        )
     shape = grow_region(
         phi_fit, ok_fit, center, scale, config.family, config.target, config.confidence,
         config.interval_method, step=config.growth_step,
@@ -199,15 +205,19 @@ def fit_roa(
     region = shape.scaled(s)
     in_hold = region.contains(phi_hold)
     cover = estimate(
-        int((in_hold & ok_hold).sum()), int(ok_hold.sum()), config.confidence, config.interval_method
+        int((in_hold & ok_hold).sum()),
+        int(ok_hold.sum()),
+        config.confidence,
+        config.interval_method,
     )
     at_hold = labels.within_eps_at_dt_min[~is_fit]
     within = estimate(
-        int((at_hold & in_hold).sum()), int(in_hold.sum()), config.confidence, config.interval_method
+        int((at_hold & in_hold).sum()),
+        int(in_hold.sum()),
+        config.confidence,
+        config.interval_method,
     )
-    settings = {
-        k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(config).items()
-    }
+    settings = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(config).items()}
     settings["envelope_runs"] = env.n_runs
     settings["envelope_missed"] = env.n_missed
     return IdentifiedRoa(

@@ -34,7 +34,9 @@ class FeatureMap(ABC):
         names = tuple(names)
         units = tuple(units) if units is not None else ("",) * len(names)
         if not names or len(units) != len(names) or len(set(names)) != len(names):
-            raise OutOfRangeError("feature names/units", (names, units), "k >= 1 unique names, k units")
+            raise OutOfRangeError(
+                "feature names/units", (names, units), "k >= 1 unique names, k units"
+            )
         self.feature_id, self.names, self.units = feature_id, names, units
 
     @property

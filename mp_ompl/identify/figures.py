@@ -100,11 +100,14 @@ def plot_envelope(
         ax.plot(tr.tau_s[-1], result.epsilon / d, "_", color="tab:gray", ms=4)
         tau_max = max(tau_max, float(tr.tau_s[-1]))
     t = np.linspace(0.0, tau_max or 1.0, 200)
-    ax.semilogy(t, result.m * np.exp(-result.alpha_per_s * t), "k-", lw=2,
-                label=f"M e^(-ατ), M={result.m:.3g}, α={result.alpha_per_s:.3g}/s")  # fmt: skip
+    label = f"M exp(-alpha tau), M={result.m:.3g}, alpha={result.alpha_per_s:.3g}/s"
+    ax.semilogy(t, result.m * np.exp(-result.alpha_per_s * t), "k-", lw=2, label=label)
     ax.set_xlabel("τ = t - t0 [s]")
     ax.set_ylabel("e(t) / d,  d = sqrt(e(t0)² + ε²)")
-    ax.set_title(f"{result.primitive}: {len(traces)} runs from S, ε = {result.epsilon:.3g} (ticks: ε/d)", fontsize=9)
+    ax.set_title(
+        f"{result.primitive}: {len(traces)} runs from S, ε = {result.epsilon:.3g} (ticks: ε/d)",
+        fontsize=9,
+    )
     ax.legend(fontsize=8)
     lo = min(1e-3, result.epsilon / max(1.0, max((tr.d0 for tr in traces), default=1.0)) / 3)
     ax.set_ylim(lo, max(2.0, 2 * result.m))

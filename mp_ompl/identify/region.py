@@ -50,7 +50,9 @@ class FeatureRegion:
             raise UnknownNameError("region family", self.family, FAMILIES)
         k = len(self.center)
         if not (len(self.extent_low) == len(self.extent_high) == k >= 1):
-            raise OutOfRangeError("region extents", (self.extent_low, self.extent_high), f"{k} each")
+            raise OutOfRangeError(
+                "region extents", (self.extent_low, self.extent_high), f"{k} each"
+            )
         for name, vals in (("extent_low", self.extent_low), ("extent_high", self.extent_high)):
             if any(not (math.isfinite(v) and v >= 0.0) for v in vals):
                 raise OutOfRangeError(f"region {name}", vals, "finite values >= 0")

@@ -94,7 +94,9 @@ def build_system(factory: str, params: Mapping[str, Any]) -> IdentificationSyste
     if system is None:
         system = load_factory(factory)(**params)
         if not isinstance(system, IdentificationSystem):
-            raise OutOfRangeError(f"{factory}() result", type(system).__name__, "IdentificationSystem")
+            raise OutOfRangeError(
+                f"{factory}() result", type(system).__name__, "IdentificationSystem"
+            )
         _CACHE[key] = system
     return system
 
@@ -103,14 +105,22 @@ def _check_run(run: ClosedLoopRun, dim: int, t0_s: float) -> tuple[np.ndarray, n
     times = np.asarray(run.times_s, dtype=float)
     states = np.asarray(run.states, dtype=float)
     if times.ndim != 1 or times.size < 1 or states.shape != (times.size, dim):
-        raise MalformedArrayError("rollout (times_s, states)", (times.shape, states.shape), f"(m,), (m, {dim})")
+        raise MalformedArrayError(
+            "rollout (times_s, states)", (times.shape, states.shape), f"(m,), (m, {dim})"
+        )
     if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0) or abs(times[0] - t0_s) > 1e-9:
-        raise MalformedArrayError("rollout times_s", times[:3], f"finite, increasing, from t0={t0_s:g}")
+        raise MalformedArrayError(
+            "rollout times_s", times[:3], f"finite, increasing, from t0={t0_s:g}"
+        )
     return times, states
 
 
 def tracking_errors(
-    primitive: MotionPrimitive, x0: np.ndarray, xi: np.ndarray, times_s: np.ndarray, states: np.ndarray
+    primitive: MotionPrimitive,
+    x0: np.ndarray,
+    xi: np.ndarray,
+    times_s: np.ndarray,
+    states: np.ndarray,
 ) -> np.ndarray:
     """e(t) = ||W (x(t) - x*(x0, ξ, t))|| (m,) along a run (W: the deviation weights)."""
     w = primitive.deviation_weights

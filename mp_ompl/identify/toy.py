@@ -84,4 +84,6 @@ def toy_system(
             return ClosedLoopRun(t0_s + tau[:end], x, False, f"left C at {tau[end - 1]:.2f} s")
         return ClosedLoopRun(t0_s + tau, x, True, "")
 
-    return IdentificationSystem(prim, sample_start, rollout, CoordinateFeatures((0, 1), ("x1", "x2")))
+    return IdentificationSystem(
+        prim, sample_start, rollout, CoordinateFeatures((0, 1), ("x1", "x2"))
+    )

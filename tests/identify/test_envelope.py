@@ -40,7 +40,7 @@ def test_setpoint_starting_at_x0_gets_a_duration_that_holds():
     env = fit_envelope(traces, eps, eps)
     dt = dt_min_s(np.zeros(len(traces)), env.m, env.alpha_per_s, eps, eps)
     for tr, d in zip(traces, dt, strict=True):
-        assert np.all(tr.err[TAU >= d] <= eps)  # converged after the floored Δt_min
+        assert np.all(tr.err[d <= TAU] <= eps)  # converged after the floored Δt_min
         assert d > TAU[np.flatnonzero(tr.err > eps)[-1]] - 1e-9
     # The paper's d = ||x0 - x*(t0)|| = 0 would promise convergence at once.
     plain = ExponentialConvergence(env.m, env.alpha_per_s, eps)
@@ -51,7 +51,9 @@ def test_setpoint_starting_at_x0_gets_a_duration_that_holds():
 def test_floored_convergence_matches_dt_min_and_both_backends():
     conv = FlooredExponentialConvergence(m=2.0, alpha_per_s=3.0, epsilon=0.02, deviation_floor=0.02)
     assert conv.dt_min_from_sq(0.0) == pytest.approx(np.log1p(4.0) / 6.0)
-    assert conv.dt_min_from_sq(0.09) == pytest.approx(dt_min_s(np.array([0.3]), 2.0, 3.0, 0.02, 0.02)[0])
+    assert conv.dt_min_from_sq(0.09) == pytest.approx(
+        dt_min_s(np.array([0.3]), 2.0, 3.0, 0.02, 0.02)[0]
+    )
     x = ca.SX.sym("d2")
     f = ca.Function("f", [x], [conv.dt_min_from_sq(x, CASADI)])
     assert float(f(0.09)) == pytest.approx(conv.dt_min_from_sq(0.09))

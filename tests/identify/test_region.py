@@ -20,7 +20,11 @@ def test_box_and_ellipsoid_membership_and_margins():
     for p, inside in zip(pts, box.contains(pts), strict=True):
         assert (box.margins(p).min() >= 0) == inside
     ell = FeatureRegion("ellipsoid", (0.0, 0.0), (2.0, 1.0), (2.0, 1.0))
-    assert ell.contains(np.array([[1.9, 0.0], [0.0, 1.1], [1.2, 0.7]])).tolist() == [True, False, True]
+    assert ell.contains(np.array([[1.9, 0.0], [0.0, 1.1], [1.2, 0.7]])).tolist() == [
+        True,
+        False,
+        True,
+    ]
     x = ca.SX.sym("phi", 2)
     for reg in (box, ell):
         f = ca.Function("m", [x], [reg.margins(x, CASADI)])
@@ -66,7 +70,7 @@ def test_ellipsoid_growth_finds_a_disc():
     pf, of, ph, oh = _split(truth)
     shape = grow_region(pf, of, np.zeros(2), np.ones(2), "ellipsoid", 0.99, 0.95, "wilson")
     np.testing.assert_allclose(shape.extent_high, [0.8, 0.8], atol=0.06)
-    s, est, met = certify_scale(shape, ph, oh, 0.99, 0.95, "wilson")
+    _, est, met = certify_scale(shape, ph, oh, 0.99, 0.95, "wilson")
     assert met and est.lower >= 0.99
 
 
@@ -76,5 +80,5 @@ def test_uncertifiable_target_is_reported_not_hidden():
 
     pf, of, ph, oh = _split(truth, 2000)
     shape = grow_region(pf, of, np.zeros(2), np.ones(2), "box", 0.99, 0.95, "clopper-pearson")
-    s, est, met = certify_scale(shape, ph, oh, 0.99, 0.95, "clopper-pearson")
+    _, est, met = certify_scale(shape, ph, oh, 0.99, 0.95, "clopper-pearson")
     assert not met and est.lower < 0.99

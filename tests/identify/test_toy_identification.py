@@ -1,0 +1,155 @@
+"""End to end on the toy of mp_ompl.identify.toy: a known basin and a known rate.
+
+The cubic toy ẋ_i = -(x_i - x_i³) has the safe RoA |x_i| < 1 exactly and local rate 1; the
+linear toy ẋ = -2x has ||x(t)|| = ||x0|| e^{-2t} (M = 1, α = 2). Both return noisy states
+(σ = 0.003 per coordinate). The campaign runs through mp_ompl.campaign, in-process.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from mp_ompl.errors import UnknownNameError
+from mp_ompl.identify import (
+    FORMAT,
+    CoordinateFeatures,
+    FitConfig,
+    FlooredExponentialConvergence,
+    IdentifiedRoa,
+    estimate_roa,
+    validate_roa,
+)
+from mp_ompl.identify.toy import FACTORY, ToyPrimitive, flow
+from mp_ompl.sets import Box
+
+SEED = 0
+N = 2000  # half fit, half held out: ~550 held-out starts land in S
+
+
+@pytest.fixture(scope="module")
+def cubic(tmp_path_factory):
+    out = tmp_path_factory.mktemp("toy")
+    result, table = estimate_roa(FACTORY, {}, n_samples=N, seed=SEED, out_dir=out, progress=False)
+    return result, table, out
+
+
+@pytest.fixture(scope="module")
+def cubic_fresh(cubic):
+    result = cubic[0]
+    return validate_roa(result, n_samples=1000, seed=SEED + 1, progress=False)[0]
+
+
+def test_recovers_the_basin(cubic):
+    result = cubic[0]
+    lo, hi = result.region.lower, result.region.upper
+    # S lies inside the true safe RoA (the open unit box) and recovers at least 90 % of it
+    # per side.
+    assert np.all(lo > -1.0) and np.all(hi < 1.0)
+    assert np.all(lo < -0.9) and np.all(hi > 0.9)
+    assert result.meets_target and result.soundness.lower >= 0.99
+    assert result.n_samples == N and result.n_fit == N // 2 and result.n_trial_errors == 0
+
+
+def test_soundness_interval_covers_the_fresh_rate(cubic, cubic_fresh):
+    result = cubic[0]
+    fresh = cubic_fresh.soundness
+    assert fresh.trials > 500
+    assert result.soundness.lower <= fresh.rate <= result.soundness.upper
+    assert fresh.lower >= 0.99  # the certificate holds on samples it never saw
+    assert cubic_fresh.within_eps_at_dt_min.rate >= 0.95
+
+
+def test_coverage_matches_the_analytic_value(cubic, cubic_fresh):
+    """Success ⟺ x0 in the unit box (up to a thin slow layer at its edge), so the true
+    coverage P(x0 ∈ S | success) is area(S) / area(unit box) = area(S) / 4."""
+    result = cubic[0]
+    truth = float(np.prod(result.region.upper - result.region.lower)) / 4.0
+    for cov in (result.coverage, cubic_fresh.coverage):
+        assert cov.lower - 0.02 <= truth <= cov.upper + 0.02
+
+
+def test_envelope_bounds_the_analytic_flow_and_its_rate(cubic):
+    """The fitted (M, α) must bound the exact, noise-free flow from every start in S
+    wherever e > ε; the rate cannot beat the true asymptotic rate 1 by much."""
+    result = cubic[0]
+    assert 0.7 <= result.alpha_per_s <= 1.05
+    assert 1.0 <= result.m <= 8.0
+    tau = np.linspace(0.0, 8.0, 801)
+    lo, hi = result.region.lower, result.region.upper
+    g1, g2 = np.meshgrid(np.linspace(lo[0], hi[0], 15), np.linspace(lo[1], hi[1], 15))
+    for x0 in np.column_stack([g1.ravel(), g2.ravel()]):
+        e = np.linalg.norm(flow(x0, tau, 1.0, True), axis=1)
+        d = np.hypot(np.linalg.norm(x0), result.deviation_floor)
+        bound = result.m * d * np.exp(-result.alpha_per_s * tau)
+        above = e > result.epsilon
+        assert np.all(e[above] <= bound[above] * (1 + 1e-9)), x0
+
+
+def test_linear_toy_gives_back_m_and_alpha():
+    result, _ = estimate_roa(
+        FACTORY, {"cubic": False, "rate_per_s": 2.0}, n_samples=N, seed=SEED, progress=False
+    )
+    # Noise lifts the normalised trace where e is near ε by at most log 2 (ε margin 2):
+    # tolerances 10 % on α and [1, 1.6] on M.
+    assert result.alpha_per_s == pytest.approx(2.0, rel=0.1)
+    assert 1.0 <= result.m <= 1.6
+    # C = the unit box is the safe RoA.
+    assert np.all(result.region.lower > -1.0) and np.all(result.region.upper < 1.0)
+    assert result.soundness.rate >= 0.99
+
+
+def test_data_file_round_trip_and_what_it_builds(cubic):
+    result, _, out = cubic
+    path = out / "toy.json"
+    doc = json.loads(path.read_text())
+    assert doc["format"] == FORMAT and doc["format_version"] == 1
+    for key in ("feature_names", "region", "m", "alpha_per_s", "epsilon", "n_samples",
+                "campaign_seed", "soundness", "coverage", "code_version"):  # fmt: skip
+        assert key in doc
+    assert set(doc["soundness"]) >= {"rate", "lower95", "upper95"}
+    loaded = IdentifiedRoa.load(path)
+    assert loaded == result
+    # The StateSet and the convergence the primitive takes.
+    feats = CoordinateFeatures((0, 1), ("x1", "x2"))
+    s = loaded.state_set(feats)
+    assert isinstance(s, Box)
+    pts = np.random.default_rng(3).uniform(-1.3, 1.3, size=(500, 2))
+    assert [s.contains(p, np.empty(0)) for p in pts] == loaded.region.contains(pts).tolist()
+    conv = loaded.convergence()
+    assert isinstance(conv, FlooredExponentialConvergence)
+    prim = ToyPrimitive(1.5)
+    prim.safe_roa, prim.roa, prim.convergence = s, s, conv
+    x0 = np.array([0.5, -0.3])
+    dt = prim.dt_min(x0, np.empty(0))
+    np.testing.assert_array_equal(prim.transfer(x0, [], 0.0, dt), [0.0, 0.0])
+    np.testing.assert_array_equal(prim.transfer(x0, [], 0.0, 0.5 * dt), x0)  # too early
+    with pytest.raises(UnknownNameError, match="feature map for toy"):
+        loaded.state_set(CoordinateFeatures((1, 0), ("x2", "x1")))
+
+
+def test_figures_are_written(cubic):
+    out = cubic[2]
+    for name in ("toy_starts.png", "toy_envelope.png"):
+        data = (out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def test_ellipsoid_family_and_wilson(cubic):
+    _, table, _ = cubic
+    from mp_ompl.identify import fit_roa
+
+    result = fit_roa(
+        table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
+        feature_units=("", ""), campaign_seed=SEED,
+        config=FitConfig(family="ellipsoid", interval_method="wilson"),
+    )  # fmt: skip
+    r = np.asarray(result.region.extent_high)
+    c = np.asarray(result.region.center)
+    # The largest axis-aligned ellipse inside the unit box touches it: semi-axes ~ 1. Where
+    # it pokes out by less than a growth step, the failing sliver holds too few held-out
+    # starts to be seen (a limit of any sample-based certificate): 3 % slack.
+    assert np.all(np.abs(c) + r < 1.03) and np.all(r > 0.85)
+    assert result.soundness.method == "wilson" and result.meets_target
