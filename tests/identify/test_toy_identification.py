@@ -12,7 +12,7 @@ import json
 import numpy as np
 import pytest
 
-from mp_ompl.errors import UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.identify import (
     FORMAT,
     CoordinateFeatures,
@@ -60,6 +60,11 @@ def test_soundness_interval_covers_the_fresh_rate(cubic, cubic_fresh):
     assert result.soundness.lower <= fresh.rate <= result.soundness.upper
     assert fresh.lower >= 0.99  # the certificate holds on samples it never saw
     assert cubic_fresh.within_eps_at_dt_min.rate >= 0.95
+    doc = cubic_fresh.as_dict()
+    assert doc["primitive"] == "toy" and doc["samples"] == 1000
+    assert set(doc["soundness"]) >= {"rate", "lower95", "upper95"}
+    with pytest.raises(OutOfRangeError, match="seed=0 not in any seed but the estimate's"):
+        validate_roa(result, n_samples=10, seed=SEED)
 
 
 def test_coverage_matches_the_analytic_value(cubic, cubic_fresh):
