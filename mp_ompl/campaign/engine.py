@@ -141,6 +141,32 @@ def run_trial(
     return record
 
 
+def _check_stored(
+    old: Any, rows: list[dict[str, Scalar]], input_names: list[str], seed: int
+) -> None:
+    """A resumed table must be this campaign's: same seeds, same inputs (raises otherwise)."""
+    missing = [c for c in input_names if c not in old.column_names]
+    if missing:
+        raise UnknownNameError("stored input column", missing[0], old.column_names)
+    stored = old.select([store.TRIAL, store.SEED, *input_names]).to_pylist()
+    for rec in stored:
+        i = int(rec[store.TRIAL])
+        if rec[store.SEED] != trial_seed(seed, i):
+            want = trial_seed(seed, i)
+            raise OutOfRangeError(
+                f"stored seed of trial {i}", rec[store.SEED], f"{{{want}}} (seed={seed})"
+            )
+        if i >= len(rows):
+            raise OutOfRangeError("stored trial", i, f"[0, {len(rows)}) (the campaign's trials)")
+        for name in input_names:
+            if rec[name] != rows[i][name]:
+                raise OutOfRangeError(
+                    f"stored {name!r} of trial {i}",
+                    rec[name],
+                    f"{{{rows[i][name]!r}}} (this run's)",
+                )
+
+
 def _default_progress() -> bool:
     return sys.stderr.isatty()
 
@@ -215,14 +241,8 @@ def run_campaign(
             raise OutOfRangeError("out_path", str(path), "a new file (or resume=True)")
         if existing:
             old = store.merge(existing, input_names)
-            for i, s in zip(
-                old.column(store.TRIAL).to_pylist(), old.column(store.SEED).to_pylist(), strict=True
-            ):
-                if i < len(rows) and s != trial_seed(seed, i):
-                    raise OutOfRangeError(
-                        f"stored seed of trial {i}", s, f"{{{trial_seed(seed, i)}}} (seed={seed})"
-                    )
-                done_idx.add(int(i))
+            _check_stored(old, rows, input_names, seed)
+            done_idx.update(int(i) for i in old.column(store.TRIAL).to_pylist())
             done.append(old)
     todo = [i for i in range(len(rows)) if i not in done_idx]
     show = _default_progress() if progress is None else progress

@@ -157,6 +157,13 @@ def test_resume_after_interruption_gives_the_same_table(serial_reference, tmp_pa
     assert ran == []
     with pytest.raises(OutOfRangeError, match="stored seed of trial 0"):
         run_campaign(counting, _params(12), seed=22, out_path=out, resume=True, progress=False)
+    changed = _params(12)
+    changed[5]["scale"] = 9.0
+    with pytest.raises(OutOfRangeError, match=r"stored 'scale' of trial 5=1 not in \{9\.0\}"):
+        run_campaign(counting, changed, seed=21, out_path=out, resume=True, progress=False)
+    with pytest.raises(OutOfRangeError, match=r"stored trial=11 not in \[0, 11\)"):
+        run_campaign(counting, _params(11), seed=21, out_path=out, resume=True, progress=False)
+    assert ran == []
 
 
 def test_bad_inputs_raise_named_errors(tmp_path):
