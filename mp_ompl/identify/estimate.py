@@ -26,7 +26,13 @@ import pandas as pd
 from mp_ompl.campaign import run_campaign
 from mp_ompl.errors import OutOfRangeError, SolverError
 from mp_ompl.identify.binomial import METHODS, BinomialEstimate, estimate
-from mp_ompl.identify.envelope import Trace, dt_min_s, fit_convergence
+from mp_ompl.identify.envelope import (
+    Trace,
+    dt_min_s,
+    fit_convergence,
+    fit_envelope,
+    settled_errors,
+)
 from mp_ompl.identify.region import FAMILIES, certify_scale, grow_region
 from mp_ompl.identify.result import IdentifiedRoa, code_version
 from mp_ompl.identify.system import SYSTEM_KEY, build_system, identification_trial
@@ -51,6 +57,12 @@ class FitConfig:
         center: S's nominal centre in features (None: median of successful fit starts).
         feature_scale: initial extent unit per feature (None: std of the fit starts).
         growth_step, scale_step: relative steps of the S search.
+        refit_envelope_in_s: refit (M, α) on the runs that start in the first S found (the
+            transfer applies only there), then refit S. A smaller M, still certified on
+            held-out samples, but the envelope then comes from fewer, interior runs and can
+            be beaten by starts at S's far corners (on the cubic toy a noise-free start at
+            the corner exceeds it by 44 %); off by default, the envelope then covers every
+            settled run, inside S or not.
     """
 
     target: float = 0.99
@@ -66,6 +78,7 @@ class FitConfig:
     feature_scale: tuple[float, ...] | None = None
     growth_step: float = 0.05
     scale_step: float = 0.02
+    refit_envelope_in_s: bool = False
 
     def __post_init__(self) -> None:
         for name, lo, hi in (
@@ -175,34 +188,56 @@ def fit_roa(
     eps, env = conv.epsilon, conv.envelope
     floor = eps
 
-    labels = label_runs(rows, env.m, env.alpha_per_s, eps, floor)
     phi = _features(rows)
-    phi_fit, ok_fit = phi[is_fit], labels.success[is_fit]
-    phi_hold, ok_hold = phi[~is_fit], labels.success[~is_fit]
-    if config.center is not None:
-        center = np.asarray(config.center, dtype=float)
-    elif ok_fit.any():
-        center = np.median(phi_fit[ok_fit], axis=0)
-    else:
-        raise SolverError("identify", "no successful run in the fit split to centre S on")
+    center = None if config.center is None else np.asarray(config.center, dtype=float)
     if config.feature_scale is not None:
         scale = np.asarray(config.feature_scale, dtype=float)
     else:
-        scale = phi_fit.std(axis=0)
+        scale = phi[is_fit].std(axis=0)
         scale = np.where(scale > 0, scale, 1.0)
-    if center.shape != (phi.shape[1],) or scale.shape != (phi.shape[1],):
-        raise OutOfRangeError(
-            "center / feature_scale", (center.shape, scale.shape), f"({phi.shape[1]},)"
-        )
-    shape = grow_region(
-        phi_fit, ok_fit, center, scale, config.family, config.target, config.confidence,
-        config.interval_method, step=config.growth_step,
-    )  # fmt: skip
-    s, sound, met = certify_scale(
-        shape, phi_hold, ok_hold, config.target, config.confidence, config.interval_method,
-        step=config.scale_step,
-    )  # fmt: skip
-    region = shape.scaled(s)
+
+    def fit_s(env):
+        labels = label_runs(rows, env.m, env.alpha_per_s, eps, floor)
+        ok_fit, ok_hold = labels.success[is_fit], labels.success[~is_fit]
+        c = center
+        if c is None:
+            if not ok_fit.any():
+                raise SolverError("identify", "no successful run in the fit split to centre S on")
+            c = np.median(phi[is_fit][ok_fit], axis=0)
+        if c.shape != (phi.shape[1],) or scale.shape != (phi.shape[1],):
+            raise OutOfRangeError(
+                "center / feature_scale", (c.shape, scale.shape), f"({phi.shape[1]},)"
+            )
+        shape = grow_region(
+            phi[is_fit], ok_fit, c, scale, config.family, config.target, config.confidence,
+            config.interval_method, step=config.growth_step,
+        )  # fmt: skip
+        s, sound, met = certify_scale(
+            shape, phi[~is_fit], ok_hold, config.target, config.confidence,
+            config.interval_method, step=config.scale_step,
+        )  # fmt: skip
+        return labels, shape.scaled(s), s, sound, met
+
+    labels, region, s, sound, met = fit_s(env)
+    if config.refit_envelope_in_s:
+        # The transfer applies only from S: refit the envelope on the settled fit runs that
+        # start in it (ε unchanged), relabel, regrow and recertify; keep the second round
+        # unless it loses the target the first one met.
+        in_s = region.contains(phi[is_fit])
+        safe_in_s = fit_safe & np.asarray(in_s)
+        tail = settled_errors(fit_traces, config.settle_fraction)
+        chosen = [
+            tr for tr, ok_, t in zip(fit_traces, safe_in_s, tail, strict=True)
+            if ok_ and t <= eps
+        ]  # fmt: skip
+        if chosen:
+            env2 = fit_envelope(chosen, eps, floor, config.envelope_quantile)
+            second = fit_s(env2)
+            if second[4] or not met:
+                env = env2
+                labels, region, s, sound, met = second
+    ok_hold = labels.success[~is_fit]
+    phi_hold = phi[~is_fit]
     in_hold = region.contains(phi_hold)
     cover = estimate(
         int((in_hold & ok_hold).sum()),

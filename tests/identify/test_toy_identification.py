@@ -158,3 +158,40 @@ def test_ellipsoid_family_and_wilson(cubic):
     # starts to be seen (a limit of any sample-based certificate): 3 % slack.
     assert np.all(np.abs(c) + r < 1.03) and np.all(r > 0.85)
     assert result.soundness.method == "wilson" and result.meets_target
+
+
+def test_refitting_the_envelope_in_s_shrinks_m_and_keeps_the_target(cubic):
+    result, table, _ = cubic
+    from mp_ompl.identify import fit_roa
+
+    refit = fit_roa(
+        table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
+        feature_units=("", ""), campaign_seed=SEED, config=FitConfig(refit_envelope_in_s=True),
+    )  # fmt: skip
+    assert refit.m < 0.8 * result.m and refit.meets_target
+    assert refit.soundness.lower >= 0.99 and refit.epsilon == result.epsilon
+
+
+def test_function_features_build_a_function_set_in_both_backends(cubic):
+    import dataclasses
+
+    import casadi as ca
+
+    from mp_ompl import CASADI
+    from mp_ompl.identify import FunctionFeatures
+    from mp_ompl.sets import FunctionSet
+
+    def swapped(x, xi, ops):  # features written once against ops
+        return ops.vector([x[1], x[0]]) if ops.symbolic else np.array([x[1], x[0]])
+
+    feats = FunctionFeatures(swapped, ("x2", "x1"), "toy.swapped", depends_on_args=False)
+    result = dataclasses.replace(cubic[0], feature_id="toy.swapped", feature_names=("x2", "x1"))
+    s = result.state_set(feats)
+    assert isinstance(s, FunctionSet) and not s.depends_on_args
+    pts = np.random.default_rng(5).uniform(-1.3, 1.3, size=(300, 2))
+    expect = result.region.contains(pts[:, ::-1])
+    assert [s.contains(p, np.empty(0)) for p in pts] == expect.tolist()
+    x = ca.SX.sym("x", 2)
+    f = ca.Function("m", [x], [s.margins(x, ca.SX(0, 1), CASADI)])
+    for p in pts[:20]:
+        np.testing.assert_allclose(np.array(f(p)).ravel(), s.margins(p, np.empty(0)), atol=1e-12)
