@@ -159,7 +159,7 @@ def test_resume_after_interruption_gives_the_same_table(serial_reference, tmp_pa
         run_campaign(counting, _params(12), seed=22, out_path=out, resume=True, progress=False)
     changed = _params(12)
     changed[5]["scale"] = 9.0
-    with pytest.raises(OutOfRangeError, match=r"stored 'scale' of trial 5=1 not in \{9\.0\}"):
+    with pytest.raises(OutOfRangeError, match=r"stored 'scale' of trial 5=1\.0 not in \{9\.0\}"):
         run_campaign(counting, changed, seed=21, out_path=out, resume=True, progress=False)
     with pytest.raises(OutOfRangeError, match=r"stored trial=11 not in \[0, 11\)"):
         run_campaign(counting, _params(11), seed=21, out_path=out, resume=True, progress=False)
@@ -173,7 +173,7 @@ def test_bad_inputs_raise_named_errors(tmp_path):
         run_campaign(noisy_trial, _params(2), seed=-1)
     with pytest.raises(OutOfRangeError, match="n_trials=None"):
         run_campaign(noisy_trial, {"k": 1, "scale": 1.0}, seed=0)
-    with pytest.raises(OutOfRangeError, match="timeout_s=0 not in"):
+    with pytest.raises(OutOfRangeError, match=r"^timeout_s=0\.0 not in \(0, inf\) s or None$"):
         run_campaign(noisy_trial, _params(2), seed=0, timeout_s=0.0)
     with pytest.raises(OutOfRangeError, match="n_workers=0"):
         run_campaign(noisy_trial, _params(2), seed=0, backend="dask", n_workers=0)

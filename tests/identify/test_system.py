@@ -84,7 +84,7 @@ def test_malformed_rollouts_are_recorded_and_counted(kind, message):
 
 
 def test_bad_settings_and_tables():
-    with pytest.raises(OutOfRangeError, match="target=1 not in"):
+    with pytest.raises(OutOfRangeError, match=r"^target=1\.0 not in \(0, 1\)$"):
         FitConfig(target=1.0)
     with pytest.raises(OutOfRangeError, match="interval_method='exact'"):
         FitConfig(interval_method="exact")
