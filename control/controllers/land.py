@@ -27,6 +27,9 @@ LAND_PLACEMENT_S = 0.15
 LAND_MAX_OFFSET_M = 0.12
 #: Friction coefficient a stance foot's force is kept within (the sim's feet have 0.8).
 LAND_MU = 0.6
+#: Default foot stiffness (N/m) and damping (N·s/m), world x, y, z.
+LAND_KP_N_PER_M = (600.0, 600.0, 1200.0)
+LAND_KD_NS_PER_M = (50.0, 50.0, 70.0)
 
 
 class LandController(Controller):
@@ -53,8 +56,8 @@ class LandController(Controller):
 
     def __init__(
         self,
-        kp_n_per_m=(600.0, 600.0, 1200.0),
-        kd_ns_per_m=(50.0, 50.0, 70.0),
+        kp_n_per_m=LAND_KP_N_PER_M,
+        kd_ns_per_m=LAND_KD_NS_PER_M,
         robot: Robot | None = None,
         fallback_damping_nms: float = 2.0,
     ) -> None:

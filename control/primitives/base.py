@@ -142,13 +142,26 @@ def full_state(
     joints: Sequence[Scalar],
     joint_vel: Sequence[Scalar],
     ops: Ops,
+    quat_sign: Scalar = 1.0,
 ) -> Vector:
-    """x (37,) from a trunk pose and rates (world, roll-pitch-yaw) and the joints."""
+    """x (37,) from a trunk pose and rates (world, roll-pitch-yaw) and the joints.
+
+    ``quat_sign`` (±1) picks the quaternion's sign (q and -q are the same attitude): pass
+    :func:`quat_sign_of` x0 so that x* starts on x0's side and e = x - x* measures attitude.
+    """
     R = rpy_to_matrix(rpy[0], rpy[1], rpy[2], ops)
-    quat = rpy_to_quat(rpy[0], rpy[1], rpy[2], ops)
+    quat = [quat_sign * c for c in rpy_to_quat(rpy[0], rpy[1], rpy[2], ops)]
     v_lin = mat_t_vec(R, vel_world)
     omega = rpy_rates_to_body_omega(rpy, rpy_rate, ops)
     return ops.vector([*pos, *quat, *joints, *v_lin, *omega, *joint_vel])
+
+
+def quat_sign_of(x0: Vector, rpy0: Sequence[Scalar], ops: Ops) -> Scalar:
+    """-1 when x0's quaternion is the negative of rpy_to_quat(rpy0) (x0's own roll-pitch-yaw),
+    else 1: the simulator integrates the quaternion continuously and may hold either sign."""
+    qr = rpy_to_quat(rpy0[0], rpy0[1], rpy0[2], ops)
+    dot = qr[0] * x0[3] + qr[1] * x0[4] + qr[2] * x0[5] + qr[3] * x0[6]
+    return ops.if_else(dot < 0.0, -1.0, 1.0)
 
 
 def joints_for_feet(

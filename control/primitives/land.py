@@ -4,17 +4,101 @@ from __future__ import annotations
 
 import numpy as np
 
-from control.controllers.land import LAND_AIR_DEPTH_M, LAND_REST_DEPTH_M, LandController
-from control.kinematics import leg_inverse, matvec, quat_to_matrix, quat_to_rpy, world_velocity_rows
+from control.controllers.land import (
+    LAND_AIR_DEPTH_M,
+    LAND_KD_NS_PER_M,
+    LAND_KP_N_PER_M,
+    LAND_MAX_OFFSET_M,
+    LAND_PLACEMENT_S,
+    LAND_REST_DEPTH_M,
+    LAND_SETTLE_S,
+    LandController,
+)
+from control.kinematics import (
+    leg_inverse,
+    mat_t_vec,
+    matvec,
+    quat_to_matrix,
+    quat_to_rpy,
+    rpy_to_matrix,
+    world_velocity_rows,
+)
 from control.model import GRAVITY_MPS2, Robot, default_robot
 from control.plans import ballistic_touchdown_s
-from control.primitives.base import A1Primitive, full_state, limits_set, rms, trunk_set
+from control.primitives.base import (
+    A1Primitive,
+    full_state,
+    joints_for_feet,
+    limits_set,
+    quat_sign_of,
+    rms,
+    trunk_set,
+)
+from control.primitives.stand import JOINT_VEL_FD_S
 from control.spline import cubic_hermite
 from mp_ompl.convergence import ExponentialConvergence
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 
-#: Smallest touchdown sink speed the braking model divides by (m/s).
-_MIN_SINK_MPS = 0.1
+
+def damped_tracking(
+    y0: Scalar,
+    v0: Scalar,
+    r0: Scalar,
+    r1: Scalar,
+    blend_s: float,
+    t: Scalar,
+    omega_radps: float,
+    zeta: float,
+    ops: Ops,
+) -> tuple[Scalar, Scalar]:
+    """(y, ẏ) at t >= 0 of ÿ + 2ζω ẏ + ω² (y - r(t)) = 0 from (y0, v0), with r moving from
+    r0 to r1 on the rest-to-rest cubic over blend_s and held after (closed form; ζ < 1).
+
+    On the cubic the particular solution is the polynomial (1 + αD + βD²)⁻¹ r
+    (α = 2ζ/ω, β = 1/ω²), so y = y_p + e^{-σt}(A cos ω_d t + B sin ω_d t); after it,
+    y_p = r1 and the state at blend_s starts the second piece.
+    """
+    alpha, beta = 2.0 * zeta / omega_radps, 1.0 / omega_radps**2
+    c2, c3 = alpha * alpha - beta, -(alpha**3) + 2.0 * alpha * beta
+    sigma = zeta * omega_radps
+    wd = omega_radps * float(np.sqrt(1.0 - zeta * zeta))
+    d = r1 - r0
+    T = blend_s
+
+    def particular(s: Scalar) -> tuple[Scalar, Scalar]:
+        u = s / T
+        r = r0 + d * u * u * (3.0 - 2.0 * u)
+        r1_ = d * 6.0 * u * (1.0 - u) / T
+        r2_ = d * (6.0 - 12.0 * u) / (T * T)
+        r3_ = -12.0 * d / (T**3)
+        return r - alpha * r1_ + c2 * r2_ + c3 * r3_, r1_ - alpha * r2_ + c2 * r3_
+
+    def free(a: Scalar, b: Scalar, s: Scalar) -> tuple[Scalar, Scalar]:
+        e, c, sn = ops.exp(-sigma * s), ops.cos(wd * s), ops.sin(wd * s)
+        return e * (a * c + b * sn), e * ((wd * b - sigma * a) * c - (sigma * b + wd * a) * sn)
+
+    def piece1(s: Scalar) -> tuple[Scalar, Scalar]:
+        yp0, vp0 = particular(0.0)
+        a = y0 - yp0
+        b = (v0 - vp0 + sigma * a) / wd
+        yp, vp = particular(s)
+        yh, vh = free(a, b, s)
+        return yp + yh, vp + vh
+
+    s1 = ops.fmin(ops.fmax(t, 0.0), T)
+    y1, v1 = piece1(s1)
+    yT, vT = piece1(T)
+    a2 = yT - r1
+    b2 = (vT + sigma * a2) / wd
+    y2, v2 = free(a2, b2, ops.fmax(t - T, 0.0))
+    before = t < T
+    return ops.if_else(before, y1, r1 + y2), ops.if_else(before, v1, v2)
+
+
+def spring_mode(kp_n_per_m: float, kd_ns_per_m: float, mass_kg: float) -> tuple[float, float]:
+    """(ω (rad/s), ζ) of the trunk on four feet springs of stiffness kp and damping kd."""
+    omega = float(np.sqrt(4.0 * kp_n_per_m / mass_kg))
+    return omega, 4.0 * kd_ns_per_m / (2.0 * mass_kg * omega)
 
 
 def land_joints(robot: Robot, depth_m: float, ops: Ops) -> list[Scalar]:
@@ -69,42 +153,78 @@ class LandPrimitive(A1Primitive):
             convergence=ExponentialConvergence(m=3.0, alpha_per_s=3.0, epsilon=0.02),
             deviation_weights=[0.0, 0.0] + [1.0] * (robot.nx - 2),
         )
+        m = robot.mass_kg
+        self._horizontal = spring_mode(LAND_KP_N_PER_M[0], LAND_KD_NS_PER_M[0], m)
+        self._vertical = spring_mode(LAND_KP_N_PER_M[2], LAND_KD_NS_PER_M[2], m)
 
-    def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
+    def _motion(self, x0: Vector, t: Scalar, ops: Ops):
+        """Trunk pose and rates and joints of x* at t: (pos, vel_world, rpy, rpy_rate,
+        joints), see the class docstring."""
         NQ = self.robot.nq
+        geom = self.robot.geometry
         R0 = quat_to_matrix(x0[3], x0[4], x0[5], x0[6])
         v0 = matvec(R0, (x0[NQ], x0[NQ + 1], x0[NQ + 2]))
+        w0 = matvec(R0, (x0[NQ + 3], x0[NQ + 4], x0[NQ + 5]))  # world ω
         roll0, pitch0, yaw0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
+        # roll-pitch-yaw rates of ω (exact for a level trunk; the flight keeps them)
+        c0, s0 = ops.cos(yaw0), ops.sin(yaw0)
+        rate0 = (c0 * w0[0] + s0 * w0[1], -s0 * w0[0] + c0 * w0[1], w0[2])
         foot_r = self.robot.foot_radius_m
         z_td = self.ground_z_m + foot_r + LAND_AIR_DEPTH_M
         z_rest = self.ground_z_m + foot_r + LAND_REST_DEPTH_M
         t_td = ballistic_touchdown_s(x0[2], v0[2], z_td, ops)
-        tf = ops.fmin(t, t_td)
         g = GRAVITY_MPS2
-        p_td = (
-            x0[0] + v0[0] * t_td,
-            x0[1] + v0[1] * t_td,
-            x0[2] + v0[2] * t_td - 0.5 * g * t_td**2,
-        )
-        v_td = (v0[0], v0[1], v0[2] - g * t_td)
-        sink = ops.fmax(-v_td[2], _MIN_SINK_MPS)
-        T = 2.0 * ops.fmax(z_td - z_rest, 1e-3) / sink
-        tau = ops.fmin(ops.fmax(t - t_td, 0.0), T)
         flying = t < t_td
-        pos, vel = [], []
-        sink_z = cubic_hermite(p_td[2], v_td[2], z_rest, 0.0, T, tau, ops)
-        for k in range(3):
-            p_fly = x0[k] + v0[k] * tf - (0.5 * g * tf * tf if k == 2 else 0.0)
-            v_fly = v0[k] - (g * tf if k == 2 else 0.0)
-            if k < 2:  # horizontal: braked linearly to rest over T
-                p_st = p_td[k] + v_td[k] * (tau - tau * tau / (2.0 * T))
-                v_st = v_td[k] * (1.0 - tau / T)
-            else:  # vertical: a cubic from touchdown (height, sink speed) to rest height
-                p_st, v_st = sink_z.pos, sink_z.vel
-            pos.append(ops.if_else(flying, p_fly, p_st))
-            vel.append(ops.if_else(flying, v_fly, v_st))
-        air = land_joints(self.robot, LAND_AIR_DEPTH_M, ops)
-        rest = land_joints(self.robot, LAND_REST_DEPTH_M, ops)
-        joints = [ops.if_else(flying, a, b) for a, b in zip(air, rest, strict=True)]
-        rpy = (ops.if_else(flying, roll0, 0.0), ops.if_else(flying, pitch0, 0.0), yaw0)
-        return full_state(pos, vel, rpy, (0.0, 0.0, 0.0), joints, [0.0] * 12, ops)
+        tf = ops.fmin(t, t_td)
+        tau = ops.fmax(t - t_td, 0.0)
+        # Flight: ballistic base, constant roll-pitch-yaw rates.
+        p_fly = (x0[0] + v0[0] * tf, x0[1] + v0[1] * tf, x0[2] + v0[2] * tf - 0.5 * g * tf * tf)
+        v_fly = (v0[0], v0[1], v0[2] - g * tf)
+        rpy_fly = [a + r * tf for a, r in zip((roll0, pitch0, yaw0), rate0, strict=True)]
+        # SLIP placement set in flight (the horizontal velocity does not change there).
+        lim = LAND_MAX_OFFSET_M
+        offset = [ops.fmin(ops.fmax(LAND_PLACEMENT_S * v0[k], -lim), lim) for k in range(2)]
+        # Stance: the feet's springs, critically below damping, pull the base to the
+        # settled footprint (offset fading out) and the rest height (depth blending in).
+        wxy, zxy = self._horizontal
+        wz, zz = self._vertical
+        p_st, v_st = [], []
+        for k in range(2):
+            s = damped_tracking(
+                p_fly[k], v0[k], p_fly[k], p_fly[k] + offset[k], LAND_SETTLE_S, tau, wxy, zxy, ops
+            )
+            p_st.append(s[0])
+            v_st.append(s[1])
+        s = damped_tracking(z_td, v_fly[2], z_td, z_rest, LAND_SETTLE_S, tau, wz, zz, ops)
+        p_st.append(s[0])
+        v_st.append(s[1])
+        level = cubic_hermite(1.0, 0.0, 0.0, 0.0, LAND_SETTLE_S, tau, ops)  # tilt that remains
+        rpy_st = (rpy_fly[0] * level.pos, rpy_fly[1] * level.pos, rpy_fly[2])
+        rate_st = (rpy_fly[0] * level.vel, rpy_fly[1] * level.vel, 0.0)
+        pos = [ops.if_else(flying, a, b) for a, b in zip(p_fly, p_st, strict=True)]
+        vel = [ops.if_else(flying, a, b) for a, b in zip(v_fly, v_st, strict=True)]
+        rpy = [ops.if_else(flying, a, b) for a, b in zip(rpy_fly, rpy_st, strict=True)]
+        rate = [ops.if_else(flying, a, b) for a, b in zip(rate0, rate_st, strict=True)]
+        # Legs: the flight targets (nominal footprint shifted by the placement, base frame);
+        # in stance the feet stay where those targets put them at touchdown.
+        R = rpy_to_matrix(rpy[0], rpy[1], rpy[2], ops)
+        R_td = rpy_to_matrix(rpy_fly[0], rpy_fly[1], rpy_fly[2], ops)  # at touchdown in stance
+        nominal = geom.nominal_feet_base
+        air_joints, feet = [], []
+        off_b = mat_t_vec(R, (offset[0], offset[1], 0.0))
+        for i in range(4):
+            target = (nominal[i, 0] + off_b[0], nominal[i, 1] + off_b[1], -LAND_AIR_DEPTH_M)
+            air_joints.extend(leg_inverse(i, target, geom, ops))
+            target_w = matvec(R_td, target)
+            feet.append([p_fly[k] + target_w[k] for k in range(3)])
+        stance_joints = joints_for_feet(self.robot, pos, rpy, feet, ops)
+        joints = [ops.if_else(flying, a, b) for a, b in zip(air_joints, stance_joints, strict=True)]
+        return pos, vel, rpy, rate, joints
+
+    def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
+        pos, vel, rpy, rate, joints = self._motion(x0, t, ops)
+        joints2 = self._motion(x0, t + JOINT_VEL_FD_S, ops)[4]
+        joint_vel = [(b - a) / JOINT_VEL_FD_S for a, b in zip(joints, joints2, strict=True)]
+        roll0, pitch0, yaw0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
+        sign = quat_sign_of(x0, (roll0, pitch0, yaw0), ops)
+        return full_state(pos, vel, rpy, rate, joints, joint_vel, ops, quat_sign=sign)

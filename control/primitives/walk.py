@@ -13,6 +13,7 @@ from control.primitives.base import (
     contact_set,
     full_state,
     limits_set,
+    quat_sign_of,
     rms,
     trunk_set,
 )
@@ -29,6 +30,19 @@ def sinc(u: Scalar, ops: Ops) -> Scalar:
     return ops.if_else(small, 1.0 - u * u / 6.0, ops.sin(safe) / safe)
 
 
+def ramp_factor(t: Scalar, ops: Ops) -> Scalar:
+    """The controller's command ramp r(t) = 3τ² - 2τ³, τ = t / WALK_RAMP_S clamped to [0, 1]."""
+    tau = ops.fmin(ops.fmax(t / WALK_RAMP_S, 0.0), 1.0)
+    return tau * tau * (3.0 - 2.0 * tau)
+
+
+def ramp_integral_s(t: Scalar, ops: Ops) -> Scalar:
+    """S(t) = ∫0^t r(u) du (s): T (τ³ - τ⁴/2) on the ramp, then + (t - T) (T = WALK_RAMP_S)."""
+    tau = ops.fmin(ops.fmax(t / WALK_RAMP_S, 0.0), 1.0)
+    tau3 = tau * tau * tau
+    return WALK_RAMP_S * (tau3 - 0.5 * tau3 * tau) + ops.fmax(t - WALK_RAMP_S, 0.0)
+
+
 def walk_joints(robot: Robot, h: Scalar, ops: Ops) -> list[Scalar]:
     """Joints (12,) with the feet under the thigh joints, trunk level at height h (m)."""
     geom = robot.geometry
@@ -40,15 +54,29 @@ def walk_joints(robot: Robot, h: Scalar, ops: Ops) -> list[Scalar]:
     return out
 
 
+#: Weight of q_z and q_w in W: the pair moves by about |Δyaw| / 2 for a level trunk, so
+#: 2 makes the yaw count in rad.
+WALK_YAW_WEIGHT = 2.0
+
+
 class WalkPrimitive(A1Primitive):
     """Walk: trot at (vx, vy) (m/s, heading frame) turning at wz (rad/s), trunk at h (m).
 
-    Setpoint x*(x0, ξ, t): level trunk, yaw0 + wz t, planar position x0 + the closed-form
-    integral of the commanded velocity, height from x0's to h above the ground under x0's
-    feet on the controller's 0.5 s cubic; joints at the nominal stance for h (the gait's
-    mean), velocities the command. Deviation weights ignore the planar position, the
-    quaternion (the trunk's tilt is bounded by S instead; the yaw lags the ramp) and
-    the joints (they oscillate with the gait).
+    Setpoint x*(x0, ξ, t): the controller's own trunk reference. Its commands ramp up as
+    r(t) = 3τ² - 2τ³ over WALK_RAMP_S (τ = t / 0.5 s): yaw = yaw0 + wz S(t) with
+    S(t) = ∫0^t r, yaw rate r(t) wz, world velocity r(t) R(yaw) (vx, vy), planar position
+    x0 + ∫ R(yaw) (vx, vy) dS (closed form); height from x0's to h above the ground under
+    x0's feet on the same cubic; level trunk; joints at the nominal stance for h (the
+    gait's mean), joint velocities 0.
+
+    Deviation weights W (0 = not regulated by Walk, so not part of its error):
+    - planar position 0: the reference leads the trunk by at most 5 cm and is pulled
+      back when it lags, so the position drifts with the gait's velocity error;
+    - q_x, q_y 0: roll and pitch sway with the trot (the tilt is bounded by S instead);
+      q_z, q_w 2 (≈ the yaw error in rad): the yaw is regulated;
+    - joints and joint velocities 0: the legs swing through the gait cycle (several rad/s);
+    - ω_x, ω_y 0: the trot rocks the trunk at ±0.2 rad/s each step;
+    - height, base linear velocity, yaw rate 1.
 
     Safe set C: joint limits ∩ both feet of one diagonal pair within 1 cm of the ground
     (the stance pair; the schedule's phase is not part of x).
@@ -80,10 +108,13 @@ class WalkPrimitive(A1Primitive):
     def __init__(self, ground_z_m: float = 0.0, robot: Robot | None = None) -> None:
         robot = robot or default_robot()
         h_lo, h_hi = robot.walk_args.low[0], robot.walk_args.high[0]
+        nq = robot.nq
         weights = [0.0] * robot.nx
-        weights[2] = 1.0
-        for i in range(robot.nq, robot.nq + 6):
-            weights[i] = 1.0
+        weights[2] = 1.0  # height: regulated to h
+        weights[5] = weights[6] = WALK_YAW_WEIGHT  # q_z, q_w: the yaw (level trunk)
+        for i in range(nq, nq + 3):
+            weights[i] = 1.0  # base linear velocity: regulated to the ramped command
+        weights[nq + 5] = 1.0  # yaw rate: regulated to ramp · wz
         super().__init__(
             "walk",
             robot=robot,
@@ -105,19 +136,25 @@ class WalkPrimitive(A1Primitive):
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         h, vx, vy, wz = xi[0], xi[1], xi[2], xi[3]
-        _, _, yaw0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
-        half = 0.5 * wz * t
+        roll0, pitch0, yaw0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
+        ramp = ramp_factor(t, ops)
+        # The controller's references integrate ramp(t)·command, so the yaw advanced by
+        # wz·S(t) and the path is ∫ R(yaw) (vx, vy) dS: the constant-rate integral at S(t).
+        s_t = ramp_integral_s(t, ops)
+        half = 0.5 * wz * s_t
         mid = yaw0 + half
-        ic = t * ops.cos(mid) * sinc(half, ops)  # ∫0^t cos(yaw0 + wz s) ds
-        is_ = t * ops.sin(mid) * sinc(half, ops)  # ∫0^t sin(yaw0 + wz s) ds
+        ic = s_t * ops.cos(mid) * sinc(half, ops)  # ∫0^S cos(yaw0 + wz u) du
+        is_ = s_t * ops.sin(mid) * sinc(half, ops)  # ∫0^S sin(yaw0 + wz u) du
         x = x0[0] + vx * ic - vy * is_
         y = x0[1] + vx * is_ + vy * ic
-        yaw = yaw0 + wz * t
+        yaw = yaw0 + wz * s_t
         ground = support_polygon(x0, self.robot.geometry, ops).ground_z
         z = cubic_hermite(x0[2], 0.0, ground + h, 0.0, WALK_RAMP_S, t, ops)
         cy, sy = ops.cos(yaw), ops.sin(yaw)
-        vel = (cy * vx - sy * vy, sy * vx + cy * vy, z.vel)
+        vel = (ramp * (cy * vx - sy * vy), ramp * (sy * vx + cy * vy), z.vel)
         joints = walk_joints(self.robot, h, ops)
+        sign = quat_sign_of(x0, (roll0, pitch0, yaw0), ops)
         return full_state(
-            (x, y, z.pos), vel, (0.0, 0.0, yaw), (0.0, 0.0, wz), joints, [0.0] * 12, ops
-        )
+            (x, y, z.pos), vel, (0.0, 0.0, yaw), (0.0, 0.0, ramp * wz), joints, [0.0] * 12, ops,
+            quat_sign=sign,
+        )  # fmt: skip
