@@ -114,13 +114,22 @@ def land_joints(robot: Robot, depth_m: float, ops: Ops) -> list[Scalar]:
 class LandPrimitive(A1Primitive):
     """Land: fall on four damped legs and come to rest.
 
-    Setpoint x*(x0, t): the ballistic flight of x0's base until the feet (at
-    LAND_AIR_DEPTH_M below it) reach the ground, then a SLIP-like stance of duration
-    T = 2 Δz / |v_z,td| (Δz: touchdown height minus rest height, LAND_REST_DEPTH_M):
-    horizontal velocity braked linearly to zero, height a cubic from (touchdown height,
-    sink speed) to (rest height, 0); then rest. Legs at
-    the landing posture; the trunk keeps x0's attitude in flight and is level after.
-    Deviation weights ignore the planar position (it moves with the touchdown speed).
+    Setpoint x*(x0, t), the controller's own motion:
+    - flight: ballistic base, roll-pitch-yaw moving at x0's rates; legs at the flight
+      targets (nominal footprint at LAND_AIR_DEPTH_M shifted by the SLIP offset
+      LAND_PLACEMENT_S · v_xy, clipped), so touchdown is when the base is LAND_AIR_DEPTH_M
+      above the feet on the ground (the controller's first contact);
+    - stance: the four feet springs (LAND_KP/KD_*, total mass) as a damped oscillator,
+      in closed form (:func:`damped_tracking`): the height from (touchdown height, sink
+      speed) to LAND_REST_DEPTH_M on the controller's LAND_SETTLE_S depth blend, the
+      horizontal position from the touchdown velocity to the footprint (the offset
+      fading out on the same blend); tilt levelled on that blend, yaw held; joints from
+      the feet held where they touched down, blending into the rest posture; joint
+      velocities by a 1 ms finite difference.
+
+    Deviation weights W: planar position 0 (Land stops wherever the touchdown speed
+    carries it); q_z, q_w 0 (the yaw is not regulated: the targets are base-frame, any
+    heading is rest); everything else 1.
 
     Safe set C: joint limits only.
     Safe RoA S (estimate): C ∩ tilt <= 0.3 rad, speed <= 3 m/s, |ω| <= 1 rad/s, joint
@@ -151,7 +160,7 @@ class LandPrimitive(A1Primitive):
                 max_joint_speed_radps=8.0,
             ),
             convergence=ExponentialConvergence(m=3.0, alpha_per_s=3.0, epsilon=0.02),
-            deviation_weights=[0.0, 0.0] + [1.0] * (robot.nx - 2),
+            deviation_weights=[0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0] + [1.0] * (robot.nx - 7),
         )
         m = robot.mass_kg
         self._horizontal = spring_mode(LAND_KP_N_PER_M[0], LAND_KD_NS_PER_M[0], m)
@@ -170,6 +179,7 @@ class LandPrimitive(A1Primitive):
         c0, s0 = ops.cos(yaw0), ops.sin(yaw0)
         rate0 = (c0 * w0[0] + s0 * w0[1], -s0 * w0[0] + c0 * w0[1], w0[2])
         foot_r = self.robot.foot_radius_m
+        ground = self.ground_z_m + foot_r  # foot centres on the ground
         z_td = self.ground_z_m + foot_r + LAND_AIR_DEPTH_M
         z_rest = self.ground_z_m + foot_r + LAND_REST_DEPTH_M
         t_td = ballistic_touchdown_s(x0[2], v0[2], z_td, ops)
@@ -215,9 +225,15 @@ class LandPrimitive(A1Primitive):
         for i in range(4):
             target = (nominal[i, 0] + off_b[0], nominal[i, 1] + off_b[1], -LAND_AIR_DEPTH_M)
             air_joints.extend(leg_inverse(i, target, geom, ops))
-            target_w = matvec(R_td, target)
-            feet.append([p_fly[k] + target_w[k] for k in range(3)])
-        stance_joints = joints_for_feet(self.robot, pos, rpy, feet, ops)
+            target_w = matvec(R_td, target)  # the foot that touches; the rest meet the
+            feet.append([p_fly[0] + target_w[0], p_fly[1] + target_w[1], ground])  # ground
+        # Once the offset has faded the springs hold the feet at the rest footprint (the
+        # body slides over them, or they slip, until they are): blend into that posture.
+        held = joints_for_feet(self.robot, pos, rpy, feet, ops)
+        rest = land_joints(self.robot, LAND_REST_DEPTH_M, ops)
+        stance_joints = [
+            level.pos * a + (1.0 - level.pos) * b for a, b in zip(held, rest, strict=True)
+        ]
         joints = [ops.if_else(flying, a, b) for a, b in zip(air_joints, stance_joints, strict=True)]
         return pos, vel, rpy, rate, joints
 

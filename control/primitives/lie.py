@@ -30,7 +30,9 @@ class LiePrimitive(A1Primitive):
 
     Setpoint: the joints follow the controller's cubic from x0's joints to the lying pose;
     the trunk keeps x0's planar position and yaw and levels out at :func:`lie_height_m`
-    on the same cubic; at rest afterwards.
+    on the same cubic (the controller's duration :func:`lie_duration_s` and clock: t since
+    reset); at rest afterwards. W: planar position 0 (a joint PD does not place the
+    trunk); everything else 1.
 
     Safe set C: joint limits ∩ at least one foot within 1 cm of the ground.
     Safe RoA S (estimate): C ∩ tilt <= 0.5 rad, base speed <= 1 m/s, |ω| <= 2 rad/s,

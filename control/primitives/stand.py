@@ -31,9 +31,13 @@ class StandPrimitive(A1Primitive):
     relative to the feet's heading, CoM over the feet's centroid (Ξ from
     :mod:`control.arguments`: bounds from the leg kinematics).
 
-    Setpoint: the controller's cubic trunk plan (:func:`control.plans.stand_plan`) with the
-    feet where x0 has them; joints by analytic inverse kinematics, joint velocities by a
-    1 ms finite difference of it.
+    Setpoint: the controller's cubic trunk plan (:func:`control.plans.stand_plan`, the same
+    function, duration and clock) with the feet where x0 has them; joints by analytic
+    inverse kinematics, joint velocities by a 1 ms finite difference of it. The
+    controller's clock waits until MIN_CONTACTS_TO_RISE feet touch; x* does not, since S
+    lies inside C (all four feet within 1 cm): from Lie's pose the wait is 16 ms.
+    W: all 1 (Stand regulates the whole state). Measured (tests/loco/
+    test_setpoints_vs_sim.py): settled e ≈ 0.03, the joints' 2-4 mm of foot rolling.
 
     Safe set C: joint limits ∩ all four feet within 1 cm of the ground.
     Safe RoA S (estimate): C ∩ tilt <= 0.3 rad, base speed <= 0.5 m/s, |ω| <= 1.5 rad/s,
