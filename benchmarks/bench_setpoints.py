@@ -7,8 +7,6 @@ Prints, per case, the largest e(t) in a few time windows and the final e; run wi
 
 from __future__ import annotations
 
-import numpy as np
-
 from control.primitives import PRIMITIVES
 from loco.runner import run_primitive
 from loco.setpoint_tracking import tracking_trace

@@ -71,7 +71,9 @@ def compare(trace: TrackingTrace, tol: Tolerance) -> dict[str, float]:
     return failed
 
 
-def _run(name: str, args: dict, start, duration_s: float, seed: int) -> tuple[RunResult, A1Primitive]:
+def _run(
+    name: str, args: dict, start, duration_s: float, seed: int
+) -> tuple[RunResult, A1Primitive]:
     r = run_primitive(name, args, start=start, duration_s=duration_s, seed=seed)
     assert not r.fell and r.qp_failures == 0, (name, args, r.fall_time_s, r.qp_failures)
     return r, PRIMITIVES[name]()
