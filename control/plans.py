@@ -88,6 +88,8 @@ def stand_plan(
 
 def ballistic_touchdown_s(z0: Scalar, vz0: Scalar, z_td: Scalar, ops: Ops = NUMPY) -> Scalar:
     """Time (s) for a body at height z0 (m) moving up at vz0 (m/s) to fall to z_td (m);
-    0 when it starts below z_td."""
+    about 0 when it starts below z_td at rest. The 1e-12 (m²/s²) under the root keeps its
+    gradient finite there (a resting robot: vz0 = 0, no drop); it shifts the time by
+    at most 1e-7 s."""
     drop = ops.fmax(z0 - z_td, 0.0)
-    return (vz0 + ops.sqrt(vz0 * vz0 + 2.0 * GRAVITY_MPS2 * drop)) / GRAVITY_MPS2
+    return (vz0 + ops.sqrt(vz0 * vz0 + 2.0 * GRAVITY_MPS2 * drop + 1e-12)) / GRAVITY_MPS2

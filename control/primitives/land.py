@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
+import pinocchio as pin
 
 from control.controllers.land import (
     LAND_AIR_DEPTH_M,
@@ -15,6 +18,7 @@ from control.controllers.land import (
     LandController,
 )
 from control.kinematics import (
+    leg_forward,
     leg_inverse,
     mat_t_vec,
     matvec,
@@ -101,6 +105,51 @@ def spring_mode(kp_n_per_m: float, kd_ns_per_m: float, mass_kg: float) -> tuple[
     return omega, 4.0 * kd_ns_per_m / (2.0 * mass_kg * omega)
 
 
+class FlightLegs(NamedTuple):
+    """How Land's legs move in the air, from the flight posture (pinocchio).
+
+    Attributes:
+        sag_m: (4, 3) where the springs hold each foot relative to its target (base frame,
+            m): in free fall the legs weigh nothing, so the gravity compensation h_j
+            pushes them by J⁻ᵀ h_j / Kp.
+        poles_s: (3, 2) per axis x, y, z, the time constants (s) of a foot on its
+            spring-damper, Λ ẍ + Kd ẋ + Kp x = 0, with Λ the leg's operational-space
+            inertia at the foot (front-left leg, diagonal): heavily overdamped, one slow
+            constant near Kd / Kp and one of a few ms.
+    """
+
+    sag_m: list[tuple[float, float, float]]
+    poles_s: list[tuple[float, float]]
+
+
+def flight_legs(robot: Robot) -> FlightLegs:
+    """:class:`FlightLegs` of ``robot`` at LAND_AIR_DEPTH_M under the thigh joints."""
+    model, data = robot.model, robot.create_data()
+    q = pin.neutral(model)
+    q[7:] = np.array(land_joints(robot, LAND_AIR_DEPTH_M, NUMPY), dtype=float)
+    tau_g = pin.computeGeneralizedGravity(model, data, q)[6:]
+    M = pin.crba(model, data, q)
+    pin.computeJointJacobians(model, data, q)
+    pin.framesForwardKinematics(model, data, q)
+    sag, lam = [], None
+    for i, fid in enumerate(robot.foot_frame_ids):
+        J = pin.getFrameJacobian(model, data, int(fid), pin.LOCAL_WORLD_ALIGNED)
+        leg = slice(6 + 3 * i, 9 + 3 * i)
+        Jl = J[:3, leg]
+        force = np.linalg.solve(Jl.T, tau_g[3 * i : 3 * i + 3])
+        sag.append(tuple(float(f / k) for f, k in zip(force, LAND_KP_N_PER_M, strict=True)))
+        if lam is None:
+            lam = np.linalg.inv(Jl @ np.linalg.solve(M[leg, leg], Jl.T))
+    poles = []
+    for k in range(3):
+        m, kp, kd = float(lam[k, k]), LAND_KP_N_PER_M[k], LAND_KD_NS_PER_M[k]
+        disc = float(np.sqrt(max(kd * kd - 4.0 * m * kp, 0.0)))
+        # roots of m s² + kd s + kp: s = (-kd ± disc) / 2m, as time constants -1/s
+        slow, fast = 2.0 * m / (kd - disc), 2.0 * m / (kd + disc)
+        poles.append((slow, fast))
+    return FlightLegs(sag, poles)
+
+
 def land_joints(robot: Robot, depth_m: float, ops: Ops) -> list[Scalar]:
     """Joints (12,) with the feet under the thigh joints, depth_m below the base."""
     geom = robot.geometry
@@ -165,6 +214,39 @@ class LandPrimitive(A1Primitive):
         m = robot.mass_kg
         self._horizontal = spring_mode(LAND_KP_N_PER_M[0], LAND_KD_NS_PER_M[0], m)
         self._vertical = spring_mode(LAND_KP_N_PER_M[2], LAND_KD_NS_PER_M[2], m)
+        self._legs = flight_legs(robot)
+
+    def _flight_feet(self, x0: Vector, offset_b, t: Scalar, ops: Ops) -> list[list[Scalar]]:
+        """Feet (4 × 3, base frame, m) in flight at t: each approaches its target (nominal
+        footprint + placement offset, LAND_AIR_DEPTH_M down, plus the free-fall sag) from
+        rest, as the leg's inertia on its spring-damper (:class:`FlightLegs`)."""
+        geom = self.robot.geometry
+        nominal = geom.nominal_feet_base
+        # overdamped from rest: A e^{-t/τ1} + B e^{-t/τ2}, A + B = 1, A/τ1 + B/τ2 = 0
+        decay = [
+            (t1 * ops.exp(-t / t1) - t2 * ops.exp(-t / t2)) / (t1 - t2)
+            for t1, t2 in self._legs.poles_s
+        ]
+        out = []
+        for i in range(4):
+            start = leg_forward(i, [x0[7 + 3 * i + k] for k in range(3)], geom, ops)
+            target = (
+                nominal[i, 0] + offset_b[0] + self._legs.sag_m[i][0],
+                nominal[i, 1] + offset_b[1] + self._legs.sag_m[i][1],
+                -LAND_AIR_DEPTH_M + self._legs.sag_m[i][2],
+            )
+            out.append([target[k] + (start[k] - target[k]) * decay[k] for k in range(3)])
+        return out
+
+    def _touchdown_s(self, x0: Vector, v0, offset_b, ops: Ops) -> Scalar:
+        """When the feet (mean depth below the base, flight model) reach the ground: the
+        controller's first contact for a level trunk (one fixed-point step on the depth)."""
+        base = self.ground_z_m + self.robot.foot_radius_m
+        depth_eq = LAND_AIR_DEPTH_M - sum(sg[2] for sg in self._legs.sag_m) / 4.0
+        t_guess = ballistic_touchdown_s(x0[2], v0[2], base + depth_eq, ops)
+        feet = self._flight_feet(x0, offset_b, t_guess, ops)
+        depth = -0.25 * (feet[0][2] + feet[1][2] + feet[2][2] + feet[3][2])
+        return ballistic_touchdown_s(x0[2], v0[2], base + depth, ops)
 
     def _motion(self, x0: Vector, t: Scalar, ops: Ops):
         """Trunk pose and rates and joints of x* at t: (pos, vel_world, rpy, rpy_rate,
@@ -180,9 +262,14 @@ class LandPrimitive(A1Primitive):
         rate0 = (c0 * w0[0] + s0 * w0[1], -s0 * w0[0] + c0 * w0[1], w0[2])
         foot_r = self.robot.foot_radius_m
         ground = self.ground_z_m + foot_r  # foot centres on the ground
-        z_td = self.ground_z_m + foot_r + LAND_AIR_DEPTH_M
-        z_rest = self.ground_z_m + foot_r + LAND_REST_DEPTH_M
-        t_td = ballistic_touchdown_s(x0[2], v0[2], z_td, ops)
+        z_air = ground + LAND_AIR_DEPTH_M
+        z_rest = ground + LAND_REST_DEPTH_M
+        # SLIP placement set in flight (the horizontal velocity does not change there),
+        # in the heading frame (the trunk is near level in S).
+        lim = LAND_MAX_OFFSET_M
+        offset = [ops.fmin(ops.fmax(LAND_PLACEMENT_S * v0[k], -lim), lim) for k in range(2)]
+        offset_b0 = mat_t_vec(R0, (offset[0], offset[1], 0.0))
+        t_td = self._touchdown_s(x0, v0, offset_b0, ops)
         g = GRAVITY_MPS2
         flying = t < t_td
         tf = ops.fmin(t, t_td)
@@ -191,11 +278,8 @@ class LandPrimitive(A1Primitive):
         p_fly = (x0[0] + v0[0] * tf, x0[1] + v0[1] * tf, x0[2] + v0[2] * tf - 0.5 * g * tf * tf)
         v_fly = (v0[0], v0[1], v0[2] - g * tf)
         rpy_fly = [a + r * tf for a, r in zip((roll0, pitch0, yaw0), rate0, strict=True)]
-        # SLIP placement set in flight (the horizontal velocity does not change there).
-        lim = LAND_MAX_OFFSET_M
-        offset = [ops.fmin(ops.fmax(LAND_PLACEMENT_S * v0[k], -lim), lim) for k in range(2)]
-        # Stance: the feet's springs, critically below damping, pull the base to the
-        # settled footprint (offset fading out) and the rest height (depth blending in).
+        # Stance: the feet's springs (under-damped) pull the base to the settled footprint
+        # (offset fading out) and the rest height (depth blending in).
         wxy, zxy = self._horizontal
         wz, zz = self._vertical
         p_st, v_st = [], []
@@ -205,7 +289,7 @@ class LandPrimitive(A1Primitive):
             )
             p_st.append(s[0])
             v_st.append(s[1])
-        s = damped_tracking(z_td, v_fly[2], z_td, z_rest, LAND_SETTLE_S, tau, wz, zz, ops)
+        s = damped_tracking(p_fly[2], v_fly[2], z_air, z_rest, LAND_SETTLE_S, tau, wz, zz, ops)
         p_st.append(s[0])
         v_st.append(s[1])
         level = cubic_hermite(1.0, 0.0, 0.0, 0.0, LAND_SETTLE_S, tau, ops)  # tilt that remains
@@ -215,18 +299,19 @@ class LandPrimitive(A1Primitive):
         vel = [ops.if_else(flying, a, b) for a, b in zip(v_fly, v_st, strict=True)]
         rpy = [ops.if_else(flying, a, b) for a, b in zip(rpy_fly, rpy_st, strict=True)]
         rate = [ops.if_else(flying, a, b) for a, b in zip(rate0, rate_st, strict=True)]
-        # Legs: the flight targets (nominal footprint shifted by the placement, base frame);
-        # in stance the feet stay where those targets put them at touchdown.
+        # Legs: in flight the feet approach their targets; in stance they stay where they
+        # touched down (on the ground).
         R = rpy_to_matrix(rpy[0], rpy[1], rpy[2], ops)
-        R_td = rpy_to_matrix(rpy_fly[0], rpy_fly[1], rpy_fly[2], ops)  # at touchdown in stance
-        nominal = geom.nominal_feet_base
-        air_joints, feet = [], []
         off_b = mat_t_vec(R, (offset[0], offset[1], 0.0))
+        feet_b = self._flight_feet(x0, off_b, tf, ops)
+        air_joints = []
         for i in range(4):
-            target = (nominal[i, 0] + off_b[0], nominal[i, 1] + off_b[1], -LAND_AIR_DEPTH_M)
-            air_joints.extend(leg_inverse(i, target, geom, ops))
-            target_w = matvec(R_td, target)  # the foot that touches; the rest meet the
-            feet.append([p_fly[0] + target_w[0], p_fly[1] + target_w[1], ground])  # ground
+            air_joints.extend(leg_inverse(i, feet_b[i], geom, ops))
+        R_td = rpy_to_matrix(rpy_fly[0], rpy_fly[1], rpy_fly[2], ops)
+        feet = []
+        for i in range(4):
+            w = matvec(R_td, feet_b[i])
+            feet.append([p_fly[0] + w[0], p_fly[1] + w[1], ground])
         # Once the offset has faded the springs hold the feet at the rest footprint (the
         # body slides over them, or they slip, until they are): blend into that posture.
         held = joints_for_feet(self.robot, pos, rpy, feet, ops)
