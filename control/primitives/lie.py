@@ -10,6 +10,7 @@ from control.primitives.base import (
     contact_set,
     full_state,
     limits_set,
+    quat_sign_of,
     rms,
     trunk_set,
 )
@@ -82,7 +83,8 @@ class LiePrimitive(A1Primitive):
         z = cubic_hermite(x0[2], 0.0, self.ground_z_m + self._h_lie, 0.0, T, t, ops)
         r = cubic_hermite(roll0, 0.0, 0.0, 0.0, T, t, ops)
         p = cubic_hermite(pitch0, 0.0, 0.0, 0.0, T, t, ops)
+        sign = quat_sign_of(x0, (roll0, pitch0, yaw0), ops)
         return full_state(
             (x0[0], x0[1], z.pos), (0.0, 0.0, z.vel), (r.pos, p.pos, yaw0), (r.vel, p.vel, 0.0),
-            joints, joint_vel, ops,
+            joints, joint_vel, ops, quat_sign=sign,
         )  # fmt: skip

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from control.controllers.stand import StandController
-from control.kinematics import feet_world, rpy_rows
+from control.kinematics import feet_world, quat_to_rpy, rpy_rows, rpy_to_matrix
 from control.model import Robot, default_robot
 from control.plans import stand_plan
 from control.primitives.base import (
@@ -14,6 +16,7 @@ from control.primitives.base import (
     full_state,
     joints_for_feet,
     limits_set,
+    quat_sign_of,
     rms,
     trunk_set,
 )
@@ -26,6 +29,40 @@ from mp_ompl.sets import Intersection
 JOINT_VEL_FD_S = 1e-3
 
 
+def _calf_rotation(rpy: Sequence[Scalar], q_leg: Sequence[Scalar], ops: Ops) -> list[list]:
+    """World rotation (3 × 3) of a lower leg: trunk · Rx(abduction) · Ry(hip + knee)."""
+    R = rpy_to_matrix(rpy[0], rpy[1], rpy[2], ops)
+    c0, s0 = ops.cos(q_leg[0]), ops.sin(q_leg[0])
+    a = q_leg[1] + q_leg[2]
+    ca, sa = ops.cos(a), ops.sin(a)
+    L = [[ca, 0.0, sa], [s0 * sa, c0, -s0 * ca], [-c0 * sa, s0, c0 * ca]]  # Rx(q0) Ry(a)
+    return [[sum(R[i][k] * L[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+
+def rolled_feet(
+    robot: Robot,
+    feet: Sequence[Sequence[Scalar]],
+    rpy0: Sequence[Scalar],
+    joints0: Sequence[Scalar],
+    rpy: Sequence[Scalar],
+    joints: Sequence[Scalar],
+    ops: Ops,
+) -> list[list[Scalar]]:
+    """Foot-sphere centres (4 × 3, world) after the lower legs turned from (rpy0, joints0)
+    to (rpy, joints): a sphere of radius r rolling without slip moves its centre by
+    r (Δθ_y, -Δθ_x, 0) for a (small) world rotation Δθ of the leg."""
+    r = robot.foot_radius_m
+    out = []
+    for i in range(4):
+        A = _calf_rotation(rpy0, joints0[3 * i : 3 * i + 3], ops)
+        B = _calf_rotation(rpy, joints[3 * i : 3 * i + 3], ops)
+        D = [[sum(B[a][k] * A[b][k] for k in range(3)) for b in range(3)] for a in range(3)]
+        th_x = 0.5 * (D[2][1] - D[1][2])
+        th_y = 0.5 * (D[0][2] - D[2][0])
+        out.append([feet[i][0] + r * th_y, feet[i][1] - r * th_x, feet[i][2]])
+    return out
+
+
 class StandPrimitive(A1Primitive):
     """Stand: trunk to height h above the ground under the feet, roll θx, pitch θy, yaw θz
     relative to the feet's heading, CoM over the feet's centroid (Ξ from
@@ -33,11 +70,12 @@ class StandPrimitive(A1Primitive):
 
     Setpoint: the controller's cubic trunk plan (:func:`control.plans.stand_plan`, the same
     function, duration and clock) with the feet where x0 has them; joints by analytic
-    inverse kinematics, joint velocities by a 1 ms finite difference of it. The
+    inverse kinematics, with the foot spheres rolling on the ground as the lower legs
+    turn (:func:`rolled_feet`: 2-4 mm, what the simulator shows), joint velocities by
+    a 1 ms finite difference of it. The
     controller's clock waits until MIN_CONTACTS_TO_RISE feet touch; x* does not, since S
     lies inside C (all four feet within 1 cm): from Lie's pose the wait is 16 ms.
-    W: all 1 (Stand regulates the whole state). Measured (tests/loco/
-    test_setpoints_vs_sim.py): settled e ≈ 0.03, the joints' 2-4 mm of foot rolling.
+    W: all 1 (Stand regulates the whole state).
 
     Safe set C: joint limits ∩ all four feet within 1 cm of the ground.
     Safe RoA S (estimate): C ∩ tilt <= 0.3 rad, base speed <= 0.5 m/s, |ω| <= 1.5 rad/s,
@@ -95,13 +133,22 @@ class StandPrimitive(A1Primitive):
             rpy_rate.append(s.vel)
         return p, v, rpy, rpy_rate
 
+    def _joints(self, x0, feet, rpy0, p, rpy, ops: Ops) -> list[Scalar]:
+        """Joints (12,) for the trunk at (p, rpy) on feet that rolled from x0's place."""
+        joints0 = [x0[7 + j] for j in range(12)]
+        guess = joints_for_feet(self.robot, p, rpy, feet, ops)
+        rolled = rolled_feet(self.robot, feet, rpy0, joints0, rpy, guess, ops)
+        return joints_for_feet(self.robot, p, rpy, rolled, ops)
+
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         geom = self.robot.geometry
         plan = stand_plan(x0, xi, self.robot, ops)
         feet = feet_world(x0, geom, ops)
+        rpy0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
         p, v, rpy, rpy_rate = self._pose(plan, t, ops)
-        joints = joints_for_feet(self.robot, p, rpy, feet, ops)
+        joints = self._joints(x0, feet, rpy0, p, rpy, ops)
         p2, _, rpy2, _ = self._pose(plan, t + JOINT_VEL_FD_S, ops)
-        joints2 = joints_for_feet(self.robot, p2, rpy2, feet, ops)
+        joints2 = self._joints(x0, feet, rpy0, p2, rpy2, ops)
         joint_vel = [(b - a) / JOINT_VEL_FD_S for a, b in zip(joints, joints2, strict=True)]
-        return full_state(p, v, rpy, rpy_rate, joints, joint_vel, ops)
+        sign = quat_sign_of(x0, rpy0, ops)
+        return full_state(p, v, rpy, rpy_rate, joints, joint_vel, ops, quat_sign=sign)

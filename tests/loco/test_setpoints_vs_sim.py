@@ -109,7 +109,7 @@ def _airborne_start(seed: int):
 # -- Stand ---------------------------------------------------------------------------------
 
 STAND_TOL = Tolerance(
-    settle_s=2.5, weighted=0.06, height_m=0.01, velocity_mps=0.06, yaw_rad=0.03,
+    settle_s=2.5, weighted=0.05, height_m=0.01, velocity_mps=0.06, yaw_rad=0.03,
     tilt_rad=0.02, joints_rad=0.05, components_from_s=0.3,
 )  # fmt: skip
 STAND_CASES = [({"h": 0.30, "theta_y": 0.1}, 1), ({"h": 0.22, "theta_x": 0.12}, 2),
@@ -135,7 +135,7 @@ def test_stand_at_the_wrong_height_fails_the_comparison():
 # -- Walk ----------------------------------------------------------------------------------
 
 WALK_TOL = Tolerance(
-    settle_s=1.0, weighted=0.15, height_m=0.01, velocity_mps=0.15, yaw_rad=0.03,
+    settle_s=1.0, weighted=0.13, height_m=0.01, velocity_mps=0.15, yaw_rad=0.03,
     yaw_rate_radps=0.2, tilt_rad=0.03, components_from_s=1.0,
 )  # fmt: skip
 WALK_CASES = [
@@ -171,7 +171,7 @@ def test_wrong_walk_setpoints_fail_the_comparison():
 # -- Lie -----------------------------------------------------------------------------------
 
 LIE_TOL = Tolerance(
-    settle_s=2.5, weighted=0.05, height_m=0.015, velocity_mps=0.1, yaw_rad=0.02,
+    settle_s=2.5, weighted=0.04, height_m=0.015, velocity_mps=0.1, yaw_rad=0.02,
     tilt_rad=0.03, joints_rad=0.05, components_from_s=0.3,
 )  # fmt: skip
 
@@ -201,3 +201,39 @@ def test_land_setpoint_follows_the_closed_loop(seed):
     td = r.touchdown_s - r.log.t_s[0]
     flight = trace.t_s < td
     assert np.abs(trace.height_m[flight]).max() < 0.005
+
+
+# -- properties of x* that the comparison relies on ------------------------------------------
+
+
+@pytest.mark.parametrize("name", list(PRIMITIVES))
+def test_setpoint_quaternion_takes_x0s_sign(name):
+    """q and -q are one attitude; x* must start on x0's side or e(t) would read ~2."""
+    p = PRIMITIVES[name]()
+    q, v = _standing_start(3) if name != "land" else _airborne_start(3)
+    x0 = np.concatenate([q, v])
+    flipped = x0.copy()
+    flipped[3:7] *= -1.0
+    xi = p.args.from_mapping({}, name)
+    for t in (0.0, 0.7, 2.0):
+        a, b = p.setpoint(x0, xi, t), p.setpoint(flipped, xi, t)
+        np.testing.assert_allclose(b[3:7], -a[3:7], atol=1e-12)
+        np.testing.assert_allclose(np.delete(b, range(3, 7)), np.delete(a, range(3, 7)), atol=1e-9)
+    assert np.linalg.norm(p.setpoint(flipped, xi, 0.0)[3:7] - flipped[3:7]) < 0.1
+
+
+def test_land_setpoint_gradient_is_finite_for_a_robot_at_rest():
+    """Land from a robot resting on its feet (no drop, no speed): the touchdown time's
+    square root sits at 0 there; its CasADi gradient must stay finite."""
+    import casadi as ca
+
+    from mp_ompl import CASADI
+
+    p = PRIMITIVES["land"]()
+    X, T = ca.SX.sym("x", 37), ca.SX.sym("t")
+    sp = p.setpoint(X, ca.SX.sym("xi", 0), T, CASADI)
+    jac = ca.Function("j", [X, T], [ca.jacobian(sp, ca.vertcat(X, T))])
+    s = standing_state()
+    x0 = np.concatenate([s.q, s.v])
+    for t in (0.0, 0.1, 1.0):
+        assert np.isfinite(np.array(jac(x0, t))).all()
