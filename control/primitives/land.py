@@ -215,13 +215,14 @@ class LandPrimitive(A1Primitive):
         self._horizontal = spring_mode(LAND_KP_N_PER_M[0], LAND_KD_NS_PER_M[0], m)
         self._vertical = spring_mode(LAND_KP_N_PER_M[2], LAND_KD_NS_PER_M[2], m)
         self._legs = flight_legs(robot)
+        self._rest_joints = [float(a) for a in land_joints(robot, LAND_REST_DEPTH_M, NUMPY)]
 
-    def _flight_feet(self, x0: Vector, offset_b, t: Scalar, ops: Ops) -> list[list[Scalar]]:
-        """Feet (4 × 3, base frame, m) in flight at t: each approaches its target (nominal
+    def _flight_feet(self, start_feet, offset_b, t: Scalar, ops: Ops) -> list[list[Scalar]]:
+        """Feet (4 × 3, base frame, m) in flight at t from ``start_feet`` (x0's, 4 × 3):
+        each approaches its target (nominal
         footprint + placement offset, LAND_AIR_DEPTH_M down, plus the free-fall sag) from
         rest, as the leg's inertia on its spring-damper (:class:`FlightLegs`)."""
-        geom = self.robot.geometry
-        nominal = geom.nominal_feet_base
+        nominal = self.robot.geometry.nominal_feet_base
         # overdamped from rest: A e^{-t/τ1} + B e^{-t/τ2}, A + B = 1, A/τ1 + B/τ2 = 0
         decay = [
             (t1 * ops.exp(-t / t1) - t2 * ops.exp(-t / t2)) / (t1 - t2)
@@ -229,7 +230,7 @@ class LandPrimitive(A1Primitive):
         ]
         out = []
         for i in range(4):
-            start = leg_forward(i, [x0[7 + 3 * i + k] for k in range(3)], geom, ops)
+            start = start_feet[i]
             target = (
                 nominal[i, 0] + offset_b[0] + self._legs.sag_m[i][0],
                 nominal[i, 1] + offset_b[1] + self._legs.sag_m[i][1],
@@ -238,38 +239,45 @@ class LandPrimitive(A1Primitive):
             out.append([target[k] + (start[k] - target[k]) * decay[k] for k in range(3)])
         return out
 
-    def _touchdown_s(self, x0: Vector, v0, offset_b, ops: Ops) -> Scalar:
+    def _touchdown_s(self, x0: Vector, v0, start_feet, offset_b, ops: Ops) -> Scalar:
         """When the feet (mean depth below the base, flight model) reach the ground: the
         controller's first contact for a level trunk (one fixed-point step on the depth)."""
         base = self.ground_z_m + self.robot.foot_radius_m
         depth_eq = LAND_AIR_DEPTH_M - sum(sg[2] for sg in self._legs.sag_m) / 4.0
         t_guess = ballistic_touchdown_s(x0[2], v0[2], base + depth_eq, ops)
-        feet = self._flight_feet(x0, offset_b, t_guess, ops)
+        feet = self._flight_feet(start_feet, offset_b, t_guess, ops)
         depth = -0.25 * (feet[0][2] + feet[1][2] + feet[2][2] + feet[3][2])
         return ballistic_touchdown_s(x0[2], v0[2], base + depth, ops)
 
-    def _motion(self, x0: Vector, t: Scalar, ops: Ops):
-        """Trunk pose and rates and joints of x* at t: (pos, vel_world, rpy, rpy_rate,
-        joints), see the class docstring."""
+    def _start(self, x0: Vector, ops: Ops) -> dict:
+        """What x* takes from x0, once per setpoint (see :meth:`_motion`)."""
         NQ = self.robot.nq
         geom = self.robot.geometry
         R0 = quat_to_matrix(x0[3], x0[4], x0[5], x0[6])
         v0 = matvec(R0, (x0[NQ], x0[NQ + 1], x0[NQ + 2]))
         w0 = matvec(R0, (x0[NQ + 3], x0[NQ + 4], x0[NQ + 5]))  # world ω
-        roll0, pitch0, yaw0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
+        rpy0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
         # roll-pitch-yaw rates of ω (exact for a level trunk; the flight keeps them)
-        c0, s0 = ops.cos(yaw0), ops.sin(yaw0)
+        c0, s0 = ops.cos(rpy0[2]), ops.sin(rpy0[2])
         rate0 = (c0 * w0[0] + s0 * w0[1], -s0 * w0[0] + c0 * w0[1], w0[2])
-        foot_r = self.robot.foot_radius_m
-        ground = self.ground_z_m + foot_r  # foot centres on the ground
-        z_air = ground + LAND_AIR_DEPTH_M
-        z_rest = ground + LAND_REST_DEPTH_M
-        # SLIP placement set in flight (the horizontal velocity does not change there),
-        # in the heading frame (the trunk is near level in S).
+        # SLIP placement set in flight (the horizontal velocity does not change there).
         lim = LAND_MAX_OFFSET_M
         offset = [ops.fmin(ops.fmax(LAND_PLACEMENT_S * v0[k], -lim), lim) for k in range(2)]
+        feet0 = [leg_forward(i, [x0[7 + 3 * i + k] for k in range(3)], geom, ops) for i in range(4)]
         offset_b0 = mat_t_vec(R0, (offset[0], offset[1], 0.0))
-        t_td = self._touchdown_s(x0, v0, offset_b0, ops)
+        t_td = self._touchdown_s(x0, v0, feet0, offset_b0, ops)
+        return {"v0": v0, "rpy0": rpy0, "rate0": rate0, "offset": offset, "feet0": feet0,
+                "t_td": t_td}  # fmt: skip
+
+    def _motion(self, x0: Vector, st: dict, t: Scalar, ops: Ops):
+        """Trunk pose and rates and joints of x* at t: (pos, vel_world, rpy, rpy_rate,
+        joints), see the class docstring; ``st`` from :meth:`_start`."""
+        geom = self.robot.geometry
+        v0, rate0, offset, t_td = st["v0"], st["rate0"], st["offset"], st["t_td"]
+        roll0, pitch0, yaw0 = st["rpy0"]
+        ground = self.ground_z_m + self.robot.foot_radius_m  # foot centres on the ground
+        z_air = ground + LAND_AIR_DEPTH_M
+        z_rest = ground + LAND_REST_DEPTH_M
         g = GRAVITY_MPS2
         flying = t < t_td
         tf = ops.fmin(t, t_td)
@@ -278,6 +286,18 @@ class LandPrimitive(A1Primitive):
         p_fly = (x0[0] + v0[0] * tf, x0[1] + v0[1] * tf, x0[2] + v0[2] * tf - 0.5 * g * tf * tf)
         v_fly = (v0[0], v0[1], v0[2] - g * tf)
         rpy_fly = [a + r * tf for a, r in zip((roll0, pitch0, yaw0), rate0, strict=True)]
+        # NumPy knows the phase: it skips the other one (CasADi needs both for if_else).
+        phase = None if ops.symbolic else bool(flying)
+        # Legs in flight: the feet approach their targets (the placement offset in the
+        # base frame of the flight attitude; in stance: of the touchdown attitude).
+        R_fly = rpy_to_matrix(rpy_fly[0], rpy_fly[1], rpy_fly[2], ops)
+        off_b = mat_t_vec(R_fly, (offset[0], offset[1], 0.0))
+        feet_b = self._flight_feet(st["feet0"], off_b, tf, ops)
+        air_joints = []
+        for i in range(4):
+            air_joints.extend(leg_inverse(i, feet_b[i], geom, ops))
+        if phase is True:
+            return p_fly, v_fly, rpy_fly, rate0, air_joints
         # Stance: the feet's springs (under-damped) pull the base to the settled footprint
         # (offset fading out) and the rest height (depth blending in).
         wxy, zxy = self._horizontal
@@ -295,37 +315,33 @@ class LandPrimitive(A1Primitive):
         level = cubic_hermite(1.0, 0.0, 0.0, 0.0, LAND_SETTLE_S, tau, ops)  # tilt that remains
         rpy_st = (rpy_fly[0] * level.pos, rpy_fly[1] * level.pos, rpy_fly[2])
         rate_st = (rpy_fly[0] * level.vel, rpy_fly[1] * level.vel, 0.0)
-        pos = [ops.if_else(flying, a, b) for a, b in zip(p_fly, p_st, strict=True)]
-        vel = [ops.if_else(flying, a, b) for a, b in zip(v_fly, v_st, strict=True)]
-        rpy = [ops.if_else(flying, a, b) for a, b in zip(rpy_fly, rpy_st, strict=True)]
-        rate = [ops.if_else(flying, a, b) for a, b in zip(rate0, rate_st, strict=True)]
-        # Legs: in flight the feet approach their targets; in stance they stay where they
-        # touched down (on the ground).
-        R = rpy_to_matrix(rpy[0], rpy[1], rpy[2], ops)
-        off_b = mat_t_vec(R, (offset[0], offset[1], 0.0))
-        feet_b = self._flight_feet(x0, off_b, tf, ops)
-        air_joints = []
-        for i in range(4):
-            air_joints.extend(leg_inverse(i, feet_b[i], geom, ops))
-        R_td = rpy_to_matrix(rpy_fly[0], rpy_fly[1], rpy_fly[2], ops)
+        # The feet stay where they touched down (on the ground); once the offset has faded
+        # the springs hold them at the rest footprint (the body slides over them, or they
+        # slip, until they are): the joints blend into that posture.
         feet = []
         for i in range(4):
-            w = matvec(R_td, feet_b[i])
+            w = matvec(R_fly, feet_b[i])
             feet.append([p_fly[0] + w[0], p_fly[1] + w[1], ground])
-        # Once the offset has faded the springs hold the feet at the rest footprint (the
-        # body slides over them, or they slip, until they are): blend into that posture.
-        held = joints_for_feet(self.robot, pos, rpy, feet, ops)
-        rest = land_joints(self.robot, LAND_REST_DEPTH_M, ops)
-        stance_joints = [
-            level.pos * a + (1.0 - level.pos) * b for a, b in zip(held, rest, strict=True)
+        held = joints_for_feet(self.robot, p_st, rpy_st, feet, ops)
+        joints_st = [
+            level.pos * a + (1.0 - level.pos) * b
+            for a, b in zip(held, self._rest_joints, strict=True)
         ]
-        joints = [ops.if_else(flying, a, b) for a, b in zip(air_joints, stance_joints, strict=True)]
-        return pos, vel, rpy, rate, joints
+        if phase is False:
+            return p_st, v_st, rpy_st, rate_st, joints_st
+
+        def pick(fly, stance):
+            return [ops.if_else(flying, a, b) for a, b in zip(fly, stance, strict=True)]
+
+        return (
+            pick(p_fly, p_st), pick(v_fly, v_st), pick(rpy_fly, rpy_st), pick(rate0, rate_st),
+            pick(air_joints, joints_st),
+        )  # fmt: skip
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
-        pos, vel, rpy, rate, joints = self._motion(x0, t, ops)
-        joints2 = self._motion(x0, t + JOINT_VEL_FD_S, ops)[4]
+        st = self._start(x0, ops)
+        pos, vel, rpy, rate, joints = self._motion(x0, st, t, ops)
+        joints2 = self._motion(x0, st, t + JOINT_VEL_FD_S, ops)[4]
         joint_vel = [(b - a) / JOINT_VEL_FD_S for a, b in zip(joints, joints2, strict=True)]
-        roll0, pitch0, yaw0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
-        sign = quat_sign_of(x0, (roll0, pitch0, yaw0), ops)
+        sign = quat_sign_of(x0, st["rpy0"], ops)
         return full_state(pos, vel, rpy, rate, joints, joint_vel, ops, quat_sign=sign)

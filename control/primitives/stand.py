@@ -27,6 +27,8 @@ from mp_ompl.sets import Intersection
 
 #: Step (s) of the finite difference that gives the setpoint's joint velocities.
 JOINT_VEL_FD_S = 1e-3
+#: Fixed-point steps of the feet's rolling (each one IK): 2 leave < 0.1 mm of 2-4 mm.
+ROLL_ITERATIONS = 2
 
 
 def _calf_rotation(rpy: Sequence[Scalar], q_leg: Sequence[Scalar], ops: Ops) -> list[list]:
@@ -136,9 +138,11 @@ class StandPrimitive(A1Primitive):
     def _joints(self, x0, feet, rpy0, p, rpy, ops: Ops) -> list[Scalar]:
         """Joints (12,) for the trunk at (p, rpy) on feet that rolled from x0's place."""
         joints0 = [x0[7 + j] for j in range(12)]
-        guess = joints_for_feet(self.robot, p, rpy, feet, ops)
-        rolled = rolled_feet(self.robot, feet, rpy0, joints0, rpy, guess, ops)
-        return joints_for_feet(self.robot, p, rpy, rolled, ops)
+        joints = joints_for_feet(self.robot, p, rpy, feet, ops)
+        for _ in range(ROLL_ITERATIONS):  # the roll depends on the joints it changes
+            rolled = rolled_feet(self.robot, feet, rpy0, joints0, rpy, joints, ops)
+            joints = joints_for_feet(self.robot, p, rpy, rolled, ops)
+        return joints
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         geom = self.robot.geometry

@@ -101,7 +101,7 @@ def test_stand_setpoint_reaches_the_goal(primitives):
     np.testing.assert_allclose(rpy, xi[1:], atol=1e-9)  # the feet's heading is 0 here
     # the feet roll on the ground: each sphere's centre stays at its height and moves by
     # r (Δθ_y, -Δθ_x) for its lower leg's world rotation Δθ (pinocchio's frames); x* takes
-    # one fixed-point step (small-angle rotation, joints of the unrolled feet), within 0.3 mm
+    # two fixed-point steps (small-angle rotation), within 0.1 mm
     # of the 2-4 mm roll here
     data0, data = robot.create_data(), robot.create_data()
     pin.framesForwardKinematics(robot.model, data0, x0[:19])
@@ -111,7 +111,7 @@ def test_stand_setpoint_reaches_the_goal(primitives):
         turn = data.oMf[int(fid)].rotation @ data0.oMf[int(fid)].rotation.T
         th = pin.log3(turn)
         rolled = feet0[i] + robot.foot_radius_m * np.array([th[1], -th[0], 0.0])
-        np.testing.assert_allclose(data.oMf[int(fid)].translation, rolled, atol=3e-4)
+        np.testing.assert_allclose(data.oMf[int(fid)].translation, rolled, atol=1e-4)
         assert data.oMf[int(fid)].translation[2] == pytest.approx(feet0[i][2], abs=1e-9)
     # height above the ground under the feet, CoM over their centroid (within the constant
     # CoM offset's approximation, a few mm)
