@@ -164,10 +164,13 @@ class LandPrimitive(A1Primitive):
     """Land: fall on four damped legs and come to rest.
 
     Setpoint x*(x0, t), the controller's own motion:
-    - flight: ballistic base, roll-pitch-yaw moving at x0's rates; legs at the flight
-      targets (nominal footprint at LAND_AIR_DEPTH_M shifted by the SLIP offset
-      LAND_PLACEMENT_S · v_xy, clipped), so touchdown is when the base is LAND_AIR_DEPTH_M
-      above the feet on the ground (the controller's first contact);
+    - flight: ballistic base, roll-pitch-yaw moving at x0's rates; each foot moves from
+      where x0 has it, from rest, to its flight target (nominal footprint at
+      LAND_AIR_DEPTH_M, shifted by the SLIP offset LAND_PLACEMENT_S · v_xy, clipped, plus
+      the free-fall sag of the gravity compensation) as the leg's overdamped
+      spring-damper (:class:`FlightLegs`); touchdown is when the feet's mean depth below
+      the base reaches the ground (the controller's first contact, within a tick for a
+      level drop);
     - stance: the four feet springs (LAND_KP/KD_*, total mass) as a damped oscillator,
       in closed form (:func:`damped_tracking`): the height from (touchdown height, sink
       speed) to LAND_REST_DEPTH_M on the controller's LAND_SETTLE_S depth blend, the
