@@ -175,9 +175,10 @@ class LandPrimitive(A1Primitive):
       in closed form (:func:`damped_tracking`): the height from (touchdown height, sink
       speed) to LAND_REST_DEPTH_M on the controller's LAND_SETTLE_S depth blend, the
       horizontal position from the touchdown velocity to the footprint (the offset
-      fading out on the same blend); tilt levelled on that blend, yaw held; joints from
-      the feet held where they touched down, blending into the rest posture; joint
-      velocities by a 1 ms finite difference.
+      fading out on the same blend); tilt levelled on that blend, yaw held; joints by
+      inverse kinematics to the feet on the ground, where they touched down blending
+      into the rest footprint under the settled base; joint velocities by a 1 ms finite
+      difference.
 
     Deviation weights W: planar position 0 (Land stops wherever the touchdown speed
     carries it); q_z, q_w 0 (the yaw is not regulated: the targets are base-frame, any
@@ -218,7 +219,6 @@ class LandPrimitive(A1Primitive):
         self._horizontal = spring_mode(LAND_KP_N_PER_M[0], LAND_KD_NS_PER_M[0], m)
         self._vertical = spring_mode(LAND_KP_N_PER_M[2], LAND_KD_NS_PER_M[2], m)
         self._legs = flight_legs(robot)
-        self._rest_joints = [float(a) for a in land_joints(robot, LAND_REST_DEPTH_M, NUMPY)]
 
     def _flight_feet(self, start_feet, offset_b, t: Scalar, ops: Ops) -> list[list[Scalar]]:
         """Feet (4 × 3, base frame, m) in flight at t from ``start_feet`` (x0's, 4 × 3):
@@ -318,18 +318,21 @@ class LandPrimitive(A1Primitive):
         level = cubic_hermite(1.0, 0.0, 0.0, 0.0, LAND_SETTLE_S, tau, ops)  # tilt that remains
         rpy_st = (rpy_fly[0] * level.pos, rpy_fly[1] * level.pos, rpy_fly[2])
         rate_st = (rpy_fly[0] * level.vel, rpy_fly[1] * level.vel, 0.0)
-        # The feet stay where they touched down (on the ground); once the offset has faded
-        # the springs hold them at the rest footprint (the body slides over them, or they
-        # slip, until they are): the joints blend into that posture.
+        # The feet stay where they touched down (on the ground); as the offset fades the
+        # springs take them to the rest footprint (the body slides over them, or they
+        # slip, until they are there): the feet blend into it on the same cubic.
+        nominal = geom.nominal_feet_base
+        cy, sy = ops.cos(rpy_fly[2]), ops.sin(rpy_fly[2])
+        end = (p_fly[0] + offset[0], p_fly[1] + offset[1])  # where the base settles
         feet = []
         for i in range(4):
             w = matvec(R_fly, feet_b[i])
-            feet.append([p_fly[0] + w[0], p_fly[1] + w[1], ground])
-        held = joints_for_feet(self.robot, p_st, rpy_st, feet, ops)
-        joints_st = [
-            level.pos * a + (1.0 - level.pos) * b
-            for a, b in zip(held, self._rest_joints, strict=True)
-        ]
+            # the rest footprint: nominal under the settled base, the touchdown heading
+            rest = (end[0] + cy * nominal[i, 0] - sy * nominal[i, 1],
+                    end[1] + sy * nominal[i, 0] + cy * nominal[i, 1])  # fmt: skip
+            feet.append([level.pos * (p_fly[k] + w[k]) + (1.0 - level.pos) * rest[k]
+                         for k in range(2)] + [ground])  # fmt: skip
+        joints_st = joints_for_feet(self.robot, p_st, rpy_st, feet, ops)
         if phase is False:
             return p_st, v_st, rpy_st, rate_st, joints_st
 
