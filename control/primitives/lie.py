@@ -10,6 +10,7 @@ from control.primitives.base import (
     contact_set,
     full_state,
     limits_set,
+    quat_sign_of,
     rms,
     trunk_set,
 )
@@ -30,7 +31,9 @@ class LiePrimitive(A1Primitive):
 
     Setpoint: the joints follow the controller's cubic from x0's joints to the lying pose;
     the trunk keeps x0's planar position and yaw and levels out at :func:`lie_height_m`
-    on the same cubic; at rest afterwards.
+    on the same cubic (the controller's duration :func:`lie_duration_s` and clock: t since
+    reset); at rest afterwards. W: planar position 0 (a joint PD does not place the
+    trunk); everything else 1.
 
     Safe set C: joint limits ∩ at least one foot within 1 cm of the ground.
     Safe RoA S (estimate): C ∩ tilt <= 0.5 rad, base speed <= 1 m/s, |ω| <= 2 rad/s,
@@ -80,7 +83,8 @@ class LiePrimitive(A1Primitive):
         z = cubic_hermite(x0[2], 0.0, self.ground_z_m + self._h_lie, 0.0, T, t, ops)
         r = cubic_hermite(roll0, 0.0, 0.0, 0.0, T, t, ops)
         p = cubic_hermite(pitch0, 0.0, 0.0, 0.0, T, t, ops)
+        sign = quat_sign_of(x0, (roll0, pitch0, yaw0), ops)
         return full_state(
             (x0[0], x0[1], z.pos), (0.0, 0.0, z.vel), (r.pos, p.pos, yaw0), (r.vel, p.vel, 0.0),
-            joints, joint_vel, ops,
+            joints, joint_vel, ops, quat_sign=sign,
         )  # fmt: skip
