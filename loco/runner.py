@@ -114,7 +114,7 @@ def run_primitive(
         raise OutOfRangeError("duration_s", duration_s, f"(0, {MAX_DURATION_S:g}] s")
     if not (isinstance(seed, (int, np.integer)) and 0 <= int(seed) < 2**32):
         raise OutOfRangeError("seed", seed, "[0, 2**32) (int)")
-    primitive = PRIMITIVES[name]()
+    primitive = PRIMITIVES[name](identified=False)  # a controller run: S plays no part
     xi = primitive.args.from_mapping(dict(args or {}), name)
     options = {"solver": solver} if "solver" in primitive.controller_options else {}
     controller = primitive.make_controller(**options)

@@ -9,7 +9,8 @@ the controllers use the simulator's real contact flags instead.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
@@ -24,8 +25,10 @@ from control.kinematics import (
     rpy_to_quat,
 )
 from control.model import Robot
+from control.roa_features import QuadrupedRoaFeatures
 from mp_ompl.convergence import ExponentialConvergence
-from mp_ompl.errors import UnknownNameError
+from mp_ompl.errors import UnavailableError, UnknownNameError
+from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.ops import Ops, Scalar, Vector
 from mp_ompl.primitive import MotionPrimitive
 from mp_ompl.sets import Box, FunctionSet, Intersection, StateSet
@@ -95,45 +98,6 @@ def contact_set(
     return FunctionSet(margins, n, args_independent=True)
 
 
-def tilt_cos(x: Vector) -> Scalar:
-    """cos of the trunk's tilt (angle between its z axis and the world's), from q."""
-    return 1.0 - 2.0 * (x[3] * x[3] + x[4] * x[4])
-
-
-def trunk_set(
-    robot: Robot,
-    *,
-    max_tilt_rad: float,
-    max_speed_mps: float,
-    max_omega_radps: float,
-    max_joint_speed_radps: float,
-    height_range_m: tuple[float, float] | None = None,
-    ground_z_m: float = 0.0,
-    velocity_center: Callable[[Vector, Ops], Sequence[Scalar]] | None = None,
-) -> FunctionSet:
-    """Trunk-state margins of a safe-RoA estimate: tilt, base speed (about an optional
-    commanded velocity, base frame), angular speed, joint speeds, base height range."""
-    cos_tilt = float(np.cos(max_tilt_rad))
-    NQ, NX = robot.nq, robot.nx
-
-    def margins(x: Vector, xi: Vector, ops: Ops) -> Vector:
-        vc = (0.0, 0.0, 0.0) if velocity_center is None else velocity_center(xi, ops)
-        dv = [x[NQ + i] - vc[i] for i in range(3)]
-        out = [
-            tilt_cos(x) - cos_tilt,
-            (max_speed_mps**2 - (dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]))
-            / (2 * max_speed_mps),
-            (max_omega_radps**2 - ops.sumsqr(x[NQ + 3 : NQ + 6])) / (2 * max_omega_radps),
-            (max_joint_speed_radps**2 - ops.sumsqr(x[NQ + 6 : NX])) / (2 * max_joint_speed_radps),
-        ]
-        if height_range_m is not None:
-            out += [x[2] - ground_z_m - height_range_m[0], height_range_m[1] - (x[2] - ground_z_m)]
-        return ops.vector(out)
-
-    n = 4 + (2 if height_range_m is not None else 0)
-    return FunctionSet(margins, n, args_independent=velocity_center is None)
-
-
 def full_state(
     pos: Sequence[Scalar],
     vel_world: Sequence[Scalar],
@@ -181,13 +145,34 @@ def joints_for_feet(
     return out
 
 
+#: Where the identified safe RoAs live: ``<robot>/<primitive>.json``.
+ROA_DATA_DIR = Path(__file__).resolve().parent.parent / "data" / "roa"
+
+
+def roa_data_path(robot: Robot, primitive: str) -> Path:
+    """The data file of ``primitive``'s identified safe RoA and convergence for ``robot``."""
+    return ROA_DATA_DIR / robot.description.name / f"{primitive}.json"
+
+
 class A1Primitive(MotionPrimitive):
     """A motion primitive of a quadruped over x = (q, v) (nx,), with its 1 kHz controller.
+
+    Its safe RoA S and convergence (M, α, ε) are data: identified in the simulator
+    (``mp-ompl roa estimate``) and read from :func:`roa_data_path`, with S = C ∩ the
+    identified region of :class:`control.roa_features.QuadrupedRoaFeatures`.
 
     Args:
         robot: the robot (its model, limits, parameters); the sets are built for it.
         ground_z_m: height of the (flat) ground the sets and setpoints assume (m).
+        identified: True reads the shipped data file; an
+            :class:`mp_ompl.identify.IdentifiedRoa` uses that one; False gives an
+            *unidentified* primitive, S = C and placeholder convergence, which only
+            identification itself should use (its labels depend on C, x* and W alone).
         Everything else: see :class:`mp_ompl.primitive.MotionPrimitive`.
+
+    Raises:
+        UnavailableError: ``identified=True`` and no data file for this robot and primitive.
+        UnknownNameError: the data was fitted over another feature map.
     """
 
     #: The controller class that runs this primitive.
@@ -200,23 +185,40 @@ class A1Primitive(MotionPrimitive):
         robot: Robot,
         ground_z_m: float = 0.0,
         safe_set: StateSet,
-        safe_roa: StateSet,
-        convergence: ExponentialConvergence,
+        identified: bool | IdentifiedRoa = True,
         deviation_weights: Sequence[float] | None = None,
         t0_range_s: tuple[float, float] = (0.0, 0.0),
     ) -> None:
         self.ground_z_m = float(ground_z_m)
         self.robot = robot
+        if identified is True:
+            identified = IdentifiedRoa.load(self._data_file(robot, name))
+        self.identification: IdentifiedRoa | None = identified or None
+        if self.identification is None:
+            safe_roa, convergence = safe_set, ExponentialConvergence()
+        else:
+            features = QuadrupedRoaFeatures(robot, name, ground_z_m, name == "walk")
+            region = self.identification.state_set(features)
+            safe_roa, convergence = Intersection(safe_set, region), identified.convergence()
         super().__init__(
             name,
             robot.nx,
             self.controller_class.argument_box(robot),
             safe_set=safe_set,
-            safe_roa=Intersection(safe_set, safe_roa),
+            safe_roa=safe_roa,
             convergence=convergence,
             t0_range_s=t0_range_s,
             deviation_weights=deviation_weights,
         )
+
+    @staticmethod
+    def _data_file(robot: Robot, name: str) -> Path:
+        path = roa_data_path(robot, name)
+        if not path.is_file():
+            raise UnavailableError(
+                f"{name} safe RoA data", f"{path} missing: run `mp-ompl roa estimate {name}`"
+            )
+        return path
 
     #: Constructor options of the controller a caller may set (``"solver"``: the ID-QP's).
     controller_options: ClassVar[tuple[str, ...]] = ()

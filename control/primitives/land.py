@@ -36,11 +36,10 @@ from control.primitives.base import (
     limits_set,
     quat_sign_of,
     rms,
-    trunk_set,
 )
 from control.primitives.stand import JOINT_VEL_FD_S
 from control.spline import cubic_hermite
-from mp_ompl.convergence import ExponentialConvergence
+from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 
 
@@ -185,11 +184,9 @@ class LandPrimitive(A1Primitive):
     heading is rest); everything else 1.
 
     Safe set C: joint limits only.
-    Safe RoA S (estimate): C ∩ tilt <= 0.3 rad, speed <= 3 m/s, |ω| <= 1 rad/s, joint
-    speeds <= 8 rad/s. Justification (measured, tests/control): drops from 0.5 m (2 m/s
-    at touchdown) at 0 and 0.5 m/s horizontal speed land on the feet and come below
-    0.1 m/s within 1.5 s; test_safe_roa.py checks seeded starts on this boundary.
-    Convergence: α = 3 /s, M = 3 (the stance stops the body in ~0.5 s after touchdown).
+    Safe RoA S and convergence (M, α, ε): identified in the simulator from the situations
+    of :mod:`loco.roa.scenarios` (``control/data/roa/<robot>/land.json``; see
+    :class:`~control.primitives.base.A1Primitive`).
     """
 
     controller_class = LandController
@@ -198,21 +195,19 @@ class LandPrimitive(A1Primitive):
         """speed (m/s, the body's: Land's goal is rest)."""
         return {"speed": rms(np.linalg.norm(world_velocity_rows(q, v), axis=1))}
 
-    def __init__(self, ground_z_m: float = 0.0, robot: Robot | None = None) -> None:
+    def __init__(
+        self,
+        ground_z_m: float = 0.0,
+        robot: Robot | None = None,
+        identified: bool | IdentifiedRoa = True,
+    ) -> None:
         robot = robot or default_robot()
         super().__init__(
             "land",
             robot=robot,
             ground_z_m=ground_z_m,
             safe_set=limits_set(robot),
-            safe_roa=trunk_set(
-                robot,
-                max_tilt_rad=0.3,
-                max_speed_mps=3.0,
-                max_omega_radps=1.0,
-                max_joint_speed_radps=8.0,
-            ),
-            convergence=ExponentialConvergence(m=3.0, alpha_per_s=3.0, epsilon=0.02),
+            identified=identified,
             deviation_weights=[0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0] + [1.0] * (robot.nx - 7),
         )
         m = robot.mass_kg

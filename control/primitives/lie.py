@@ -12,10 +12,9 @@ from control.primitives.base import (
     limits_set,
     quat_sign_of,
     rms,
-    trunk_set,
 )
 from control.spline import cubic_hermite
-from mp_ompl.convergence import ExponentialConvergence
+from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 from mp_ompl.sets import Intersection
 
@@ -36,12 +35,9 @@ class LiePrimitive(A1Primitive):
     trunk); everything else 1.
 
     Safe set C: joint limits ∩ at least one foot within 1 cm of the ground.
-    Safe RoA S (estimate): C ∩ tilt <= 0.5 rad, base speed <= 1 m/s, |ω| <= 2 rad/s,
-    joint speeds <= 8 rad/s. Justification: the law is a joint PD with weight
-    feed-forward, insensitive to the trunk state; tests/control/test_closed_loop.py
-    reaches the pose from standing and from the unactuated lying start, and
-    test_safe_roa.py from seeded states on this boundary.
-    Convergence: α = 2 /s, M = 2 (PD settles in ~1.5 s after the spline).
+    Safe RoA S and convergence (M, α, ε): identified in the simulator from the situations
+    of :mod:`loco.roa.scenarios` (``control/data/roa/<robot>/lie.json``; see
+    :class:`~control.primitives.base.A1Primitive`).
     """
 
     controller_class = LieController
@@ -50,7 +46,12 @@ class LiePrimitive(A1Primitive):
         """joints (rad, to the lying pose)."""
         return {"joints": rms(q[:, 7:] - controller.q_goal)}
 
-    def __init__(self, ground_z_m: float = 0.0, robot: Robot | None = None) -> None:
+    def __init__(
+        self,
+        ground_z_m: float = 0.0,
+        robot: Robot | None = None,
+        identified: bool | IdentifiedRoa = True,
+    ) -> None:
         robot = robot or default_robot()
         self._h_lie = lie_height_m(robot)
         self._goal = tuple(float(g) for g in robot.lie_joints())
@@ -59,14 +60,7 @@ class LiePrimitive(A1Primitive):
             robot=robot,
             ground_z_m=ground_z_m,
             safe_set=Intersection(limits_set(robot), contact_set(robot, "any", ground_z_m)),
-            safe_roa=trunk_set(
-                robot,
-                max_tilt_rad=0.5,
-                max_speed_mps=1.0,
-                max_omega_radps=2.0,
-                max_joint_speed_radps=8.0,
-            ),
-            convergence=ExponentialConvergence(m=2.0, alpha_per_s=2.0, epsilon=0.02),
+            identified=identified,
             deviation_weights=[0.0, 0.0] + [1.0] * (robot.nx - 2),
         )
 

@@ -18,10 +18,9 @@ from control.primitives.base import (
     limits_set,
     quat_sign_of,
     rms,
-    trunk_set,
 )
 from control.spline import cubic_hermite
-from mp_ompl.convergence import ExponentialConvergence
+from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 from mp_ompl.sets import Intersection
 
@@ -80,12 +79,9 @@ class StandPrimitive(A1Primitive):
     W: all 1 (Stand regulates the whole state).
 
     Safe set C: joint limits ∩ all four feet within 1 cm of the ground.
-    Safe RoA S (estimate): C ∩ tilt <= 0.3 rad, base speed <= 0.5 m/s, |ω| <= 1.5 rad/s,
-    joint speeds <= 5 rad/s, base height 0.09-0.33 m above the ground. Justification
-    (measured, tests/control): Stand converges from standing, from Lie's crouch (base
-    0.125 m) and from seeded states on this boundary (test_safe_roa.py), without a QP
-    failure; the height range spans Lie's crouch to above Ξ's h_max.
-    Convergence: α = 3 /s, M = 2 (the spline's 0.8-1.2 s plus the PD's ~0.2 s settling).
+    Safe RoA S and convergence (M, α, ε): identified in the simulator from the situations
+    of :mod:`loco.roa.scenarios` (``control/data/roa/<robot>/stand.json``; see
+    :class:`~control.primitives.base.A1Primitive`).
     """
 
     controller_class = StandController
@@ -104,23 +100,19 @@ class StandPrimitive(A1Primitive):
             "theta_z": rms(dyaw),
         }
 
-    def __init__(self, ground_z_m: float = 0.0, robot: Robot | None = None) -> None:
+    def __init__(
+        self,
+        ground_z_m: float = 0.0,
+        robot: Robot | None = None,
+        identified: bool | IdentifiedRoa = True,
+    ) -> None:
         robot = robot or default_robot()
         super().__init__(
             "stand",
             robot=robot,
             ground_z_m=ground_z_m,
             safe_set=Intersection(limits_set(robot), contact_set(robot, "all", ground_z_m)),
-            safe_roa=trunk_set(
-                robot,
-                max_tilt_rad=0.3,
-                max_speed_mps=0.5,
-                max_omega_radps=1.5,
-                max_joint_speed_radps=5.0,
-                height_range_m=(0.09, 0.33),
-                ground_z_m=ground_z_m,
-            ),
-            convergence=ExponentialConvergence(m=2.0, alpha_per_s=3.0, epsilon=0.02),
+            identified=identified,
         )
 
     def _pose(self, plan, t: Scalar, ops: Ops):

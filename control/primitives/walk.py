@@ -15,10 +15,9 @@ from control.primitives.base import (
     limits_set,
     quat_sign_of,
     rms,
-    trunk_set,
 )
 from control.spline import cubic_hermite
-from mp_ompl.convergence import ExponentialConvergence
+from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 from mp_ompl.sets import Intersection
 
@@ -80,11 +79,9 @@ class WalkPrimitive(A1Primitive):
 
     Safe set C: joint limits ∩ both feet of one diagonal pair within 1 cm of the ground
     (the stance pair; the schedule's phase is not part of x).
-    Safe RoA S (estimate): C ∩ tilt <= 0.2 rad, base velocity within 0.3 m/s of the
-    command, |ω| <= 1 rad/s, joint speeds <= 8 rad/s, base height within h_min - 0.02 and
-    h_max + 0.04 of the ground. Justification (measured, tests/control): from standing at
-    rest (0.268 m) every tested command walks 10 s without a fall or QP failure.
-    Convergence: α = 2 /s, M = 2 (the velocity settles within ~1 s of the 0.5 s ramp).
+    Safe RoA S and convergence (M, α, ε): identified in the simulator from the situations
+    of :mod:`loco.roa.scenarios` (``control/data/roa/<robot>/walk.json``; see
+    :class:`~control.primitives.base.A1Primitive`).
     """
 
     controller_class = WalkController
@@ -105,9 +102,13 @@ class WalkPrimitive(A1Primitive):
             "wz": rms(yaw_rate - xi[3]),
         }
 
-    def __init__(self, ground_z_m: float = 0.0, robot: Robot | None = None) -> None:
+    def __init__(
+        self,
+        ground_z_m: float = 0.0,
+        robot: Robot | None = None,
+        identified: bool | IdentifiedRoa = True,
+    ) -> None:
         robot = robot or default_robot()
-        h_lo, h_hi = robot.walk_args.low[0], robot.walk_args.high[0]
         nq = robot.nq
         weights = [0.0] * robot.nx
         weights[2] = 1.0  # height: regulated to h
@@ -120,17 +121,7 @@ class WalkPrimitive(A1Primitive):
             robot=robot,
             ground_z_m=ground_z_m,
             safe_set=Intersection(limits_set(robot), contact_set(robot, "pair", ground_z_m)),
-            safe_roa=trunk_set(
-                robot,
-                max_tilt_rad=0.2,
-                max_speed_mps=0.3,
-                max_omega_radps=1.0,
-                max_joint_speed_radps=8.0,
-                height_range_m=(h_lo - 0.02, h_hi + 0.04),
-                ground_z_m=ground_z_m,
-                velocity_center=lambda xi, ops: (xi[1], xi[2], 0.0),
-            ),
-            convergence=ExponentialConvergence(m=2.0, alpha_per_s=2.0, epsilon=0.02),
+            identified=identified,
             deviation_weights=weights,
         )
 

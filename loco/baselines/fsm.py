@@ -114,7 +114,7 @@ class RecoveryStateMachine:
         self.command = command
         self.command_xi = np.asarray(command_xi, dtype=float)
         self._controllers = {
-            name: PRIMITIVES[name](robot=self.robot).make_controller()
+            name: PRIMITIVES[name](robot=self.robot, identified=False).make_controller()
             for name in ("lie", "stand", command)
         }
         self.mode = Mode.PASSIVE

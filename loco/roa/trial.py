@@ -76,6 +76,105 @@ def _disturbances(situation: Situation) -> list:
     return out
 
 
+class Prepared(NamedTuple):
+    """A situation played up to the switch: the simulator, ready for the tested primitive.
+
+    Attributes:
+        sim: the simulator at the switch (mutable: :func:`continue_trial` steps it on).
+        situation: what was played.
+        x0: (37,) the measured state at the switch; xi: ξ; t0_s: the switch's sim time.
+    """
+
+    sim: object
+    situation: Situation
+    x0: np.ndarray
+    xi: np.ndarray
+    t0_s: float
+
+
+class Continued(NamedTuple):
+    """The tested primitive's run after the switch (records at ``record_hz``)."""
+
+    t_s: np.ndarray
+    x: np.ndarray
+    in_c: np.ndarray
+    fell: bool
+    qp_failures: int
+
+
+def _primitive(primitive: str | A1Primitive) -> A1Primitive:
+    if isinstance(primitive, str):
+        if primitive not in PRIMITIVES:
+            raise UnknownNameError("primitive", primitive, PRIMITIVES)
+        return PRIMITIVES[primitive](identified=False)  # labels need C, x* and W only
+    return primitive
+
+
+def prepare_trial(primitive: A1Primitive, seed: int) -> Prepared:
+    """Play trial ``seed``'s situation for ``primitive`` up to the switch."""
+    from sim import A1Sim
+
+    box = primitive.args
+    situation = draw_situation(primitive.name, seed, box.low, box.high)
+    sim = A1Sim(situation.arena, int(seed) % 2**32, initial_state="standing")
+    state = sim.named_state(situation.initial, **situation.initial_kw)
+    if situation.extra_v is not None:
+        state = type(state)(state.q, state.v + np.asarray(situation.extra_v))
+    sim.reset(initial_state=state, disturbances=_disturbances(situation))
+    n_switch = round(situation.switch_s / sim.dt_s)
+    if situation.lead is not None:
+        lead = PRIMITIVES[situation.lead](robot=primitive.robot, identified=False)
+        ctrl = lead.make_controller()
+        ctrl.reset(np.concatenate([sim.q, sim.v]), situation.lead_xi, sim.time_s)
+        for _ in range(n_switch):
+            sim.step(ctrl.compute(sim.q, sim.v, sim.foot_contacts, sim.time_s))
+    else:
+        for _ in range(n_switch):
+            sim.step_passive()
+    x0 = np.concatenate([sim.q, sim.v])
+    return Prepared(sim, situation, x0, np.asarray(situation.xi, float), float(sim.time_s))
+
+
+def continue_trial(
+    primitive: A1Primitive, prepared: Prepared, duration_s: float, record_hz: float = 100.0
+) -> Continued:
+    """Switch ``prepared``'s simulator to ``primitive`` and run it for ``duration_s``."""
+    sim, xi, t0 = prepared.sim, prepared.xi, prepared.t0_s
+    ctrl = primitive.make_controller()
+    ctrl.reset(prepared.x0, xi, t0)
+    every = max(1, round(1.0 / (record_hz * sim.dt_s)))
+    n = round(duration_s / sim.dt_s)
+    records = n // every + 1
+    t_s = np.empty(records)
+    x = np.empty((records, primitive.state_dim))
+    in_c = np.empty(records, dtype=bool)
+    nq = sim.q.size
+    grounded = sim.fell  # a start on the ground (lying) is not a fall until it leaves it
+    fell = False
+    r = 0
+    for k in range(n + 1):
+        if k % every == 0:
+            t_s[r] = sim.time_s - t0
+            x[r, :nq] = sim.q
+            x[r, nq:] = sim.v
+            in_c[r] = primitive.safe_set.contains(x[r], xi)
+            now_fell = sim.fell
+            grounded = grounded and now_fell
+            fell = fell or (now_fell and not grounded)
+            r += 1
+        if k == n:
+            break
+        sim.step(ctrl.compute(sim.q, sim.v, sim.foot_contacts, sim.time_s))
+    return Continued(t_s[:r], x[:r], in_c[:r], bool(fell), int(ctrl.diagnostics.qp_failures))
+
+
+def _check_run_options(duration_s: float, record_hz: float) -> None:
+    if not 0.0 < duration_s <= 60.0:
+        raise OutOfRangeError("duration_s", duration_s, "(0, 60] s")
+    if not 1.0 <= record_hz <= 1000.0:
+        raise OutOfRangeError("record_hz", record_hz, "[1, 1000] Hz")
+
+
 def run_trial(
     primitive: str | A1Primitive,
     seed: int,
@@ -90,77 +189,14 @@ def run_trial(
         UnknownNameError: an unknown primitive.
         OutOfRangeError: duration not in (0, 60] s, record rate not in [1, 1000] Hz.
     """
-    from sim import A1Sim
-
     wall0 = time.perf_counter()
-    if isinstance(primitive, str):
-        if primitive not in PRIMITIVES:
-            raise UnknownNameError("primitive", primitive, PRIMITIVES)
-        primitive = PRIMITIVES[primitive]()
-    name = primitive.name
-    duration_s = TRIAL_DURATION_S.get(name, 4.0) if duration_s is None else duration_s
-    if not 0.0 < duration_s <= 60.0:
-        raise OutOfRangeError("duration_s", duration_s, "(0, 60] s")
-    if not 1.0 <= record_hz <= 1000.0:
-        raise OutOfRangeError("record_hz", record_hz, "[1, 1000] Hz")
-    box = primitive.args
-    situation = draw_situation(name, seed, box.low, box.high)
-    start = situation.initial
-    sim = A1Sim(situation.arena, int(seed) % 2**32, initial_state="standing")
-    state = sim.named_state(start, **situation.initial_kw)
-    if situation.extra_v is not None:
-        state = type(state)(state.q, state.v + np.asarray(situation.extra_v))
-    sim.reset(initial_state=state, disturbances=_disturbances(situation))
-
-    n_switch = round(situation.switch_s / sim.dt_s)
-    if situation.lead is not None:
-        lead = PRIMITIVES[situation.lead](robot=primitive.robot)
-        ctrl = lead.make_controller()
-        ctrl.reset(np.concatenate([sim.q, sim.v]), situation.lead_xi, sim.time_s)
-        for _ in range(n_switch):
-            sim.step(ctrl.compute(sim.q, sim.v, sim.foot_contacts, sim.time_s))
-    else:
-        for _ in range(n_switch):
-            sim.step_passive()
-
-    x0 = np.concatenate([sim.q, sim.v])
-    xi = np.asarray(situation.xi, dtype=float)
-    t0 = float(sim.time_s)
-    ctrl = primitive.make_controller()
-    ctrl.reset(x0, xi, t0)
-    every = max(1, round(1.0 / (record_hz * sim.dt_s)))
-    n = round(duration_s / sim.dt_s)
-    records = n // every + 1
-    t_s = np.empty(records)
-    x = np.empty((records, primitive.state_dim))
-    in_c = np.empty(records, dtype=bool)
-    grounded = sim.fell  # a start on the ground (lying) is not a fall until it leaves it
-    fell = False
-    r = 0
-    for k in range(n + 1):
-        if k % every == 0:
-            t_s[r] = sim.time_s - t0
-            x[r, : sim.q.size] = sim.q
-            x[r, sim.q.size :] = sim.v
-            in_c[r] = primitive.safe_set.contains(x[r], xi)
-            now_fell = sim.fell
-            grounded = grounded and now_fell
-            fell = fell or (now_fell and not grounded)
-            r += 1
-        if k == n:
-            break
-        sim.step(ctrl.compute(sim.q, sim.v, sim.foot_contacts, sim.time_s))
+    primitive = _primitive(primitive)
+    duration_s = TRIAL_DURATION_S.get(primitive.name, 4.0) if duration_s is None else duration_s
+    _check_run_options(duration_s, record_hz)
+    prepared = prepare_trial(primitive, seed)
+    run = continue_trial(primitive, prepared, duration_s, record_hz)
     return TrialRun(
-        name,
-        int(seed),
-        situation,
-        x0,
-        xi,
-        t0,
-        t_s[:r],
-        x[:r],
-        in_c[:r],
-        bool(fell),
-        int(ctrl.diagnostics.qp_failures),
+        primitive.name, int(seed), prepared.situation, prepared.x0, prepared.xi,
+        prepared.t0_s, run.t_s, run.x, run.in_c, run.fell, run.qp_failures,
         time.perf_counter() - wall0,
-    )
+    )  # fmt: skip

@@ -6,83 +6,65 @@ returns the closed-loop trajectory and a safe flag, and a feature map. The campa
 (:mod:`mp_ompl.campaign`) runs the samples; :func:`fit_roa` turns its table into an
 :class:`IdentifiedRoa`, a versioned data file that builds the primitive's StateSet and
 ExponentialConvergence.
+
+Names are exported lazily: importing the package (as the A1 primitives do to read their
+data files) does not load pandas, Dask or matplotlib until a name that needs them is used.
 """
 
-from mp_ompl.identify.binomial import (
-    BinomialEstimate,
-    clopper_pearson_bounds,
-    estimate,
-    normal_quantile,
-    wilson_bounds,
-)
-from mp_ompl.identify.envelope import (
-    Envelope,
-    FlooredExponentialConvergence,
-    Trace,
-    choose_epsilon,
-    dt_min_s,
-    fit_envelope,
-    settled_errors,
-)
-from mp_ompl.identify.estimate import (
-    FitConfig,
-    RunLabels,
-    Validation,
-    estimate_roa,
-    fit_roa,
-    label_runs,
-    run_identification_campaign,
-    validate_roa,
-    validate_table,
-)
-from mp_ompl.identify.features import CoordinateFeatures, FeatureMap, FunctionFeatures
-from mp_ompl.identify.region import FeatureRegion, certify_scale, grow_region
-from mp_ompl.identify.result import FORMAT, FORMAT_VERSION, IdentifiedRoa, code_version
-from mp_ompl.identify.system import (
-    ClosedLoopRun,
-    IdentificationSystem,
-    StartSample,
-    build_system,
-    identification_trial,
-    tracking_errors,
-)
+from __future__ import annotations
 
-__all__ = [
-    "FORMAT",
-    "FORMAT_VERSION",
-    "BinomialEstimate",
-    "ClosedLoopRun",
-    "CoordinateFeatures",
-    "Envelope",
-    "FeatureMap",
-    "FeatureRegion",
-    "FitConfig",
-    "FlooredExponentialConvergence",
-    "FunctionFeatures",
-    "IdentificationSystem",
-    "IdentifiedRoa",
-    "RunLabels",
-    "StartSample",
-    "Trace",
-    "Validation",
-    "build_system",
-    "certify_scale",
-    "choose_epsilon",
-    "clopper_pearson_bounds",
-    "code_version",
-    "dt_min_s",
-    "estimate",
-    "estimate_roa",
-    "fit_envelope",
-    "fit_roa",
-    "grow_region",
-    "identification_trial",
-    "label_runs",
-    "normal_quantile",
-    "run_identification_campaign",
-    "settled_errors",
-    "tracking_errors",
-    "validate_roa",
-    "validate_table",
-    "wilson_bounds",
-]
+import importlib
+
+_LAZY: dict[str, str] = {
+    "BinomialEstimate": "mp_ompl.identify.binomial",
+    "ClosedLoopRun": "mp_ompl.identify.system",
+    "CoordinateFeatures": "mp_ompl.identify.features",
+    "Envelope": "mp_ompl.identify.envelope",
+    "FORMAT": "mp_ompl.identify.result",
+    "FORMAT_VERSION": "mp_ompl.identify.result",
+    "FeatureMap": "mp_ompl.identify.features",
+    "FeatureRegion": "mp_ompl.identify.region",
+    "FitConfig": "mp_ompl.identify.estimate",
+    "FlooredExponentialConvergence": "mp_ompl.identify.envelope",
+    "FunctionFeatures": "mp_ompl.identify.features",
+    "IdentificationSystem": "mp_ompl.identify.system",
+    "IdentifiedRoa": "mp_ompl.identify.result",
+    "RunLabels": "mp_ompl.identify.estimate",
+    "StartSample": "mp_ompl.identify.system",
+    "Trace": "mp_ompl.identify.envelope",
+    "Validation": "mp_ompl.identify.estimate",
+    "build_system": "mp_ompl.identify.system",
+    "certify_scale": "mp_ompl.identify.region",
+    "choose_epsilon": "mp_ompl.identify.envelope",
+    "clopper_pearson_bounds": "mp_ompl.identify.binomial",
+    "code_version": "mp_ompl.identify.result",
+    "dt_min_s": "mp_ompl.identify.envelope",
+    "estimate_roa": "mp_ompl.identify.estimate",
+    "fit_envelope": "mp_ompl.identify.envelope",
+    "fit_roa": "mp_ompl.identify.estimate",
+    "grow_region": "mp_ompl.identify.region",
+    "identification_trial": "mp_ompl.identify.system",
+    "label_runs": "mp_ompl.identify.estimate",
+    "normal_quantile": "mp_ompl.identify.binomial",
+    "run_identification_campaign": "mp_ompl.identify.estimate",
+    "settled_errors": "mp_ompl.identify.envelope",
+    "tracking_errors": "mp_ompl.identify.system",
+    "validate_roa": "mp_ompl.identify.estimate",
+    "validate_table": "mp_ompl.identify.estimate",
+    "wilson_bounds": "mp_ompl.identify.binomial",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name: str) -> object:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'mp_ompl.identify' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

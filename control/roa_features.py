@@ -1,0 +1,71 @@
+"""The features a quadruped primitive's safe region of attraction is fitted over.
+
+φ(x0, ξ) (5,) = (tilt versine 1 − cos θ, base height above the ground (m), base speed about
+the commanded velocity (m/s, base frame; Walk's command, else 0), angular speed (rad/s),
+joint speed (rad/s, the norm over all joints)). Why these: they are what a disturbance
+changes and what decides whether a controller can catch the robot — how far it leans, how
+low it is, how fast it moves away from what the primitive wants, how fast it spins, how
+violently the legs move. Positions in the plane and yaw are left out on purpose: every
+primitive is invariant to them on flat ground. The joint angles' admissibility is C's job.
+
+Written against ``ops`` (NumPy for the planner, CasADi for refinement) and smooth
+everywhere: the speeds are √(s² + δ²) − δ (δ = 1 mm/s, 1 mrad/s) rather than |s|, whose
+gradient is undefined at rest, and the tilt is its versine, not acos(·), whose gradient is
+infinite upright.
+"""
+
+from __future__ import annotations
+
+from control.model import Robot
+from mp_ompl.identify.features import FeatureMap
+from mp_ompl.ops import NUMPY, Ops, Vector
+
+#: Smoothing of the speed norms (their unit): the feature is within δ of the true norm.
+SMOOTH_DELTA = 1e-3
+
+FEATURE_NAMES = ("tilt_versine", "height_m", "speed_mps", "omega_radps", "joint_speed_radps")
+FEATURE_UNITS = ("1", "m", "m/s", "rad/s", "rad/s")
+
+
+def _smooth_norm(values, ops: Ops):
+    s = 0.0
+    for v in values:
+        s = s + v * v
+    return ops.sqrt(s + SMOOTH_DELTA * SMOOTH_DELTA) - SMOOTH_DELTA
+
+
+class QuadrupedRoaFeatures(FeatureMap):
+    """φ of one primitive (see the module text).
+
+    Args:
+        robot: the robot (sizes of q and v).
+        primitive: the primitive's name (part of ``feature_id``).
+        ground_z_m: height of the ground the primitive assumes (m).
+        commanded_velocity: whether ξ[1:3] is a commanded (vx, vy) (Walk) the speed is
+            measured about.
+    """
+
+    def __init__(
+        self, robot: Robot, primitive: str, ground_z_m: float, commanded_velocity: bool
+    ) -> None:
+        self._init(f"{robot.description.name}.{primitive}.roa.v1", FEATURE_NAMES, FEATURE_UNITS)
+        self._nq, self._nx = robot.nq, robot.nx
+        self._ground = float(ground_z_m)
+        self._commanded = bool(commanded_velocity)
+
+    @property
+    def depends_on_args(self) -> bool:
+        return self._commanded
+
+    def __call__(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
+        nq = self._nq
+        vx, vy = (xi[1], xi[2]) if self._commanded else (0.0, 0.0)
+        return ops.vector(
+            [
+                2.0 * (x[3] * x[3] + x[4] * x[4]),
+                x[2] - self._ground,
+                _smooth_norm((x[nq] - vx, x[nq + 1] - vy, x[nq + 2]), ops),
+                _smooth_norm([x[nq + 3 + i] for i in range(3)], ops),
+                _smooth_norm([x[i] for i in range(nq + 6, self._nx)], ops),
+            ]
+        )

@@ -1,0 +1,97 @@
+"""The A1's primitives as identification systems (:mod:`mp_ompl.identify`'s factories).
+
+``loco.roa.system:a1_system`` with ``primitive=NAME`` gives the primitive, the sampler of its
+starts (:mod:`loco.roa.scenarios`, played in the simulator), the closed-loop rollout and
+the features of S (:mod:`control.roa_features`). Only the factory's name, its parameters
+and a seed cross to a campaign worker.
+
+The sampler plays a whole situation — a kick while standing, a pull while walking — up to
+the switch, so the start is a real simulator state with its arena (stones, ledge) and its
+ongoing disturbance (a pull may last past the switch). The rollout continues *that*
+simulation: ``identification_trial`` calls ``sample_start`` and then ``rollout`` for the
+same trial in the same process, and the rollout takes the prepared simulator whose x0 it is
+given. Given any other x0 (a caller replaying a stored start), it starts a fresh flat-ground
+simulation there.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+
+from control.primitives import PRIMITIVES, A1Primitive
+from control.roa_features import QuadrupedRoaFeatures
+from loco.roa.trial import TRIAL_DURATION_S, Prepared, continue_trial, prepare_trial
+from mp_ompl.errors import UnknownNameError
+from mp_ompl.identify.system import ClosedLoopRun, IdentificationSystem, StartSample
+
+
+def roa_features(primitive: A1Primitive) -> QuadrupedRoaFeatures:
+    """The feature map S of ``primitive`` is fitted over."""
+    return QuadrupedRoaFeatures(
+        primitive.robot, primitive.name, primitive.ground_z_m, primitive.name == "walk"
+    )
+
+
+class _A1Trials:
+    """The sampler and the rollout of one primitive, sharing the prepared simulation."""
+
+    def __init__(self, primitive: A1Primitive, duration_s: float, record_hz: float) -> None:
+        self.primitive = primitive
+        self.duration_s = float(duration_s)
+        self.record_hz = float(record_hz)
+        self._pending: Prepared | None = None
+
+    def sample_start(self, rng: np.random.Generator) -> StartSample:
+        seed = int(rng.integers(2**31))
+        self._pending = prepare_trial(self.primitive, seed)
+        p = self._pending
+        # The A1 primitives' setpoints run on the primitive's own clock (t0 = 0 at the
+        # switch, t0_range (0, 0)); the controller keeps the sim's clock internally.
+        return StartSample(p.x0.copy(), p.xi.copy(), 0.0)
+
+    def rollout(
+        self, x0: np.ndarray, xi: np.ndarray, t0_s: float, rng: np.random.Generator
+    ) -> ClosedLoopRun:
+        del rng  # the simulation is deterministic; its randomness was drawn by the sampler
+        prepared, self._pending = self._pending, None
+        if prepared is None or not np.array_equal(prepared.x0, x0):
+            prepared = self._fresh(x0, xi)
+        else:
+            prepared = prepared._replace(xi=np.asarray(xi, dtype=float))
+        run = continue_trial(self.primitive, prepared, self.duration_s, self.record_hz)
+        return ClosedLoopRun(run.t_s + t0_s, run.x, not run.fell, "fell" if run.fell else "")
+
+    def _fresh(self, x0: np.ndarray, xi: np.ndarray) -> Prepared:
+        from loco.roa.scenarios import Situation
+        from sim import A1Sim
+
+        nq = self.primitive.robot.nq
+        sim = A1Sim("flat", 0, initial_state=(x0[:nq], x0[nq:]))
+        situation = Situation("given", "flat", "custom", xi=tuple(float(v) for v in xi))
+        return Prepared(sim, situation, np.asarray(x0, float), np.asarray(xi, float), 0.0)
+
+
+@cache
+def a1_system(
+    primitive: str, duration_s: float = 0.0, record_hz: float = 100.0
+) -> IdentificationSystem:
+    """The identification system of the A1 primitive ``primitive``.
+
+    Args:
+        primitive: a name of ``control.primitives.PRIMITIVES``.
+        duration_s: how long each rollout runs (s); 0 takes
+            :data:`loco.roa.trial.TRIAL_DURATION_S`.
+        record_hz: record rate of the rollouts (Hz).
+
+    Raises:
+        UnknownNameError: an unknown primitive.
+    """
+    if primitive not in PRIMITIVES:
+        raise UnknownNameError("primitive", primitive, PRIMITIVES)
+    # The primitive with the hand-set estimates: identification must not depend on the
+    # S it is replacing (only C, the setpoint and W enter the labels).
+    prim = PRIMITIVES[primitive](identified=False)
+    trials = _A1Trials(prim, duration_s or TRIAL_DURATION_S[primitive], record_hz)
+    return IdentificationSystem(prim, trials.sample_start, trials.rollout, roa_features(prim))

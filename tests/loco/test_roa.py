@@ -1,0 +1,83 @@
+"""The A1's identified safe RoAs against the simulator, and the samplers behind them.
+
+The shipped data files claim P(success | x0 ∈ S) >= 0.99 at 95 % confidence; here fresh
+seeded starts (seeds the estimate never saw) that fall in S must succeed — stay in C,
+never fall, and track x* within the identified ε after the identified Δt_min."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from control.primitives import PRIMITIVES
+from loco.roa.scenarios import SAMPLERS, draw_situation
+from loco.roa.system import a1_system
+from loco.roa.trial import run_trial
+from mp_ompl.identify.system import identification_trial, tracking_errors
+
+
+@pytest.mark.parametrize("name", list(SAMPLERS))
+def test_situations_are_seeded_and_cover_every_sampler(name):
+    box = PRIMITIVES[name](identified=False).args
+    kinds = {draw_situation(name, seed, box.low, box.high).kind for seed in range(60)}
+    assert kinds == set(SAMPLERS[name])  # every situation is drawn
+    a = draw_situation(name, 7, box.low, box.high)
+    assert a == draw_situation(name, 7, box.low, box.high)
+    assert a != draw_situation(name, 8, box.low, box.high)
+    for seed in range(20):  # ξ is drawn inside Ξ
+        xi = np.array(draw_situation(name, seed, box.low, box.high).xi)
+        assert ((xi >= np.array(box.low)) & (xi <= np.array(box.high))).all()
+
+
+def test_the_rollout_continues_the_sampled_simulation():
+    system = a1_system("stand")
+    rng = np.random.default_rng(3)
+    start = system.sample_start(rng)
+    run = system.rollout(start.x0, start.xi, start.t0_s, rng)
+    np.testing.assert_array_equal(run.states[0], start.x0)  # the same simulator, not a copy
+    assert run.times_s[0] == 0.0 and np.all(np.diff(run.times_s) > 0)
+    # the same seed replays the same situation bit for bit
+    again = identification_trial({"system": "loco.roa.system:a1_system", "primitive": "stand"}, 5)
+    once = identification_trial({"system": "loco.roa.system:a1_system", "primitive": "stand"}, 5)
+    np.testing.assert_array_equal(again["err"], once["err"])
+
+
+def test_a_kick_makes_a_start_far_from_rest():
+    stand = PRIMITIVES["stand"](identified=False)
+    box = stand.args
+    seeds = [
+        s for s in range(80) if draw_situation("stand", s, box.low, box.high).kind == "kick-stand"
+    ]
+    big = [
+        s for s in seeds if draw_situation("stand", s, box.low, box.high).describe()["kick_ns"] > 12
+    ]
+    run = run_trial(stand, big[0], duration_s=0.5)
+    assert np.linalg.norm(run.x0[19:21]) > 0.3  # m/s of base velocity right after the kick
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["stand", "walk", "lie", "land"])
+def test_fresh_starts_inside_the_identified_s_succeed(name):
+    primitive = PRIMITIVES[name]()
+    result = primitive.identification
+    system = a1_system(name)
+    inside = successes = 0
+    for seed in range(10_000, 10_060):
+        rng = np.random.default_rng(seed)
+        start = system.sample_start(rng)
+        if not primitive.safe_roa.contains(start.x0, start.xi):
+            system.rollout(start.x0, start.xi, start.t0_s, rng)  # consume the prepared run
+            continue
+        inside += 1
+        run = system.rollout(start.x0, start.xi, start.t0_s, rng)
+        err = tracking_errors(primitive, start.x0, start.xi, run.times_s, run.states)
+        dt_min = primitive.dt_min(start.x0, start.xi, 0.0)
+        in_c = all(primitive.safe_set.contains(x, start.xi) for x in run.states)
+        after = run.times_s >= dt_min
+        converged = bool(run.times_s[-1] >= dt_min and np.all(err[after] <= result.epsilon))
+        successes += run.safe and in_c and converged
+        if inside == 12:
+            break
+    assert inside >= 5, f"only {inside} of 60 fresh starts fell in {name}'s S"
+    # 0.99 claimed: among 5-12 starts, at most one failure is plausible (P < 0.006 for two)
+    assert successes >= inside - 1, f"{successes}/{inside} inside S succeeded"
