@@ -7,9 +7,12 @@ from collections.abc import Callable
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.problems.base import Problem
 from mp_ompl.problems.chain import chain, unreachable
+from mp_ompl.problems.deep import DEPTHS, deep
 
 #: name -> factory of the problem.
 PROBLEMS: dict[str, Callable[[], Problem]] = {"chain": chain, "unreachable": unreachable}
+for _depth in DEPTHS:
+    PROBLEMS[f"deep-{_depth}"] = lambda d=_depth: deep(d)
 
 
 def load_problem(name: str) -> Problem:
