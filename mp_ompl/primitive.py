@@ -137,6 +137,42 @@ class MotionPrimitive(ABC):
         """Δt_min(x0, ξ, t0) (s) of Proposition 1 (smooth bound, see ExponentialConvergence)."""
         return self.convergence.dt_min_from_sq(self.deviation_sq(x0, xi, t0, ops), ops)
 
+    # -- Batched evaluation (the planner's inner loop) ------------------------------------
+
+    def setpoint_batch(self, x0: np.ndarray, xi: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """x*(x0_i, ξ_i, t_i) (B, n) for B candidates: x0 (B, n), ξ (B, a), t (B,) (s).
+
+        Row i equals ``setpoint(x0[i], xi[i], t[i])`` (to rounding): the ``ops`` code runs
+        once on columns (:mod:`mp_ompl.sets.batch`), or row by row if it leaves ``ops``.
+        """
+        from mp_ompl.sets.batch import BATCH, call_batched
+
+        rows = x0.shape[0]
+        if self._batch_ok is False:
+            out = np.empty((rows, self.state_dim))
+            for i in range(rows):
+                out[i] = self.setpoint(x0[i], xi[i], float(t[i]))
+            return out
+        out, ok = call_batched(
+            lambda: self.setpoint(x0.T, xi.T, t, BATCH),
+            lambda i: self.setpoint(x0[i], xi[i], float(t[i])),
+            rows,
+            self.state_dim,
+        )
+        self._batch_ok = ok
+        return out
+
+    def dt_min_batch(self, x0: np.ndarray, xi: np.ndarray, t0: np.ndarray) -> np.ndarray:
+        """Δt_min (B,) (s) of B candidates (see :meth:`setpoint_batch` for the shapes)."""
+        e = x0 - self.setpoint_batch(x0, xi, t0)
+        d_sq = (e * e) @ self._w_sq
+        c = self.convergence
+        # ExponentialConvergence.dt_min_from_sq, on arrays.
+        return np.log1p((c.m * c.m / (c.epsilon * c.epsilon)) * d_sq) / (2.0 * c.alpha_per_s)
+
+    #: Whether ``setpoint`` ran vectorised last time (None: not tried yet).
+    _batch_ok: bool | None = None
+
     # -- Definition 2 -----------------------------------------------------------------------
 
     def try_transfer(

@@ -6,7 +6,7 @@ import numpy as np
 from ompl import base as ob
 from ompl import control as oc
 
-from mp_ompl.errors import InvalidParameterError, MpOmplError
+from mp_ompl.errors import MpOmplError, OutOfRangeError
 from mp_ompl.ompl.controls import PrimitiveControlSpace
 from mp_ompl.ompl.space import PrimitiveGraphStateSpace
 
@@ -14,6 +14,13 @@ from mp_ompl.ompl.space import PrimitiveGraphStateSpace
 _RANDOM_BLOCK = 4096
 #: The termination condition is polled every this many iterations.
 _PTC_PERIOD = 8
+#: Batch expansion starts once the tree has this many nodes (smaller trees change too fast
+#: for a batch drawn against them), with batches sized so that they add, at the rate of
+#: nodes per draw so far, at most 1/8 of the tree, within [_BATCH_MIN, _BATCH_MAX] draws
+#: (measured, benchmarks/bench_deep.py).
+_BATCH_FROM_NODES = 128
+_BATCH_MIN = 32
+_BATCH_MAX = 4096
 #: Default probability of expanding the cheapest node (measured best on the shipped
 #: problems, see benchmarks/bench_planners.py).
 DEFAULT_P = 0.0
@@ -36,6 +43,14 @@ class FeasiblePathSearch(ob.Planner):
     listing assigns the sampled parent, which would never move the search forward), and
     the start itself is goal-checked before the loop.
 
+    Batch expansion: once the tree has ``_BATCH_FROM_NODES`` nodes, B draws at a time
+    (the same draws: node uniform over the tree or the cheapest w.p. p, primitive, ξ, t0,
+    Δt uniform) are evaluated together per primitive through the sets' and primitives'
+    batched paths (``margin_batch``, ``dt_min_batch``, ``setpoint_batch``), then added in
+    draw order, stopping at the first that admits the goal. The tree they are drawn
+    against is up to B draws old; B is sized so that a batch adds at most 1/8 of the tree
+    at the rate seen so far. ``batch=1`` is the purely sequential loop.
+
     It needs the space built by :class:`mp_ompl.ompl.PlanningSetup`. The inner loop works on
     NumPy arrays and calls no OMPL machinery; OMPL objects are touched only to read the
     start and to hand over the path. Without an exact solution when time runs out, it
@@ -50,10 +65,12 @@ class FeasiblePathSearch(ob.Planner):
 
     Raises:
         PlannerSetupError: ``si`` is not a motion primitive graph's space.
-        InvalidParameterError: ``p`` outside [0, 1].
+        OutOfRangeError: ``p`` outside [0, 1].
     """
 
-    def __init__(self, si: oc.SpaceInformation, p: float = DEFAULT_P, seed: int = 0) -> None:
+    def __init__(
+        self, si: oc.SpaceInformation, p: float = DEFAULT_P, seed: int = 0, batch: int | None = None
+    ) -> None:
         super().__init__(si, f"MPG(p={p:g})")
         space = si.getStateSpace()
         controls = si.getControlSpace()
@@ -68,6 +85,9 @@ class FeasiblePathSearch(ob.Planner):
         self._space = space
         self._controls = controls
         self.p = p
+        if batch is not None and not (isinstance(batch, int) and 1 <= batch <= 65536):
+            raise OutOfRangeError("batch", batch, "None (automatic) or integers in [1, 65536]")
+        self._batch = batch
         self.reseed(seed)
         self.iterations = 0
         self.tree_size = 0
@@ -80,7 +100,7 @@ class FeasiblePathSearch(ob.Planner):
     @p.setter
     def p(self, value: float) -> None:
         if not (isinstance(value, int | float) and 0.0 <= value <= 1.0):
-            raise InvalidParameterError("p", value, "[0, 1]")
+            raise OutOfRangeError("p", value, "[0, 1]")
         self._p = float(value)
 
     def reseed(self, seed: int) -> None:
@@ -100,6 +120,61 @@ class FeasiblePathSearch(ob.Planner):
         self._pos = 0
         return self._block
 
+    def _expand_batch(self, size, tree, cheapest, p_cheap, add, prims, bounds) -> None:
+        """Draw ``size`` candidates, evaluate them per primitive in NumPy, then offer the
+        ones whose transfer applies (and stays in bounds) to ``add`` in draw order,
+        stopping at the first that admits the goal."""
+        n_prims = len(prims)
+        draws = self._rng.random((size, 5 + self._max_args))
+        nodes = (draws[:, 1] * tree.size).astype(np.intp)
+        if p_cheap > 0.0:
+            nodes[draws[:, 0] < p_cheap] = cheapest
+        kinds = (draws[:, 2] * n_prims).astype(np.intp)
+        accepted = []
+        for k in range(n_prims):
+            idx = np.flatnonzero(kinds == k)
+            if idx.size == 0:
+                continue
+            prim = prims[k]
+            ns = nodes[idx]
+            free, dep = self._split[k]
+            if free is not None:
+                v = tree.verdicts[ns, k]
+                unknown = v < 0
+                if unknown.any():
+                    todo = ns[unknown]  # repeats get the same verdict twice: cheaper than unique
+                    x_todo = tree.x[todo]
+                    tree.verdicts[todo, k] = free.margin_batch(x_todo, _no_args(todo.size)) >= 0
+                    v = tree.verdicts[ns, k]
+                keep = v == 1
+                idx, ns = idx[keep], ns[keep]
+                if idx.size == 0:
+                    continue
+            x = tree.x[ns]
+            a = prim.args.dim
+            d = draws[idx]
+            xi = self._arg_lo[k] + d[:, 5 : 5 + a] * self._arg_span[k]
+            if dep is not None:
+                keep = dep.margin_batch(x, xi) >= 0.0
+                if not keep.all():
+                    idx, ns, x, xi, d = idx[keep], ns[keep], x[keep], xi[keep], d[keep]
+                    if idx.size == 0:
+                        continue
+            t_lo, t_hi = prim.t0_range_s
+            t0 = t_lo + d[:, 3] * (t_hi - t_lo)
+            dt = prim.dt_min_batch(x, xi, t0) + d[:, 4] * prim.dt_extra_max_s
+            xn = prim.setpoint_batch(x, xi, t0 + dt)
+            # Out of bounds (NaN included): no progress.
+            ok = np.all((xn >= bounds[0]) & (xn <= bounds[1]), axis=1)
+            for j in np.flatnonzero(ok):
+                accepted.append(
+                    (int(idx[j]), int(ns[j]), k, xi[j], float(t0[j]), float(dt[j]), xn[j])
+                )
+        accepted.sort(key=lambda c: c[0])
+        for _, ns, k, xi, t0, dt, xn in accepted:
+            if add(ns, k, xi, t0, dt, np.array(xn)):
+                return
+
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         # pdef.getStartState() hands Python ownership of OMPL's start state (the wrapper
         # frees it when collected, a later planner then crashes): read it through
@@ -110,6 +185,7 @@ class FeasiblePathSearch(ob.Planner):
         graph = self._space.graph
         _, x0, elapsed0 = self._space.read(start)
         bounds = tuple(zip(graph.state_bounds.low, graph.state_bounds.high, strict=True))
+        bounds_lo_hi = (np.array(graph.state_bounds.low), np.array(graph.state_bounds.high))
         if not _within(x0, bounds):
             return ob.PlannerStatus(ob.PlannerStatus.INVALID_START)
 
@@ -125,6 +201,10 @@ class FeasiblePathSearch(ob.Planner):
         # and only the ξ-dependent rest is evaluated per draw. The draws themselves are
         # unchanged, so the search is still Algorithm 1's, only cheaper.
         split = [p.safe_roa.split_by_args() for p in prims]
+        self._split = split
+        self._max_args = max(p.args.dim for p in prims)
+        self._arg_lo = [p.args.low_array for p in prims]
+        self._arg_span = [p.args.high_array - p.args.low_array for p in prims]
         free_set = [f for f, _ in split]
         dep_set = [d for _, d in split]
         arg_dim = [p.args.dim for p in prims]
@@ -136,13 +216,12 @@ class FeasiblePathSearch(ob.Planner):
         cost_to_go = graph.cost_to_go
         goal_transfer = graph.goal_transfer
 
-        # The tree, as parallel lists indexed by node.
-        xs = [x0]
+        # The tree: states in a growing array (rows), the rest in lists, all by node.
+        tree = _Tree(x0, n_prims)
         parent = [-1]
         steps: list[tuple[int, np.ndarray, float, float] | None] = [None]
         come = [0.0]
         seen = {x0.tobytes()}
-        verdicts: list[list[bool | None]] = [[None] * n_prims]
         cheapest = 0
         cheapest_cost = cost_to_go(x0)
         found = goal_transfer(x0)
@@ -153,29 +232,68 @@ class FeasiblePathSearch(ob.Planner):
             self.tree_size = 1
             return ob.PlannerStatus(ob.PlannerStatus.INFEASIBLE)
 
+        def add(ns: int, k: int, xi: np.ndarray, t0: float, dt: float, xn: np.ndarray) -> bool:
+            """Add xn (reached from node ns by step k) unless already in the tree; True
+            when it admits the goal transfer (``found`` is then set)."""
+            nonlocal cheapest, cheapest_cost, found, final
+            key = xn.tobytes()
+            if key in seen:
+                return False
+            seen.add(key)
+            c_come = come[ns] + cost(tree.x[ns], xn)
+            node = tree.append(xn)
+            parent.append(ns)
+            steps.append((k, xi, t0, dt))
+            come.append(c_come)
+            if p_cheap > 0.0:  # the cheapest node is only ever used when p > 0
+                total = c_come + cost_to_go(xn)
+                if total < cheapest_cost:
+                    cheapest_cost = total
+                    cheapest = node
+            found = goal_transfer(xn)
+            if found is not None:
+                final = node
+                return True
+            return False
+
         p_cheap = self._p
         rnd = self._block
         pos = self._pos
         it = 0
+        batch_fixed = self._batch
         while found is None:
+            n_nodes = tree.size
+            if batch_fixed != 1 and (batch_fixed is not None or n_nodes >= _BATCH_FROM_NODES):
+                # Batch expansion: B draws against the tree as it stands, evaluated
+                # together in NumPy, then kept in draw order. The draws are Algorithm 1's
+                # (each node uniform over the tree, or the cheapest w.p. p); only the
+                # tree is up to B draws stale, and B <= 1/4 of its size keeps that small.
+                if ptc():
+                    break
+                # Expected new nodes per batch <= 1/8 of the tree, from the rate so far.
+                rate = max(n_nodes / max(it, 1), 1e-6)
+                size = batch_fixed or int(min(_BATCH_MAX, max(_BATCH_MIN, n_nodes / (8 * rate))))
+                it += size
+                self._expand_batch(size, tree, cheapest, p_cheap, add, prims, bounds_lo_hi)
+                continue
             if it % _PTC_PERIOD == 0 and ptc():
                 break
             it += 1
             if pos + 5 + max_args > len(rnd):
                 rnd = self._uniforms()
                 pos = 0
-            ns = cheapest if rnd[pos] < p_cheap else int(rnd[pos + 1] * len(xs))
+            ns = cheapest if rnd[pos] < p_cheap else int(rnd[pos + 1] * n_nodes)
             k = int(rnd[pos + 2] * n_prims)
             t0 = t_lo[k] + rnd[pos + 3] * t_span[k]
             u_dt = rnd[pos + 4]
             a = arg_dim[k]
             pos += 5 + a
             prim = prims[k]
-            x = xs[ns]
+            x = tree.x[ns]
             if free_set[k] is not None:
-                verdict = verdicts[ns][k]
-                if verdict is None:
-                    verdict = verdicts[ns][k] = free_set[k].margin(x, no_args) >= 0.0
+                verdict = tree.verdicts[ns, k]
+                if verdict < 0:
+                    verdict = tree.verdicts[ns, k] = free_set[k].margin(x, no_args) >= 0.0
                 if not verdict:
                     continue
             if a:
@@ -190,28 +308,11 @@ class FeasiblePathSearch(ob.Planner):
             # Out of bounds (NaN included), or a state the tree has already: no progress.
             if not _within(xn, bounds):
                 continue
-            key = xn.tobytes()
-            if key in seen:
-                continue
-            seen.add(key)
-            c_come = come[ns] + cost(x, xn)
-            xs.append(xn)
-            verdicts.append([None] * n_prims)
-            parent.append(ns)
-            steps.append((k, xi, t0, dt))
-            come.append(c_come)
-            node = len(xs) - 1
-            if p_cheap > 0.0:  # the cheapest node is only ever used when p > 0
-                total = c_come + cost_to_go(xn)
-                if total < cheapest_cost:
-                    cheapest_cost = total
-                    cheapest = node
-            found = goal_transfer(xn)
-            if found is not None:
-                final = node
+            add(ns, k, xi, t0, dt, xn)
         self._block, self._pos = rnd, pos
         self.iterations = it
-        self.tree_size = len(xs)
+        self.tree_size = tree.size
+        xs = tree.x[: tree.size]
 
         approximate = found is None
         if approximate:
@@ -253,6 +354,32 @@ class FeasiblePathSearch(ob.Planner):
             if approximate
             else ob.PlannerStatus.EXACT_SOLUTION
         )
+
+
+class _Tree:
+    """The search tree's states (rows of a growing array) and memoised ξ-free verdicts."""
+
+    def __init__(self, x0: np.ndarray, n_prims: int) -> None:
+        self.x = np.empty((64, x0.size))
+        self.x[0] = x0
+        #: (capacity, K): -1 unknown, else whether node i is in primitive k's ξ-free part.
+        self.verdicts = np.full((64, n_prims), -1, dtype=np.int8)
+        self.size = 1
+
+    def append(self, xn: np.ndarray) -> int:
+        if self.size == self.x.shape[0]:
+            self.x = np.concatenate([self.x, np.empty_like(self.x)])
+            self.verdicts = np.concatenate([self.verdicts, np.full_like(self.verdicts, -1)])
+        self.x[self.size] = xn
+        self.size += 1
+        return self.size - 1
+
+
+_EMPTY_ARGS = np.empty((_BATCH_MAX, 0))
+
+
+def _no_args(rows: int) -> np.ndarray:
+    return _EMPTY_ARGS[:rows] if rows <= _BATCH_MAX else np.empty((rows, 0))
 
 
 def _within(x: np.ndarray, bounds: tuple[tuple[float, float], ...]) -> bool:

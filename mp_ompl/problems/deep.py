@@ -4,28 +4,30 @@ The state is x = (s, y, z): the stage s (gates passed, dimensionless), the later
 y (m) and the height z (m), a crouching robot that must line up with a narrow gate before
 it can hop through it::
 
-    shift  Ξ = {d ∈ [-1.2, 1.2] m}   x* = (s0, y0 + d, z0)             S: ready,
-                                                                          |y0 + d - c(s)| <= 0.12
-    sway   Ξ = {a ∈ [-0.8, 0.8] m}   x* = (s0, y0 + a sin(π t), z0+.04) S: ready
-    hop    Ξ = {h ∈ [0.2, 1.0] m}    x* = (s0 + 1, 0, 0.5)             S: crouched, |y - c(s)| <= 0.12,
-                                                                          h >= bar(s)
-    leap   Ξ = {L ∈ [1, 3]}          x* = (s0 + L, y0, 0)              S: ready
-    finish Ξ = ∅                     x* = (G, 0, 0.5)                  S: crouched, s >= G - 0.5
+    shift  Ξ = {d ∈ [-1.2, 1.2] m}  x* = (s0, y0 + d, z0)            S: ready, y0 + d in gate
+    sway   Ξ = {a ∈ [-0.8, 0.8] m}  x* = (s0, y0 + a sin(π t), z0 + 0.04)        S: ready
+    hop    Ξ = {h ∈ [0.2, 1.0] m}   x* = (s0 + 1, 0, 0.5)     S: crouched, in gate, h >= bar
+    leap   Ξ = {L ∈ [1, 3]}         x* = (s0 + L, y0, 0)                          S: ready
+    finish Ξ = ∅                    x* = (G, 0, 0.5)            S: crouched, |s - G| <= 0.5
 
-"Crouched" is the narrow band |z - 0.5| <= 0.06, "ready" the narrower |z - 0.5| <= 0.015
-with |y| <= 0.05 (settled on the centre line); a sway ends 4 cm higher, crouched but not
-ready. Gate s sits at c(s) = 0.6 cos(π s) +
-0.2 sin(1.3 s) (|c| >= 0.4 at every stage, alternating sides) under a bar at
-bar(s) = 0.6 + 0.2 sin(2.3 s) m, so every stage needs a shift or a sway to line up and a
-hop high enough: G = N / 2 gates (N even), N + 1 transfers with the goal. A shift is safe
-only onto the gate's footing (its safe RoA is narrow in ξ: 10 % of Ξ). Dead ends: a sway
-that misses the gate (it ends crouched but not ready, so nothing applies again), a leap (it lands lying at z = 0 ahead of the frontier, where nothing
-applies: the branch that looks like progress to a nearest-neighbour planner). Arguments
-that do not apply: a hop below the bar. ``sway`` is time-varying: where it ends depends
-on t0 + Δt. Every hop lands on the same state, so a stage's successes merge into one
-node (the tree stays a chain of stages with dead leaves).
+"Crouched" is the narrow band |z - 0.5| <= 0.06; "ready" is the narrower |z - 0.5| <=
+0.015 with |y| <= 0.05 (settled on the centre line). Gate s is |y - c(s)| <= 0.12 with
+c(s) = 0.6 cos(π s) + 0.2 sin(1.3 s) (|c| >= 0.4 at every stage, alternating sides),
+under a bar at bar(s) = 0.6 + 0.2 sin(2.3 s) m. So every stage needs a line-up (shift or
+sway) and a hop high enough: G = N / 2 gates (N even), N + 1 transfers with the goal.
 
-The cost is the smoothed Euclidean distance travelled in (s, y, z).
+- Narrow safe RoAs: the crouch bands, the gate; a shift is safe only onto the gate's
+  footing (10 % of its Ξ), a hop only above the bar.
+- Dead ends: a sway ends 4 cm higher, crouched but not ready, so one that misses the
+  gate is a leaf nothing applies to; a leap lands lying (z = 0) ahead of the frontier,
+  where nothing applies: the branch that looks like progress to nearest-neighbour
+  planners.
+- Time-varying: where a sway ends depends on t0 + Δt.
+- Branching: shift or sway at every gate, leaps everywhere.
+
+Every hop lands on the same state, so a stage's successes merge into one tree node.
+The cost is the smoothed Euclidean distance travelled in (s, y, z); the optimum is in
+closed form (:func:`analytic_optimum`).
 """
 
 from __future__ import annotations
@@ -216,3 +218,20 @@ def minimum_transfers(depth: int) -> int:
     """Fewest transfers to the goal: a line-up and a hop per gate, then finish."""
     return depth + 1
 
+
+def analytic_optimum(depth: int) -> float:
+    """Optimal cost of ``deep-<depth>`` over every path (the grid optimum's target).
+
+    Each gate takes exactly one line-up (only a ready state admits one, and a line-up
+    never ends ready) from (s, 0, 0.5) to some y in the gate, then a hop to (s + 1, 0,
+    0.5): J = sqrt(y² + δ²) + sqrt(1 + y² + δ²), increasing in |y|, so the optimum lines
+    up with the gate's near edge |y| = |c(s)| - w. Leaps are dead ends; finish from
+    (G, 0, 0.5) costs δ.
+    """
+    graph = deep_graph(depth)
+    delta_sq = graph.cost.smoothing**2
+    total = math.sqrt(delta_sq)  # finish
+    for s in range(depth // 2):
+        y = abs(gate_center(float(s))) - GATE_HALF_M
+        total += math.sqrt(y * y + delta_sq) + math.sqrt(1.0 + y * y + delta_sq)
+    return total

@@ -68,6 +68,22 @@ class Ball(StateSet):
         d = (x if self.dims is None else x[self._index]) - c
         return (self._r_sq - float(d.dot(d))) * self._inv_2r
 
+    def margins_batch(self, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        if self._center_fn is None:
+            c = self._center  # (k,)
+        else:
+            from mp_ompl.sets.batch import BATCH, call_batched
+
+            k = x.shape[1] if self.dims is None else self.dims.size
+            c, _ = call_batched(
+                lambda: self._center_fn(xi.T, BATCH),
+                lambda i: self._center_fn(xi[i], NUMPY),
+                x.shape[0],
+                k,
+            )  # (B, k)
+        d = (x if self.dims is None else x[:, self._index]) - c
+        return ((self._r_sq - np.einsum("ij,ij->i", d, d)) * self._inv_2r)[:, None]
+
     @property
     def depends_on_args(self) -> bool:
         return self._center_fn is not None

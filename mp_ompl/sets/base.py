@@ -30,6 +30,37 @@ class StateSet(ABC):
             return float("inf")
         return float(np.min(self.margins(x, xi)))
 
+    def margins_batch(self, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        """Margins (B, n_margins) of B candidates: states x (B, n), arguments ξ (B, a).
+
+        Row i equals ``margins(x[i], xi[i])`` (to rounding). Runs the ``margins`` code once
+        on columns (:mod:`mp_ompl.sets.batch`), or loops when that code leaves ``ops``.
+        """
+        from mp_ompl.sets.batch import BATCH, call_batched
+
+        rows = x.shape[0]
+        if self.n_margins == 0:
+            return np.empty((rows, 0))
+        if self._batch_ok is False:  # this set's code is known not to vectorise
+            return _loop(self, x, xi)
+        out, ok = call_batched(
+            lambda: self.margins(x.T, xi.T, BATCH),
+            lambda i: self.margins(x[i], xi[i]),
+            rows,
+            self.n_margins,
+        )
+        self._batch_ok = ok
+        return out
+
+    def margin_batch(self, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        """Smallest margin (B,) of each candidate (``+inf`` without constraints)."""
+        if self.n_margins == 0:
+            return np.full(x.shape[0], np.inf)
+        return self.margins_batch(x, xi).min(axis=1)
+
+    #: Whether ``margins`` ran vectorised last time (None: not tried yet).
+    _batch_ok: bool | None = None
+
     def contains(self, x: np.ndarray, xi: np.ndarray) -> bool:
         """Whether x (n,) lies in the set for arguments ξ (a,)."""
         return self.margin(x, xi) >= 0.0
@@ -56,3 +87,10 @@ class StateSet(ABC):
 
 
 _NO_ARGS = np.empty(0)
+
+
+def _loop(s: StateSet, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    out = np.empty((x.shape[0], s.n_margins))
+    for i in range(x.shape[0]):
+        out[i] = s.margins(x[i], xi[i])
+    return out

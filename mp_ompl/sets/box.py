@@ -74,6 +74,9 @@ class Box(StateSet):
             m = min(m, (self._hi - x[self._hi_dims]).min())
         return float(m)
 
+    def margins_batch(self, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        return np.concatenate([x[:, self._lo_dims] - self._lo, self._hi - x[:, self._hi_dims]], 1)
+
     @property
     def depends_on_args(self) -> bool:
         return False

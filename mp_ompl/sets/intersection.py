@@ -22,6 +22,17 @@ class Intersection(StateSet):
             return np.empty(0) if not ops.symbolic else ops.vector([])
         return ops.concat(parts)
 
+    def margins_batch(self, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        parts = [s.margins_batch(x, xi) for s in self.sets if s.n_margins]
+        return np.concatenate(parts, axis=1) if parts else np.empty((x.shape[0], 0))
+
+    def margin_batch(self, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        m = np.full(x.shape[0], np.inf)
+        for s in self.sets:
+            if s.n_margins:
+                np.minimum(m, s.margin_batch(x, xi), out=m)
+        return m
+
     def contains(self, x: np.ndarray, xi: np.ndarray) -> bool:
         # Sign only: stop at the first set that excludes x, trying ξ-free sets first.
         return all(s.contains(x, xi) for s in self._by_cost)
