@@ -16,14 +16,16 @@ nothing below 0. So the NLP asks for margins >= margin_tol and Δt - Δt_min >= 
 a constraint the warm start itself meets by less keeps the warm start's value as its
 bound, so the NLP is always feasible at its initial point.
 
-Building the NLP (symbolic chain, derivatives, solver) costs more than solving it, so the
-solver is cached per (graph, primitive sequence), LRU.
+Building the NLP (symbolic chain, derivatives, solver) costs about a solve, so the solver
+is cached per (graph, primitive sequence), LRU; the primitives' own CasADi math is traced
+once per graph (:func:`transfer_functions`), and :meth:`NlpRefiner.prepare` does that and
+any known sequences ahead of time.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import Any, NamedTuple
 
 import casadi as ca
@@ -34,7 +36,7 @@ from mp_ompl.graph import MotionPrimitiveGraph
 from mp_ompl.path import Step
 from mp_ompl.refine.base import Refiner
 from mp_ompl.refine.cache import SequenceCache
-from mp_ompl.refine.symbolic import SymbolicPath
+from mp_ompl.refine.symbolic import SymbolicPath, transfer_functions
 from mp_ompl.refine.verify import VerifiedPath
 
 #: Solvers: name -> (CasADi plugin, default options). "sqp" is CasADi's sqpmethod with
@@ -45,6 +47,10 @@ SOLVERS: dict[str, tuple[str, dict[str, Any]]] = {
         "ipopt",
         {
             "print_time": False,
+            # The parametric sensitivities (lam_p, d/dp of the Lagrangian) are never used;
+            # computing them differentiates the setpoints in x0, where some are not smooth
+            # (the A1's land: sqrt at zero sink speed gave "NaN detected for grad_gamma_p").
+            "calc_lam_p": False,
             "ipopt.print_level": 0,
             "ipopt.sb": "yes",
             "ipopt.tol": 1e-6,  # on the cost: ~1e-7 relative, far below what matters
@@ -63,6 +69,7 @@ SOLVERS: dict[str, tuple[str, dict[str, Any]]] = {
         "sqpmethod",
         {
             "print_time": False,
+            "calc_lam_p": False,
             "print_header": False,
             "print_iteration": False,
             "print_status": False,
@@ -165,6 +172,20 @@ class NlpRefiner(Refiner):
             [self.margin_tol if k == "margin" else self.dt_tol_s for k in sym.g_kind], dtype=float
         )
         return _Built(sym, solver, tol)
+
+    def prepare(self, graph: MotionPrimitiveGraph, sequences: Iterable[Sequence[str]] = ()) -> None:
+        """Build ahead of time what refining on ``graph`` needs: its primitives' CasADi
+        transfer Functions (the costly part on a large model: ~0.2 s on the A1) and the
+        NLPs of ``sequences`` (primitive names, each ending with the goal primitive), so
+        that no path met in the loop pays for them. Later sequences still build, in a
+        few ms (one inlined Function call per node, then IPOPT's derivatives).
+
+        Raises:
+            UnknownNameError: a name that is not one of the graph's primitives.
+        """
+        transfer_functions(graph)
+        for names in sequences:
+            self.cache.get(graph, tuple(graph.primitive(n).name for n in names))
 
     def solve(
         self, graph: MotionPrimitiveGraph, x0: np.ndarray, steps: tuple[Step, ...]

@@ -17,6 +17,7 @@ is not a variable either: :meth:`SymbolicPath.unpack` sets it in closed form.
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -101,16 +102,11 @@ class SymbolicPath:
         edge_costs, dt_mins = [], []
         g_all: list[tuple[ca.SX, str, int]] = []  # (expression, kind, node)
         self.dt_derived = np.zeros(m, dtype=bool)
+        transfers = transfer_functions(graph)
         for i, (prim, xi, t0, dt) in enumerate(nodes):
-            try:
-                margins = ca.SX(prim.safe_roa.margins(x, xi, CASADI))
-                dt_min = ca.SX(prim.dt_min(x, xi, t0, CASADI))
-                nxt = ca.SX(prim.setpoint(x, xi, t0 + dt, CASADI))
-                cost = ca.SX(graph.cost(x, nxt, CASADI))
-            except Exception as exc:  # a primitive's own math: report which one failed
-                raise SymbolicModelError(prim.name, f"{type(exc).__name__}: {exc}") from exc
-            if nxt.shape != (n, 1):
-                raise SymbolicModelError(prim.name, f"setpoint has shape {nxt.shape}, not ({n},)")
+            # One call of the primitive's CasADi Function, inlined into this SX graph: the
+            # primitive's Python math ran once per graph, not once per node and sequence.
+            margins, dt_min, nxt, cost = transfers[prim.name].call([x, xi, t0, dt])
             g_all.extend((margins[k], "margin", i) for k in range(margins.numel()))
             # A duration the setpoint ignores only has to satisfy its own Δt >= Δt_min:
             # it leaves the NLP and is set in closed form afterwards (see unpack).
@@ -197,6 +193,47 @@ class SymbolicPath:
     def free_of_node(self, node: int) -> np.ndarray:
         """Indices into w of node ``node``'s free (ξ, t0, Δt) entries."""
         return np.array([k for k, s in enumerate(self.free) if s.node == node], dtype=int)
+
+
+_TRANSFERS: weakref.WeakKeyDictionary[MotionPrimitiveGraph, dict[str, ca.Function]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def transfer_functions(graph: MotionPrimitiveGraph) -> dict[str, ca.Function]:
+    """Per primitive, the SX Function (x (n), ξ (a), t0, Δt) -> (margins of S at x,
+    Δt_min, x* at t0 + Δt, J(x, x*)), built once per graph (kept while it lives).
+
+    Raises:
+        SymbolicModelError: a primitive's math fails with CasADi symbols, or its setpoint
+            does not have shape (n,).
+    """
+    built = _TRANSFERS.get(graph)
+    if built is not None:
+        return built
+    n = graph.state_dim
+    built = {}
+    for prim in graph.primitives:
+        x = ca.SX.sym("x", n)
+        xi = ca.SX.sym("xi", prim.args.dim)
+        t0 = ca.SX.sym("t0")
+        dt = ca.SX.sym("dt")
+        try:
+            margins = ca.SX(prim.safe_roa.margins(x, xi, CASADI))
+            dt_min = ca.SX(prim.dt_min(x, xi, t0, CASADI))
+            nxt = ca.SX(prim.setpoint(x, xi, t0 + dt, CASADI))
+            cost = ca.SX(graph.cost(x, nxt, CASADI))
+        except Exception as exc:  # a primitive's own math: report which one failed
+            raise SymbolicModelError(prim.name, f"{type(exc).__name__}: {exc}") from exc
+        if nxt.shape != (n, 1):
+            raise SymbolicModelError(prim.name, f"setpoint has shape {nxt.shape}, not ({n},)")
+        if margins.shape[1] != 1:
+            margins = ca.vec(margins)
+        built[prim.name] = ca.Function(
+            f"transfer_{prim.name}", [x, xi, t0, dt], [margins, dt_min, nxt, cost]
+        )
+    _TRANSFERS[graph] = built
+    return built
 
 
 def _slot_values(steps: Sequence[Step], slot: Slot) -> float:

@@ -1,0 +1,44 @@
+"""The NLP of the A1's land -> walk path (from lying) evaluates no NaN derivative.
+
+It used to: computing the parametric sensitivities differentiated Land's touchdown time
+sqrt(vz0² + 2 g drop) in x0 at zero sink speed (control/plans.py), and CasADi printed
+"NaN detected for output grad_gamma_p". The refiner no longer computes them.
+"""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+pytest.importorskip("mujoco")
+
+
+def _a1_graph():
+    path = Path(__file__).parents[1] / "integration" / "test_a1_graph.py"
+    spec = importlib.util.spec_from_file_location("_a1_graph_for_refine", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module.a1_graph()
+
+
+def test_land_walk_from_lying_refines_without_nan(capfd):
+    from mp_ompl.ompl import plan
+    from mp_ompl.refine import NlpRefiner, postprocess
+    from sim import initial_state
+
+    graph = _a1_graph()
+    s = initial_state("lying")
+    x0 = np.concatenate([s.q, s.v])
+    refiner = NlpRefiner()
+    refiner.prepare(graph, [("land", "walk")])
+    for seed in range(2):
+        result = plan(graph, x0, seed=seed, time_limit_s=2.0)
+        assert result.status == "exact"
+        out = postprocess(graph, x0, result.steps, refine=refiner, prune=True)
+        assert np.all(np.isfinite(out.states))
+    printed = capfd.readouterr()
+    assert "NaN" not in printed.out + printed.err
