@@ -34,7 +34,8 @@ def test_refinement_never_meets_a_nan(name, capfd):
         assert out.cost_after <= out.cost_before
         # Derivatives of cost and constraints, at the planner's path and the refined one.
         sym = SymbolicPath(problem.graph, out.primitives)
-        jac = ca.Function("jacobian_fg", [sym.w, sym.p], [ca.jacobian(ca.vertcat(sym.f, sym.g), sym.w)])
+        fg = ca.vertcat(sym.f, sym.g)
+        jac = ca.Function("jacobian_fg", [sym.w, sym.p], [ca.jacobian(fg, sym.w)])
         for path in (steps, out.steps):
             if len(path) != len(out.steps) or tuple(s.primitive for s in path) != out.primitives:
                 continue
