@@ -21,7 +21,7 @@ import numpy as np
 
 from mp_ompl.arguments import EMPTY, ArgumentBox
 from mp_ompl.convergence import ExponentialConvergence
-from mp_ompl.errors import InvalidParameterError, InvalidStateError, NoControlLawError
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnavailableError
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 from mp_ompl.sets.base import StateSet
 from mp_ompl.validation import check_finite_scalar, check_state
@@ -50,7 +50,7 @@ class MotionPrimitive(ABC):
         control_law: optional k(x, ξ, t).
 
     Raises:
-        InvalidParameterError: a malformed parameter (named in the message).
+        OutOfRangeError: a malformed parameter (named in the message).
     """
 
     def __init__(
@@ -69,11 +69,11 @@ class MotionPrimitive(ABC):
         control_law: ControlLaw | None = None,
     ) -> None:
         if not isinstance(name, str) or not name:
-            raise InvalidParameterError("primitive name", name, "non-empty strings")
+            raise OutOfRangeError("primitive name", name, "non-empty strings")
         if not isinstance(state_dim, int) or state_dim < 1:
-            raise InvalidParameterError(f"{name}: state_dim", state_dim, "integers >= 1")
+            raise OutOfRangeError(f"{name}: state_dim", state_dim, "integers >= 1")
         if not isinstance(args, ArgumentBox):
-            raise InvalidParameterError(f"{name}: args", type(args).__name__, "ArgumentBox")
+            raise OutOfRangeError(f"{name}: args", type(args).__name__, "ArgumentBox")
         t_lo = check_finite_scalar(f"{name}: t0_range_s[0]", t0_range_s[0], 0.0, math.inf)
         t_hi = check_finite_scalar(f"{name}: t0_range_s[1]", t0_range_s[1], t_lo, math.inf)
         self.name = name
@@ -92,7 +92,7 @@ class MotionPrimitive(ABC):
         else:
             w = np.asarray(deviation_weights, dtype=float)
             if w.shape != (state_dim,) or not np.all(np.isfinite(w)) or np.any(w < 0):
-                raise InvalidParameterError(
+                raise OutOfRangeError(
                     f"{name}: deviation_weights", deviation_weights, f"({state_dim},) >= 0"
                 )
             self.deviation_weights = w
@@ -118,10 +118,10 @@ class MotionPrimitive(ABC):
         """u = k(x, ξ, t).
 
         Raises:
-            NoControlLawError: the primitive was built without a control law.
+            UnavailableError: the primitive was built without a control law.
         """
         if self._control_law is None:
-            raise NoControlLawError(self.name)
+            raise UnavailableError("control law", f"primitive {self.name!r} was built without one")
         return self._control_law(x, xi, t)
 
     # -- Proposition 1 ----------------------------------------------------------------------
@@ -189,9 +189,9 @@ class MotionPrimitive(ABC):
         """F(x0, ξ, t0, Δt) (n,) of Definition 2, with its inputs checked.
 
         Raises:
-            InvalidStateError: x0 malformed or not finite.
-            ArgumentOutOfRangeError / ArgumentCountError: ξ not in Ξ.
-            InvalidParameterError: t0 or Δt negative or not finite.
+            MalformedArrayError: x0 malformed or not finite, or the setpoint not finite.
+            ArgumentOutOfRangeError: ξ not in Ξ (wrong count: the box's own error).
+            OutOfRangeError: t0 or Δt negative or not finite.
         """
         x = check_state(x0, self.state_dim, f"{self.name}: x0")
         arg = self.args.check(xi, self.name)
@@ -201,7 +201,7 @@ class MotionPrimitive(ABC):
         if out is None:
             return x
         if not np.all(np.isfinite(out)):
-            raise InvalidStateError(f"{self.name}: setpoint", f"not finite: {out}")
+            raise MalformedArrayError(f"{self.name}: setpoint", out.tolist(), "finite values")
         return out
 
     def __repr__(self) -> str:

@@ -6,7 +6,7 @@ import argparse
 import json
 import math
 
-from mp_ompl.errors import InvalidParameterError, MpOmplError
+from mp_ompl.errors import MpOmplError, OutOfRangeError
 
 ERRORS = (MpOmplError,)
 
@@ -21,7 +21,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Plan a chain of motion primitives from the problem's start to its goal "
         "primitive. Exit code 0 for an exact path, 1 for any other status, 2 for bad input.",
     )
-    parser.add_argument("--problem", required=True, help="problem name: chain, unreachable")
+    parser.add_argument(
+        "--problem",
+        required=True,
+        help="problem name: chain, unreachable, deep-4, deep-8, deep-16, deep-32",
+    )
     parser.add_argument(
         "--planner", default="mpg", help="mpg (ours, Algorithm 1), rrt, kpiece or est"
     )
@@ -70,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
 
         raise UnknownNameError("planner", args.planner, PLANNERS)
     if not (math.isfinite(args.time_limit) and 0.0 < args.time_limit <= 3600.0):
-        raise InvalidParameterError("--time-limit", args.time_limit, "(0, 3600] s")
+        raise OutOfRangeError("--time-limit", args.time_limit, "(0, 3600] s")
     p = DEFAULT_P if args.p is None else args.p
     from mp_ompl.refine.cli import check_refine_args, postprocess_result
 

@@ -9,7 +9,7 @@ import numpy as np
 from ompl import base as ob
 from ompl import control as oc
 
-from mp_ompl.errors import InvalidParameterError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.graph import MotionPrimitiveGraph
 from mp_ompl.ompl._runtime import seed_ompl
 from mp_ompl.ompl.controls import PrimitiveControlSpace
@@ -182,13 +182,13 @@ def plan(
     Raises:
         InvalidStateError: x0 malformed or not finite.
         UnknownNameError: unknown planner.
-        InvalidParameterError: time limit or p out of range.
+        OutOfRangeError: time limit or p out of range.
     """
     if planner not in PLANNERS:
         raise UnknownNameError("planner", planner, PLANNERS)
     limit = check_finite_scalar("time_limit_s", time_limit_s, 1e-6, 3600.0)
     if not (0.0 <= p <= 1.0):
-        raise InvalidParameterError("p", p, "[0, 1]")
+        raise OutOfRangeError("p", p, "[0, 1]")
     setup = PlanningSetup(graph)
     x = setup.set_start(x0)
     if planner != "mpg":

@@ -7,7 +7,7 @@ from collections import OrderedDict
 from collections.abc import Callable
 from typing import Generic, TypeVar
 
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.graph import MotionPrimitiveGraph
 
 T = TypeVar("T")
@@ -18,12 +18,12 @@ class SequenceCache(Generic[T]):
     ``size`` results per graph; a graph's entries go when the graph is garbage collected.
 
     Raises:
-        InvalidParameterError: size < 1.
+        OutOfRangeError: size < 1.
     """
 
     def __init__(self, build: Callable[[MotionPrimitiveGraph, tuple[str, ...]], T], size: int):
         if not (isinstance(size, int) and size >= 1):
-            raise InvalidParameterError("cache size", size, "integers >= 1")
+            raise OutOfRangeError("cache size", size, "integers >= 1")
         self._build = build
         self.size = size
         self._store: weakref.WeakKeyDictionary[MotionPrimitiveGraph, OrderedDict] = (

@@ -12,7 +12,7 @@ import argparse
 import math
 from typing import Any
 
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.problems.base import Problem
 
 
@@ -21,13 +21,13 @@ def check_refine_args(args: argparse.Namespace) -> None:
 
     Raises:
         UnknownNameError: unknown --refine.
-        InvalidParameterError: --parallel < 1.
+        OutOfRangeError: --parallel < 1.
     """
     from mp_ompl.refine.postprocess import get_refiner
 
     get_refiner(args.refine)
     if args.parallel < 1:
-        raise InvalidParameterError("--parallel", args.parallel, "integers >= 1")
+        raise OutOfRangeError("--parallel", args.parallel, "integers >= 1")
 
 
 def _keys(args: argparse.Namespace, before: float, after: float, n0: int, n1: int, t: float):

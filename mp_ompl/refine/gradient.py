@@ -23,7 +23,7 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.graph import MotionPrimitiveGraph
 from mp_ompl.path import Step
 from mp_ompl.refine.base import Refiner
@@ -52,7 +52,7 @@ class GradientRefiner(Refiner):
         margin_tol, dt_tol_s: inward tolerances as in :class:`NlpRefiner`.
 
     Raises:
-        InvalidParameterError: a parameter out of its range (named in the message).
+        OutOfRangeError: a parameter out of its range (named in the message).
     """
 
     name = "gradient"
@@ -71,15 +71,15 @@ class GradientRefiner(Refiner):
     ) -> None:
         for field, value in (("step", step), ("min_decrease", min_decrease)):
             if not (math.isfinite(value) and value > 0.0):
-                raise InvalidParameterError(field, value, "(0, inf)")
+                raise OutOfRangeError(field, value, "(0, inf)")
         for field, value in (("margin_tol", margin_tol), ("dt_tol_s", dt_tol_s)):
             if not (math.isfinite(value) and value >= 0.0):
-                raise InvalidParameterError(field, value, "[0, inf)")
+                raise OutOfRangeError(field, value, "[0, inf)")
         for field, value in (("max_sweeps", max_sweeps), ("max_backtracks", max_backtracks)):
             if not (isinstance(value, int) and value >= 1):
-                raise InvalidParameterError(field, value, "integers >= 1")
+                raise OutOfRangeError(field, value, "integers >= 1")
         if not (0.0 < armijo < 1.0):
-            raise InvalidParameterError("armijo", armijo, "(0, 1)")
+            raise OutOfRangeError("armijo", armijo, "(0, 1)")
         self.step = float(step)
         self.max_sweeps = max_sweeps
         self.max_backtracks = max_backtracks

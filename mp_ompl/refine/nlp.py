@@ -31,7 +31,7 @@ from typing import Any, NamedTuple
 import casadi as ca
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.graph import MotionPrimitiveGraph
 from mp_ompl.path import Step
 from mp_ompl.refine.base import Refiner
@@ -128,7 +128,7 @@ class NlpRefiner(Refiner):
 
     Raises:
         UnknownNameError: unknown solver.
-        InvalidParameterError: a negative tolerance or weight, or cache_size < 1.
+        OutOfRangeError: a negative tolerance or weight, or cache_size < 1.
     """
 
     name = "nlp"
@@ -151,7 +151,7 @@ class NlpRefiner(Refiner):
             ("time_weight_per_s", time_weight_per_s),
         ):
             if not (math.isfinite(value) and value >= 0.0):
-                raise InvalidParameterError(field, value, "[0, inf)")
+                raise OutOfRangeError(field, value, "[0, inf)")
         self.solver_name = solver
         self.margin_tol = float(margin_tol)
         self.dt_tol_s = float(dt_tol_s)

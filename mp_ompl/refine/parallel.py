@@ -22,7 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.path import Step
 from mp_ompl.problems.base import Problem
 from mp_ompl.validation import check_finite_scalar
@@ -175,7 +175,7 @@ def _context(start_method: str | None) -> multiprocessing.context.BaseContext:
         start_method = "forkserver" if sys.platform.startswith("linux") else "spawn"
     methods = multiprocessing.get_all_start_methods()
     if start_method not in methods:
-        raise InvalidParameterError("start_method", start_method, f"one of {methods}")
+        raise OutOfRangeError("start_method", start_method, f"one of {methods}")
     ctx = multiprocessing.get_context(start_method)
     if start_method == "forkserver":
         # imported once in the server, inherited by every forked worker
@@ -201,13 +201,13 @@ def run_tasks(
             spawn; never fork, which would copy OMPL's state).
 
     Raises:
-        InvalidParameterError: max_workers < 1, timeout_s not positive, or an unknown
+        OutOfRangeError: max_workers < 1, timeout_s not positive, or an unknown
             start method.
     """
     timeout = check_finite_scalar("timeout_s", timeout_s, 1e-3, math.inf)
     workers = max(len(tasks), 1) if max_workers is None else max_workers
     if not (isinstance(workers, int) and workers >= 1):
-        raise InvalidParameterError("max_workers", max_workers, "integers >= 1")
+        raise OutOfRangeError("max_workers", max_workers, "integers >= 1")
     ctx = _context(start_method)
     outcomes: list[WorkerOutcome | None] = [None] * len(tasks)
     pending = list(enumerate(tasks))
@@ -290,7 +290,7 @@ def plan_parallel(
         start_method: see :func:`run_tasks`.
 
     Raises:
-        InvalidParameterError: k < 1, p outside [0, 1] or a bad limit.
+        OutOfRangeError: k < 1, p outside [0, 1] or a bad limit.
         UnknownNameError: unknown problem, planner or refine (checked here, before any
             process starts).
     """
@@ -299,10 +299,10 @@ def plan_parallel(
     from mp_ompl.refine.postprocess import get_refiner
 
     if not (isinstance(k, int) and k >= 1):
-        raise InvalidParameterError("k", k, "integers >= 1")
+        raise OutOfRangeError("k", k, "integers >= 1")
     limit = check_finite_scalar("time_limit_s", time_limit_s, 1e-6, 3600.0)
     if p is not None and not (0.0 <= p <= 1.0):
-        raise InvalidParameterError("p", p, "[0, 1]")
+        raise OutOfRangeError("p", p, "[0, 1]")
     if isinstance(problem, str) and problem not in PROBLEMS:
         raise UnknownNameError("problem", problem, PROBLEMS)
     if planner not in PLANNERS:

@@ -8,7 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.graph import MotionPrimitiveGraph
 from mp_ompl.path import Step
 from mp_ompl.refine.base import Refiner
@@ -115,14 +115,14 @@ def postprocess(
         InvalidStateError: x0 malformed or not finite.
         InfeasiblePathError: ``steps`` is not a feasible path to the goal.
         UnknownNameError: unknown ``refine``.
-        InvalidParameterError: max_rounds < 1 or tol < 0.
+        OutOfRangeError: max_rounds < 1 or tol < 0.
     """
     t_start = time.perf_counter()
     refiner = get_refiner(refine)
     if not (isinstance(max_rounds, int) and max_rounds >= 1):
-        raise InvalidParameterError("max_rounds", max_rounds, "integers >= 1")
+        raise OutOfRangeError("max_rounds", max_rounds, "integers >= 1")
     if not (tol >= 0.0):
-        raise InvalidParameterError("tol", tol, "[0, inf)")
+        raise OutOfRangeError("tol", tol, "[0, inf)")
     x = check_state(x0, graph.state_dim, "x0")
     path = require_feasible(graph, x, tuple(steps))
     first = path

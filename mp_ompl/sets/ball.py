@@ -6,7 +6,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.ops import NUMPY, Ops, Vector
 from mp_ompl.sets.base import StateSet
 
@@ -26,7 +26,7 @@ class Ball(StateSet):
         dims: state coordinates the ball constrains (all when None).
 
     Raises:
-        InvalidParameterError: radius not positive and finite.
+        OutOfRangeError: radius not positive and finite.
     """
 
     n_margins = 1
@@ -35,7 +35,7 @@ class Ball(StateSet):
         self, center: Sequence[float] | CenterFn, radius: float, dims: Sequence[int] | None = None
     ) -> None:
         if not (np.isfinite(radius) and radius > 0.0):
-            raise InvalidParameterError("radius", radius, "(0, inf)")
+            raise OutOfRangeError("radius", radius, "(0, inf)")
         self.radius = float(radius)
         self.dims = None if dims is None else np.asarray(dims, dtype=int)
         # Contiguous coordinates index as a slice: a view, cheaper than fancy indexing.

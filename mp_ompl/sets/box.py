@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.ops import NUMPY, Ops, Vector
 from mp_ompl.sets.base import StateSet
 
@@ -22,7 +22,7 @@ class Box(StateSet):
         dims: the constrained state coordinates (all when None).
 
     Raises:
-        InvalidParameterError: NaN bounds, low > high, or lengths that disagree.
+        OutOfRangeError: NaN bounds, low > high, or lengths that disagree.
     """
 
     def __init__(
@@ -32,15 +32,15 @@ class Box(StateSet):
         high_arr = np.asarray(high, dtype=float)
         dims_arr = np.arange(low_arr.size) if dims is None else np.asarray(dims, dtype=int)
         if not (low_arr.shape == high_arr.shape == dims_arr.shape) or low_arr.ndim != 1:
-            raise InvalidParameterError(
+            raise OutOfRangeError(
                 "box shape", (low_arr.shape, high_arr.shape, dims_arr.shape), "equal 1-D shapes"
             )
         if np.isnan(low_arr).any() or np.isnan(high_arr).any():
-            raise InvalidParameterError("box bounds", (low, high), "numbers, not NaN")
+            raise OutOfRangeError("box bounds", (low, high), "numbers, not NaN")
         bad = np.flatnonzero(low_arr > high_arr)
         if bad.size:
             i = int(bad[0])
-            raise InvalidParameterError(
+            raise OutOfRangeError(
                 f"low[{i}]", float(low_arr[i]), f"(-inf, high[{i}]={high_arr[i]:g}]"
             )
         self.low, self.high, self.dims = low_arr, high_arr, dims_arr

@@ -16,7 +16,7 @@ BOX = ArgumentBox(("h", "vx"), (0.15, -0.5), (0.35, 0.5), ("m", "m/s"))
 
 
 def test_value_outside_box_names_field_value_and_range():
-    with pytest.raises(ArgumentOutOfRangeError, match=r"^walk: h=0.42 not in \[0.15, 0.35\] m$"):
+    with pytest.raises(ArgumentOutOfRangeError, match=r"^walk.h=0.42 not in \[0.15, 0.35\] m$"):
         BOX.check([0.42, 0.0], "walk")
 
 
@@ -67,7 +67,7 @@ def test_malformed_boxes(kwargs, message):
 
 
 def test_from_mapping_rejects_unknown_key():
-    with pytest.raises(UnknownNameError, match="unknown argument of walk 'vz'; choose one of"):
+    with pytest.raises(UnknownNameError, match="argument of walk='vz' not in"):
         BOX.from_mapping({"vz": 0.1}, "walk")
 
 

@@ -50,13 +50,16 @@ def test_readable_summary(capsys):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--problem", "maze"], "unknown problem 'maze'; choose one of: chain, unreachable"),
+        (
+            ["--problem", "maze"],
+            "problem='maze' not in {chain, unreachable, deep-4, deep-8, deep-16, deep-32}",
+        ),
         (
             ["--problem", "chain", "--planner", "prm"],
-            "unknown planner 'prm'; choose one of: mpg, rrt, kpiece, est",
+            "planner='prm' not in {mpg, rrt, kpiece, est}",
         ),
-        (["--problem", "chain", "--time-limit", "-1"], "--time-limit=-1.0 not in (0, 3600] s"),
-        (["--problem", "chain", "--p", "2"], "p=2.0 not in [0, 1]"),
+        (["--problem", "chain", "--time-limit", "-1"], "--time-limit=-1 not in (0, 3600] s"),
+        (["--problem", "chain", "--p", "2"], "p=2 not in [0, 1]"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args, message):
@@ -65,6 +68,14 @@ def test_bad_input_is_one_line_and_exit_2(args, message):
     lines = proc.stderr.strip().splitlines()
     assert lines == [f"mp-ompl plan: error: {message}"]
     assert "Traceback" not in proc.stderr
+
+
+def test_plan_deep_8_from_the_shell():
+    proc = run_cli("plan", "--problem", "deep-8", "--seed", "3", "--json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["status"] == "exact" and out["primitives"][-1] == "finish"
+    assert len(out["primitives"]) >= 9
 
 
 def test_subprocess_run_prints_no_nanobind_leak_lines():

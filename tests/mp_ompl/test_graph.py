@@ -37,19 +37,19 @@ def test_dimension_mismatch():
 
 
 def test_unknown_goal_primitive():
-    with pytest.raises(
-        UnknownNameError, match=r"^unknown primitive 'walk'; choose one of: settle, rise, move$"
-    ):
+    with pytest.raises(UnknownNameError, match=r"^primitive='walk' not in {settle, rise, move}$"):
         MotionPrimitiveGraph([Settle(), Rise(), Move()], COST, GoalSpec("walk"), BOUNDS)
 
 
 def test_goal_argument_outside_box():
-    with pytest.raises(ArgumentOutOfRangeError, match=r"^dock: y=3 not in \[1.5, 2.5\] m$"):
+    with pytest.raises(ArgumentOutOfRangeError, match=r"^dock.y=3 not in \[1.5, 2.5\] m$"):
         MotionPrimitiveGraph([Dock()], COST, GoalSpec("dock", (3.0,)), BOUNDS)
 
 
 def test_unknown_problem():
-    with pytest.raises(UnknownNameError, match=r"^unknown problem 'maze'; choose one of: chain"):
+    with pytest.raises(
+        UnknownNameError, match=r"^problem='maze' not in {chain, unreachable, deep-4"
+    ):
         load_problem("maze")
 
 

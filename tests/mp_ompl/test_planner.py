@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mp_ompl import reaches_goal, rollout
-from mp_ompl.errors import InvalidParameterError, InvalidStateError, UnknownNameError
+from mp_ompl.errors import InvalidStateError, OutOfRangeError, UnknownNameError
 from mp_ompl.ompl import FeasiblePathSearch, PlannerSetupError, PlanningSetup, plan
 from mp_ompl.problems import load_problem
 
@@ -111,11 +111,11 @@ def test_bad_start_states(x0, message):
 
 
 def test_bad_planner_and_parameters():
-    with pytest.raises(UnknownNameError, match=r"^unknown planner 'prm'; choose one of: mpg, rrt"):
+    with pytest.raises(UnknownNameError, match=r"^planner='prm' not in \{mpg, rrt, kpiece, est\}$"):
         plan(CHAIN.graph, CHAIN.start, planner="prm")
-    with pytest.raises(InvalidParameterError, match=r"^p=1.5 not in \[0, 1\]$"):
+    with pytest.raises(OutOfRangeError, match=r"^p=1.5 not in \[0, 1\]$"):
         plan(CHAIN.graph, CHAIN.start, p=1.5)
-    with pytest.raises(InvalidParameterError, match=r"^time_limit_s=nan not in"):
+    with pytest.raises(OutOfRangeError, match=r"^time_limit_s=nan not in"):
         plan(CHAIN.graph, CHAIN.start, time_limit_s=float("nan"))
 
 
@@ -124,7 +124,7 @@ def test_planner_parameters_are_settable():
     planner = FeasiblePathSearch(setup.si, p=0.3, seed=5)
     planner.p = 0.7
     assert planner.p == 0.7
-    with pytest.raises(InvalidParameterError):
+    with pytest.raises(OutOfRangeError):
         planner.p = -0.1
 
 

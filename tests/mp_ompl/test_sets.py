@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from mp_ompl import CASADI
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.sets import Ball, Box, Everywhere, Intersection
 
 RNG = np.random.default_rng(3)
@@ -35,12 +35,12 @@ def test_box_margins_and_open_sides():
 
 
 def test_box_rejects_low_above_high():
-    with pytest.raises(InvalidParameterError, match=r"low\[1\]=3.0 not in \(-inf, high\[1\]=2\]"):
+    with pytest.raises(OutOfRangeError, match=r"low\[1\]=3 not in \(-inf, high\[1\]=2\]"):
         Box((0.0, 3.0), (1.0, 2.0))
 
 
 def test_ball_rejects_bad_radius():
-    with pytest.raises(InvalidParameterError, match=r"radius=0.0 not in"):
+    with pytest.raises(OutOfRangeError, match=r"radius=0 not in"):
         Ball((0.0,), 0.0)
 
 

@@ -45,7 +45,7 @@ def test_parallel_4_is_no_worse_than_the_same_four_seeds_one_after_another(capsy
 
 def test_bad_refinement_flags_are_one_line_errors():
     for args, message in (
-        (["--refine", "newton"], "unknown refinement 'newton'; choose one of: nlp, gradient, none"),
+        (["--refine", "newton"], "refinement='newton' not in {nlp, gradient, none}"),
         (["--parallel", "0"], "--parallel=0 not in integers >= 1"),
     ):
         proc = subprocess.run(

@@ -9,7 +9,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.path import reaches_goal
 from mp_ompl.refine import GradientRefiner, NlpRefiner, require_feasible
 
@@ -54,12 +54,12 @@ def test_descent_never_raises_the_cost_on_random_paths(chain, random_paths):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"step": 0.0}, "step=0.0 not in (0, inf)"),
+        ({"step": 0.0}, "step=0 not in (0, inf)"),
         ({"max_sweeps": 0}, "max_sweeps=0 not in integers >= 1"),
-        ({"armijo": 1.0}, "armijo=1.0 not in (0, 1)"),
+        ({"armijo": 1.0}, "armijo=1 not in (0, 1)"),
         ({"dt_tol_s": -1e-6}, "dt_tol_s=-1e-06 not in [0, inf)"),
     ],
 )
 def test_bad_parameters_name_the_field(kwargs, message):
-    with pytest.raises(InvalidParameterError, match=re.escape(message)):
+    with pytest.raises(OutOfRangeError, match=re.escape(message)):
         GradientRefiner(**kwargs)

@@ -11,7 +11,7 @@ import pytest
 
 from mp_ompl.arguments import EMPTY
 from mp_ompl.cost import WeightedDistanceCost
-from mp_ompl.errors import InvalidParameterError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.graph import GoalSpec, MotionPrimitiveGraph, StateBounds
 from mp_ompl.ops import CASADI, NUMPY
 from mp_ompl.path import Step, reaches_goal, rollout
@@ -163,9 +163,9 @@ def test_a_primitive_that_is_not_written_against_ops_is_reported():
 
 
 def test_bad_parameters_name_the_field():
-    with pytest.raises(UnknownNameError, match="unknown NLP solver 'snopt'; choose one of"):
+    with pytest.raises(UnknownNameError, match=r"NLP solver='snopt' not in \{ipopt, sqp\}"):
         NlpRefiner("snopt")
-    with pytest.raises(InvalidParameterError, match=r"margin_tol=-1\.0 not in"):
+    with pytest.raises(OutOfRangeError, match=r"margin_tol=-1 not in"):
         NlpRefiner(margin_tol=-1.0)
-    with pytest.raises(InvalidParameterError, match=r"time_weight_per_s=nan not in \[0, inf\)"):
+    with pytest.raises(OutOfRangeError, match=r"time_weight_per_s=nan not in \[0, inf\)"):
         NlpRefiner(time_weight_per_s=float("nan"))

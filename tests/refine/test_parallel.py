@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from mp_ompl.errors import InvalidParameterError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.path import reaches_goal
 from mp_ompl.problems import load_problem
 from mp_ompl.refine.parallel import Task, plan_parallel, run_task, run_tasks
@@ -48,7 +48,7 @@ def test_a_crashed_or_hung_worker_loses_nobody_elses_result():
     assert [o.status for o in outcomes] == ["exact", "crashed", "worker_timeout", "error", "exact"]
     assert outcomes[1].error == "worker exited with code 3"
     assert outcomes[2].error == "no result after 4 s"
-    assert "unknown problem 'maze'" in outcomes[3].error
+    assert "problem='maze' not in" in outcomes[3].error
     for o in (outcomes[0], outcomes[4]):
         assert o.cost_after <= o.cost_before and o.nodes_after >= 4
 
@@ -61,13 +61,13 @@ def test_no_exact_path_gives_no_best():
 
 
 def test_bad_arguments_are_refused_before_any_worker_starts():
-    with pytest.raises(InvalidParameterError, match="k=0 not in integers >= 1"):
+    with pytest.raises(OutOfRangeError, match="k=0 not in integers >= 1"):
         plan_parallel("chain", k=0)
-    with pytest.raises(UnknownNameError, match="unknown problem 'maze'"):
+    with pytest.raises(UnknownNameError, match="problem='maze' not in"):
         plan_parallel("maze", k=2)
-    with pytest.raises(UnknownNameError, match="unknown planner 'prm'"):
+    with pytest.raises(UnknownNameError, match="planner='prm' not in"):
         plan_parallel("chain", planner="prm")
-    with pytest.raises(UnknownNameError, match="unknown refinement 'newton'"):
+    with pytest.raises(UnknownNameError, match="refinement='newton' not in"):
         plan_parallel("chain", refine="newton")
-    with pytest.raises(InvalidParameterError, match=r"p=1\.5 not in \[0, 1\]"):
+    with pytest.raises(OutOfRangeError, match=r"p=1\.5 not in \[0, 1\]"):
         plan_parallel("chain", p=1.5)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mp_ompl.errors import InvalidParameterError, InvalidStateError, UnknownNameError
+from mp_ompl.errors import InvalidStateError, OutOfRangeError, UnknownNameError
 from mp_ompl.ompl import plan
 from mp_ompl.path import Step, path_cost, reaches_goal, rollout
 from mp_ompl.problems import load_problem
@@ -82,9 +82,9 @@ def test_an_infeasible_or_approximate_path_is_refused(chain, hand_path):
 
 
 def test_bad_arguments_name_the_field(chain, hand_path):
-    with pytest.raises(UnknownNameError, match="unknown refinement 'newton'; choose one of"):
+    with pytest.raises(UnknownNameError, match="refinement='newton' not in"):
         postprocess(chain.graph, chain.start, hand_path, refine="newton")
-    with pytest.raises(InvalidParameterError, match="max_rounds=0 not in"):
+    with pytest.raises(OutOfRangeError, match="max_rounds=0 not in"):
         postprocess(chain.graph, chain.start, hand_path, max_rounds=0)
     with pytest.raises(InvalidStateError, match=r"x0: x\[1\]=nan is not finite"):
         postprocess(chain.graph, [0.0, float("nan")], hand_path)
