@@ -103,7 +103,9 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=100)
     parser.add_argument("--time-limit", type=float, default=1.0)
-    parser.add_argument("--problems", nargs="+", default=list(PROBLEMS))
+    # The deep-N family has its own benchmark (bench_deep.py: fewer runs, longer limits).
+    shallow = [name for name in PROBLEMS if not name.startswith("deep-")]
+    parser.add_argument("--problems", nargs="+", default=shallow)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = parser.parse_args()
