@@ -150,6 +150,7 @@ def figure(rows: list[dict], path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     fig, (ax_t, ax_s) = plt.subplots(1, 2, figsize=(10, 4))
     for label in dict.fromkeys(r["planner"] for r in rows):
@@ -157,6 +158,13 @@ def figure(rows: list[dict], path: Path) -> None:
         n = [r["N"] for r in mine]
         ax_t.plot(n, [r["median_ms"] for r in mine], "o-", label=label)
         ax_s.plot(n, [100 * r["success"] for r in mine], "o-", label=label)
+    ours = [r for r in rows if r["planner"] == OURS and math.isfinite(r["median_ms"])]
+    if ours:  # guides through our first point: linear and quadratic growth in N
+        n0, t0 = ours[0]["N"], ours[0]["median_ms"]
+        n = np.array(sorted({r["N"] for r in rows}), dtype=float)
+        ax_t.plot(n, t0 * n / n0, "k:", lw=1, label="∝ N")
+        ax_t.plot(n, t0 * (n / n0) ** 2, "k--", lw=1, label="∝ N²")
+        ax_t.legend(fontsize=8)
     ax_t.set(xscale="log", yscale="log", xlabel="N (transfers needed)")
     ax_t.set(ylabel="median time to first exact solution (ms)")
     ax_s.set(xscale="log", xlabel="N (transfers needed)", ylabel="exact solutions (%)")
@@ -165,6 +173,7 @@ def figure(rows: list[dict], path: Path) -> None:
         ax.set_xticks(
             sorted({r["N"] for r in rows}), [str(v) for v in sorted({r["N"] for r in rows})]
         )
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.grid(True, which="both", alpha=0.3)
     ax_s.legend(fontsize=8)
     fig.suptitle("deep-N: ours (Algorithm 1) against OMPL's control planners")
