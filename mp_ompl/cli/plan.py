@@ -31,7 +31,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument(
-        "--time-limit", type=float, default=0.5, metavar="S", help="planning time (s)"
+        "--time-limit",
+        type=float,
+        default=None,
+        metavar="S",
+        help="planning time (s); default: the problem's (0.5 s for chain, up to 5 s for deep-32)",
     )
     parser.add_argument(
         "--p",
@@ -73,6 +77,8 @@ def run(args: argparse.Namespace) -> int:
         from mp_ompl.errors import UnknownNameError
 
         raise UnknownNameError("planner", args.planner, PLANNERS)
+    if args.time_limit is None:
+        args.time_limit = problem.time_limit_s
     if not (math.isfinite(args.time_limit) and 0.0 < args.time_limit <= 3600.0):
         raise OutOfRangeError("--time-limit", args.time_limit, "(0, 3600] s")
     p = DEFAULT_P if args.p is None else args.p

@@ -17,9 +17,12 @@ class Problem(NamedTuple):
         graph: the motion primitive graph, with its goal.
         start: x0 (n,).
         description: one line for ``--help`` and summaries.
+        time_limit_s: planning time (s) our planner is given by default (the CLI's
+            ``--time-limit`` when omitted); every seeded test run solves within it.
     """
 
     name: str
     graph: MotionPrimitiveGraph
     start: np.ndarray
     description: str
+    time_limit_s: float = 0.5

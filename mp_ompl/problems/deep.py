@@ -48,6 +48,8 @@ from mp_ompl.sets import Box, FunctionSet, Intersection
 
 #: Depths shipped as ``deep-N``.
 DEPTHS = (4, 8, 16, 32)
+#: Default planning time (s) per depth: ~10x our median (benchmarks/bench_deep.py).
+TIME_LIMIT_S = {4: 0.5, 8: 1.0, 16: 2.0, 32: 5.0}
 CROUCH_Z = 0.5
 #: Half-width (m) of the crouch band in z: the safe RoAs' narrow direction.
 CROUCH_HALF_M = 0.06
@@ -211,6 +213,7 @@ def deep(depth: int) -> Problem:
         np.array([0.0, 0.0, CROUCH_Z]),
         f"{depth // 2} narrow gates (shift|sway, hop each) then finish: >= {depth} transfers, "
         "dead-end arguments and leaps",
+        TIME_LIMIT_S.get(depth, 0.25 * depth),
     )
 
 

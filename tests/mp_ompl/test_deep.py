@@ -10,10 +10,9 @@ from mp_ompl.problems import PROBLEMS, load_problem
 from mp_ompl.problems.deep import DEPTHS, analytic_optimum, deep_graph, minimum_transfers
 from mp_ompl.problems.reference import grid_optimum
 
-#: Seeded runs per depth, and the time limit (s) each must be solved within: ~10x the
-#: median measured by benchmarks/bench_deep.py, so a loaded machine does not fail them.
+#: Seeded runs per depth; each must be solved within the problem's own time limit
+#: (``Problem.time_limit_s``: ~10x the median of benchmarks/bench_deep.py).
 RUNS = {4: 10, 8: 10, 16: 5}
-LIMIT_S = {4: 1.0, 8: 1.0, 16: 2.0, 32: 5.0}
 
 
 def test_the_family_is_registered():
@@ -28,7 +27,7 @@ def test_the_family_is_registered():
 def test_seeded_runs_all_solve_exactly_with_at_least_n_transfers(depth):
     problem = load_problem(f"deep-{depth}")
     for seed in range(RUNS[depth]):
-        result = plan(problem.graph, problem.start, seed=seed, time_limit_s=LIMIT_S[depth])
+        result = plan(problem.graph, problem.start, seed=seed, time_limit_s=problem.time_limit_s)
         assert result.status == "exact", (depth, seed)
         assert len(result.steps) >= minimum_transfers(depth) >= depth
         assert reaches_goal(problem.graph, problem.start, result.steps)
@@ -40,7 +39,7 @@ def test_seeded_runs_all_solve_exactly_with_at_least_n_transfers(depth):
 def test_deep_32_seeded_runs_solve_exactly():
     problem = load_problem("deep-32")
     for seed in range(5):
-        result = plan(problem.graph, problem.start, seed=seed, time_limit_s=LIMIT_S[32])
+        result = plan(problem.graph, problem.start, seed=seed, time_limit_s=problem.time_limit_s)
         assert result.status == "exact", seed
         assert len(result.steps) >= 33
 
