@@ -158,6 +158,7 @@ class MotionPrimitive(ABC):
             lambda i: self.setpoint(x0[i], xi[i], float(t[i])),
             rows,
             self.state_dim,
+            check=self._batch_ok is None,
         )
         self._batch_ok = ok
         return out

@@ -75,14 +75,18 @@ class Ball(StateSet):
             from mp_ompl.sets.batch import BATCH, call_batched
 
             k = x.shape[1] if self.dims is None else self.dims.size
-            c, _ = call_batched(
+            c, self._center_batch_ok = call_batched(
                 lambda: self._center_fn(xi.T, BATCH),
                 lambda i: self._center_fn(xi[i], NUMPY),
                 x.shape[0],
                 k,
+                check=self._center_batch_ok is None,
             )  # (B, k)
         d = (x if self.dims is None else x[:, self._index]) - c
         return ((self._r_sq - np.einsum("ij,ij->i", d, d)) * self._inv_2r)[:, None]
+
+    #: Whether the centre function ran vectorised last time (None: not tried yet).
+    _center_batch_ok: bool | None = None
 
     @property
     def depends_on_args(self) -> bool:

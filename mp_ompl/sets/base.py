@@ -48,6 +48,7 @@ class StateSet(ABC):
             lambda i: self.margins(x[i], xi[i]),
             rows,
             self.n_margins,
+            check=self._batch_ok is None,
         )
         self._batch_ok = ok
         return out

@@ -51,15 +51,44 @@ class BatchOps(NumpyOps):
 BATCH = BatchOps()
 
 
+#: Rows compared with the scalar code the first time a set or primitive runs batched.
+_CHECK_ROWS = 8
+
+
 def call_batched(
     vectorised: Callable[[], np.ndarray],
     scalar: Callable[[int], np.ndarray],
     rows: int,
     width: int,
+    check: bool = False,
 ) -> tuple[np.ndarray, bool]:
     """(rows, width) results of ``vectorised()`` ((width, rows) columns, or broadcastable
     to them), or of ``scalar(i)`` row by row when the vectorised call fails or has the
-    wrong shape; also whether the vectorised call worked."""
+    wrong shape; also whether the vectorised call worked.
+
+    With ``check`` (the first call for a given set or primitive), the first rows are also
+    computed by ``scalar`` and must agree (1e-9 relative): code that runs on columns
+    but means something else there (a norm over the whole array, say) is caught once
+    and looped over from then on.
+    """
+    out, ok = _vectorised(vectorised, rows, width)
+    if ok and check:
+        head = min(rows, _CHECK_ROWS)
+        want = np.array([np.asarray(scalar(i), dtype=float).reshape(width) for i in range(head)])
+        ok = want.shape == out[:head].shape and np.allclose(
+            out[:head], want, rtol=1e-9, atol=1e-12, equal_nan=True
+        )
+    if ok:
+        return out, True
+    result = np.empty((rows, width))
+    for i in range(rows):
+        result[i] = scalar(i)
+    return result, False
+
+
+def _vectorised(
+    vectorised: Callable[[], np.ndarray], rows: int, width: int
+) -> tuple[np.ndarray | None, bool]:
     try:
         out = np.asarray(vectorised(), dtype=float)
         if out.ndim == 1 and out.shape[0] == width:
@@ -70,7 +99,4 @@ def call_batched(
             return np.repeat(out.T, rows, axis=0), True
     except (TypeError, ValueError, IndexError, AttributeError):
         pass
-    result = np.empty((rows, width))
-    for i in range(rows):
-        result[i] = scalar(i)
-    return result, False
+    return None, False

@@ -86,3 +86,24 @@ def test_code_that_leaves_ops_falls_back_to_the_scalar_loop():
     np.testing.assert_array_equal(
         got, np.array([prim.setpoint(x[i], xi[i], t[i]) for i in range(B)])
     )
+
+
+class _WholeArrayNorm(MotionPrimitive):
+    """Runs on columns but means something else there (a norm over the whole array)."""
+
+    def __init__(self):
+        super().__init__(
+            "norm", 2, ArgumentBox(), safe_set=Everywhere(), safe_roa=Everywhere(),
+        )  # fmt: skip
+
+    def setpoint(self, x0, xi, t, ops=NUMPY):
+        return x0 / np.linalg.norm(x0)
+
+
+def test_code_that_vectorises_wrongly_is_caught_on_first_use():
+    prim = _WholeArrayNorm()
+    rng = np.random.default_rng(2)
+    x, xi, t = rng.random((B, 2)) + 0.1, np.empty((B, 0)), rng.random(B)
+    got = prim.setpoint_batch(x, xi, t)
+    assert prim._batch_ok is False
+    np.testing.assert_allclose(got, x / np.linalg.norm(x, axis=1, keepdims=True), rtol=1e-15)
