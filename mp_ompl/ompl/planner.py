@@ -9,6 +9,7 @@ from ompl import control as oc
 from mp_ompl.errors import MpOmplError, OutOfRangeError
 from mp_ompl.ompl.controls import PrimitiveControlSpace
 from mp_ompl.ompl.space import PrimitiveGraphStateSpace
+from mp_ompl.sets.base import StateSet
 
 #: Random numbers are drawn from the generator in blocks of this size (fewer NumPy calls).
 _RANDOM_BLOCK = 4096
@@ -16,7 +17,7 @@ _RANDOM_BLOCK = 4096
 _PTC_PERIOD = 8
 #: Batch expansion starts once the tree has this many nodes (smaller trees change too fast
 #: for a batch drawn against them), with batches sized so that they add, at the rate of
-#: nodes per draw so far, at most 1/8 of the tree, within [_BATCH_MIN, _BATCH_MAX] draws
+#: nodes per draw so far, at most 1/16 of the tree, within [_BATCH_MIN, _BATCH_MAX] draws
 #: (measured, benchmarks/bench_deep.py).
 _BATCH_FROM_NODES = 128
 _BATCH_MIN = 32
@@ -48,8 +49,14 @@ class FeasiblePathSearch(ob.Planner):
     Δt uniform) are evaluated together per primitive through the sets' and primitives'
     batched paths (``margin_batch``, ``dt_min_batch``, ``setpoint_batch``), then added in
     draw order, stopping at the first that admits the goal. The tree they are drawn
-    against is up to B draws old; B is sized so that a batch adds at most 1/8 of the tree
-    at the rate seen so far. ``batch=1`` is the purely sequential loop.
+    against is up to B draws old; B is sized so that a batch adds at most 1/16 of the
+    tree at the rate seen so far. ``batch=1`` is the purely sequential loop.
+
+    Dead draws skipped (p = 0): a draw whose primitive's ξ-free part of S excludes the
+    drawn node does nothing, and on deep trees that is 97-98 % of them (dead leaves).
+    Drawing the (node, primitive) pairs that can act uniformly, and the number of draws
+    that could not (negative binomial), leaves the law of the tree's growth unchanged;
+    ``iterations`` counts both.
 
     It needs the space built by :class:`mp_ompl.ompl.PlanningSetup`. The inner loop works on
     NumPy arrays and calls no OMPL machinery; OMPL objects are touched only to read the
@@ -120,17 +127,30 @@ class FeasiblePathSearch(ob.Planner):
         self._pos = 0
         return self._block
 
-    def _expand_batch(self, size, tree, cheapest, p_cheap, add, prims, bounds) -> None:
+    def _expand_batch(self, size, tree, cheapest, p_cheap, add, prims, bounds, live) -> int:
         """Draw ``size`` candidates, evaluate them per primitive in NumPy, then offer the
         ones whose transfer applies (and stays in bounds) to ``add`` in draw order,
-        stopping at the first that admits the goal."""
+        stopping at the first that admits the goal. Returns the draws of Algorithm 1
+        this stands for: ``size``, plus, with ``live`` pairs, the skipped dead draws."""
         n_prims = len(prims)
         draws = self._rng.random((size, 5 + self._max_args))
-        nodes = (draws[:, 1] * tree.size).astype(np.intp)
-        if p_cheap > 0.0:
-            nodes[draws[:, 0] < p_cheap] = cheapest
-        kinds = (draws[:, 2] * n_prims).astype(np.intp)
-        accepted = []
+        skipped = 0
+        if live is not None:
+            # Only (node, primitive) pairs whose ξ-free part of S admits the node can do
+            # anything; a uniform draw over the tree lands on one with probability q. The
+            # draws that miss are no-ops: draw the live pairs uniformly and the number of
+            # misses (negative binomial) instead, which leaves the law of the search as is.
+            j = (draws[:, 1] * live.count).astype(np.intp)
+            nodes, kinds = live.nodes[j], live.kinds[j]
+            q = live.count / (live.synced * n_prims)
+            if q < 1.0:
+                skipped = int(self._rng.negative_binomial(size, q))
+        else:
+            nodes = (draws[:, 1] * tree.size).astype(np.intp)
+            if p_cheap > 0.0:
+                nodes[draws[:, 0] < p_cheap] = cheapest
+            kinds = (draws[:, 2] * n_prims).astype(np.intp)
+        accepted = []  # per primitive: (draw index, node, ξ (m, A), t0, Δt, x_next (m, n))
         for k in range(n_prims):
             idx = np.flatnonzero(kinds == k)
             if idx.size == 0:
@@ -138,7 +158,7 @@ class FeasiblePathSearch(ob.Planner):
             prim = prims[k]
             ns = nodes[idx]
             free, dep = self._split[k]
-            if free is not None:
+            if free is not None and live is None:
                 v = tree.verdicts[ns, k]
                 unknown = v < 0
                 if unknown.any():
@@ -166,14 +186,35 @@ class FeasiblePathSearch(ob.Planner):
             xn = prim.setpoint_batch(x, xi, t0 + dt)
             # Out of bounds (NaN included): no progress.
             ok = np.all((xn >= bounds[0]) & (xn <= bounds[1]), axis=1)
-            for j in np.flatnonzero(ok):
+            if ok.any():
+                pad = np.zeros((int(ok.sum()), self._max_args))
+                pad[:, :a] = xi[ok]
                 accepted.append(
-                    (int(idx[j]), int(ns[j]), k, xi[j], float(t0[j]), float(dt[j]), xn[j])
+                    (idx[ok], ns[ok], np.full(pad.shape[0], k), pad, t0[ok], dt[ok], xn[ok])
                 )
-        accepted.sort(key=lambda c: c[0])
-        for _, ns, k, xi, t0, dt, xn in accepted:
-            if add(ns, k, xi, t0, dt, np.array(xn)):
-                return
+        if not accepted:
+            return size + skipped
+        idx, ns, ks, xis, t0s, dts, xns = (np.concatenate(c) for c in zip(*accepted, strict=True))
+        order = np.argsort(idx, kind="stable")
+        # Equal successors within the batch: only the earliest draw can add a node.
+        _, first = np.unique(xns[order], axis=0, return_index=True)
+        order = order[np.sort(first)]
+        # The goal test, vectorised: only candidates inside S_d(ξ_d) get the exact one.
+        goal = self._goal_prim.safe_roa.margin_batch(xns[order], self._goal_args[order.size]) >= 0
+        arg_dim = self._arg_dim
+        for j, maybe_goal in zip(order.tolist(), goal.tolist(), strict=True):
+            k = int(ks[j])
+            if add(
+                int(ns[j]),
+                k,
+                xis[j, : arg_dim[k]].copy(),
+                float(t0s[j]),
+                float(dts[j]),
+                xns[j].copy(),
+                maybe_goal,
+            ):
+                break
+        return size + skipped
 
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         # pdef.getStartState() hands Python ownership of OMPL's start state (the wrapper
@@ -205,6 +246,9 @@ class FeasiblePathSearch(ob.Planner):
         self._max_args = max(p.args.dim for p in prims)
         self._arg_lo = [p.args.low_array for p in prims]
         self._arg_span = [p.args.high_array - p.args.low_array for p in prims]
+        self._arg_dim = [p.args.dim for p in prims]
+        self._goal_prim = graph.goal_primitive
+        self._goal_args = _Repeated(graph.goal_args)
         free_set = [f for f, _ in split]
         dep_set = [d for _, d in split]
         arg_dim = [p.args.dim for p in prims]
@@ -232,9 +276,18 @@ class FeasiblePathSearch(ob.Planner):
             self.tree_size = 1
             return ob.PlannerStatus(ob.PlannerStatus.INFEASIBLE)
 
-        def add(ns: int, k: int, xi: np.ndarray, t0: float, dt: float, xn: np.ndarray) -> bool:
+        def add(
+            ns: int,
+            k: int,
+            xi: np.ndarray,
+            t0: float,
+            dt: float,
+            xn: np.ndarray,
+            maybe_goal: bool = True,
+        ) -> bool:
             """Add xn (reached from node ns by step k) unless already in the tree; True
-            when it admits the goal transfer (``found`` is then set)."""
+            when it admits the goal transfer (``found`` is then set). ``maybe_goal``
+            False: a batched test already found xn outside the goal's safe RoA."""
             nonlocal cheapest, cheapest_cost, found, final
             key = xn.tobytes()
             if key in seen:
@@ -250,6 +303,8 @@ class FeasiblePathSearch(ob.Planner):
                 if total < cheapest_cost:
                     cheapest_cost = total
                     cheapest = node
+            if not maybe_goal:
+                return False
             found = goal_transfer(xn)
             if found is not None:
                 final = node
@@ -261,6 +316,10 @@ class FeasiblePathSearch(ob.Planner):
         pos = self._pos
         it = 0
         batch_fixed = self._batch
+        # With p = 0 every draw is uniform over the tree, so dead draws can be skipped
+        # exactly (see _expand_batch); with p > 0 the cheapest node is drawn as it is.
+        live = _LivePairs(self._split) if p_cheap == 0.0 else None
+        evaluated = 0  # draws evaluated (live ones only, when skipping)
         while found is None:
             n_nodes = tree.size
             if batch_fixed != 1 and (batch_fixed is not None or n_nodes >= _BATCH_FROM_NODES):
@@ -270,11 +329,17 @@ class FeasiblePathSearch(ob.Planner):
                 # tree is up to B draws stale, and B <= 1/4 of its size keeps that small.
                 if ptc():
                     break
-                # Expected new nodes per batch <= 1/8 of the tree, from the rate so far.
-                rate = max(n_nodes / max(it, 1), 1e-6)
-                size = batch_fixed or int(min(_BATCH_MAX, max(_BATCH_MIN, n_nodes / (8 * rate))))
-                it += size
-                self._expand_batch(size, tree, cheapest, p_cheap, add, prims, bounds_lo_hi)
+                # Expected new nodes per batch <= 1/16 of the tree, from the rate so far.
+                if live is not None:
+                    live.sync(tree)
+                    if live.count == 0:  # no draw can ever act again: the search is over
+                        break
+                rate = max(n_nodes / max(evaluated or it, 1), 1e-6)
+                size = batch_fixed or int(min(_BATCH_MAX, max(_BATCH_MIN, n_nodes / (16 * rate))))
+                evaluated += size
+                it += self._expand_batch(
+                    size, tree, cheapest, p_cheap, add, prims, bounds_lo_hi, live
+                )
                 continue
             if it % _PTC_PERIOD == 0 and ptc():
                 break
@@ -316,8 +381,10 @@ class FeasiblePathSearch(ob.Planner):
 
         approximate = found is None
         if approximate:
-            dist = [graph.goal_distance(x) for x in xs]
-            final = min(range(len(xs)), key=lambda i: (dist[i], come[i]))
+            # graph.goal_distance of every node, vectorised; ties broken by cost to come.
+            margin = graph.goal_primitive.safe_roa.margin_batch(xs, self._goal_args[len(xs)])
+            dist = np.maximum(0.0, -margin)
+            final = int(np.lexsort((np.asarray(come), dist))[0])
             if final == 0:  # nothing got closer than the start: no path to offer
                 return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
         chain = []
@@ -373,6 +440,60 @@ class _Tree:
         self.x[self.size] = xn
         self.size += 1
         return self.size - 1
+
+
+class _Repeated:
+    """``r[m]``: ξ_d repeated as (m, a) rows, kept between calls (the goal test's ξ)."""
+
+    def __init__(self, xi: np.ndarray) -> None:
+        self._xi = np.asarray(xi, dtype=float)
+        self._rows = np.tile(self._xi, (64, 1))
+
+    def __getitem__(self, m: int) -> np.ndarray:
+        if m > self._rows.shape[0]:
+            self._rows = np.tile(self._xi, (2 * m, 1))
+        return self._rows[:m]
+
+
+class _LivePairs:
+    """The (node, primitive) pairs of the tree whose ξ-free part of S admits the node
+    (all pairs of a primitive without a ξ-free part): the only draws that can act."""
+
+    def __init__(self, split: list[tuple[StateSet | None, StateSet | None]]) -> None:
+        self._split = split
+        self.nodes = np.empty(256, dtype=np.intp)
+        self.kinds = np.empty(256, dtype=np.intp)
+        self.count = 0
+        self.synced = 0  # nodes 0..synced-1 are accounted for
+
+    def sync(self, tree: _Tree) -> None:
+        """Account for the nodes added since the last call (verdicts memoised in tree)."""
+        new = np.arange(self.synced, tree.size)
+        if new.size == 0:
+            return
+        x = tree.x[new]
+        for k, (free, _) in enumerate(self._split):
+            if free is None:
+                ok = np.ones(new.size, dtype=bool)
+            else:
+                v = tree.verdicts[new, k]
+                unknown = v < 0
+                if unknown.any():
+                    rows = new[unknown]
+                    tree.verdicts[rows, k] = free.margin_batch(x[unknown], _no_args(rows.size)) >= 0
+                ok = tree.verdicts[new, k] == 1
+            self._append(new[ok], k)
+        self.synced = tree.size
+
+    def _append(self, nodes: np.ndarray, k: int) -> None:
+        end = self.count + nodes.size
+        if end > self.nodes.size:
+            cap = max(2 * self.nodes.size, end)
+            self.nodes = np.resize(self.nodes, cap)
+            self.kinds = np.resize(self.kinds, cap)
+        self.nodes[self.count : end] = nodes
+        self.kinds[self.count : end] = k
+        self.count = end
 
 
 _EMPTY_ARGS = np.empty((_BATCH_MAX, 0))
