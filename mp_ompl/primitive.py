@@ -21,7 +21,7 @@ import numpy as np
 
 from mp_ompl.arguments import EMPTY, ArgumentBox
 from mp_ompl.convergence import ExponentialConvergence
-from mp_ompl.errors import InvalidParameterError, MalformedArrayError, UnavailableError
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnavailableError
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 from mp_ompl.sets.base import StateSet
 from mp_ompl.validation import check_finite_scalar, check_state
@@ -46,7 +46,7 @@ class MotionPrimitive(ABC):
             primitive does not regulate).
 
     Raises:
-        InvalidParameterError: a malformed parameter (named in the message).
+        OutOfRangeError: a malformed parameter (named in the message).
     """
 
     def __init__(
@@ -64,11 +64,11 @@ class MotionPrimitive(ABC):
         deviation_weights: Sequence[float] | None = None,
     ) -> None:
         if not isinstance(name, str) or not name:
-            raise InvalidParameterError("primitive name", name, "non-empty strings")
+            raise OutOfRangeError("primitive name", name, "non-empty strings")
         if not isinstance(state_dim, int) or state_dim < 1:
-            raise InvalidParameterError(f"{name}: state_dim", state_dim, "integers >= 1")
+            raise OutOfRangeError(f"{name}: state_dim", state_dim, "integers >= 1")
         if not isinstance(args, ArgumentBox):
-            raise InvalidParameterError(f"{name}: args", type(args).__name__, "ArgumentBox")
+            raise OutOfRangeError(f"{name}: args", type(args).__name__, "ArgumentBox")
         t_lo = check_finite_scalar(f"{name}: t0_range_s[0]", t0_range_s[0], 0.0, math.inf)
         t_hi = check_finite_scalar(f"{name}: t0_range_s[1]", t0_range_s[1], t_lo, math.inf)
         self.name = name
@@ -87,7 +87,7 @@ class MotionPrimitive(ABC):
         else:
             w = np.asarray(deviation_weights, dtype=float)
             if w.shape != (state_dim,) or not np.all(np.isfinite(w)) or np.any(w < 0):
-                raise InvalidParameterError(
+                raise OutOfRangeError(
                     f"{name}: deviation_weights", deviation_weights, f"({state_dim},) >= 0"
                 )
             self.deviation_weights = w
@@ -127,6 +127,43 @@ class MotionPrimitive(ABC):
         """Δt_min(x0, ξ, t0) (s) of Proposition 1 (smooth bound, see ExponentialConvergence)."""
         return self.convergence.dt_min_from_sq(self.deviation_sq(x0, xi, t0, ops), ops)
 
+    # -- Batched evaluation (the planner's inner loop) ------------------------------------
+
+    def setpoint_batch(self, x0: np.ndarray, xi: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """x*(x0_i, ξ_i, t_i) (B, n) for B candidates: x0 (B, n), ξ (B, a), t (B,) (s).
+
+        Row i equals ``setpoint(x0[i], xi[i], t[i])`` (to rounding): the ``ops`` code runs
+        once on columns (:mod:`mp_ompl.sets.batch`), or row by row if it leaves ``ops``.
+        """
+        from mp_ompl.sets.batch import BATCH, call_batched
+
+        rows = x0.shape[0]
+        if self._batch_ok is False:
+            out = np.empty((rows, self.state_dim))
+            for i in range(rows):
+                out[i] = self.setpoint(x0[i], xi[i], float(t[i]))
+            return out
+        out, ok = call_batched(
+            lambda: self.setpoint(x0.T, xi.T, t, BATCH),
+            lambda i: self.setpoint(x0[i], xi[i], float(t[i])),
+            rows,
+            self.state_dim,
+            check=self._batch_ok is None,
+        )
+        self._batch_ok = ok
+        return out
+
+    def dt_min_batch(self, x0: np.ndarray, xi: np.ndarray, t0: np.ndarray) -> np.ndarray:
+        """Δt_min (B,) (s) of B candidates (see :meth:`setpoint_batch` for the shapes)."""
+        e = x0 - self.setpoint_batch(x0, xi, t0)
+        d_sq = (e * e) @ self._w_sq
+        c = self.convergence
+        # ExponentialConvergence.dt_min_from_sq, on arrays.
+        return np.log1p((c.m * c.m / (c.epsilon * c.epsilon)) * d_sq) / (2.0 * c.alpha_per_s)
+
+    #: Whether ``setpoint`` ran vectorised last time (None: not tried yet).
+    _batch_ok: bool | None = None
+
     # -- Definition 2 -----------------------------------------------------------------------
 
     def try_transfer(
@@ -143,9 +180,9 @@ class MotionPrimitive(ABC):
         """F(x0, ξ, t0, Δt) (n,) of Definition 2, with its inputs checked.
 
         Raises:
-            MalformedArrayError: x0 malformed or not finite.
-            ArgumentOutOfRangeError / MalformedArrayError: ξ not in Ξ.
-            InvalidParameterError: t0 or Δt negative or not finite.
+            MalformedArrayError: x0 malformed or not finite, or the setpoint not finite.
+            ArgumentOutOfRangeError: ξ not in Ξ (wrong count: the box's own error).
+            OutOfRangeError: t0 or Δt negative or not finite.
         """
         x = check_state(x0, self.state_dim, f"{self.name}: x0")
         arg = self.args.check(xi, self.name)

@@ -6,14 +6,22 @@ import numpy as np
 from ompl import base as ob
 from ompl import control as oc
 
-from mp_ompl.errors import InvalidParameterError, MpOmplError
+from mp_ompl.errors import MpOmplError, OutOfRangeError
 from mp_ompl.ompl.controls import PrimitiveControlSpace
 from mp_ompl.ompl.space import PrimitiveGraphStateSpace
+from mp_ompl.sets.base import StateSet
 
 #: Random numbers are drawn from the generator in blocks of this size (fewer NumPy calls).
 _RANDOM_BLOCK = 4096
 #: The termination condition is polled every this many iterations.
 _PTC_PERIOD = 8
+#: Batch expansion starts once the tree has this many nodes (smaller trees change too fast
+#: for a batch drawn against them), with batches sized so that they add, at the rate of
+#: nodes per draw so far, at most 1/16 of the tree, within [_BATCH_MIN, _BATCH_MAX] draws
+#: (measured, benchmarks/bench_deep.py).
+_BATCH_FROM_NODES = 128
+_BATCH_MIN = 32
+_BATCH_MAX = 4096
 #: Default probability of expanding the cheapest node (measured best on the shipped
 #: problems, see benchmarks/bench_planners.py).
 DEFAULT_P = 0.0
@@ -36,6 +44,20 @@ class FeasiblePathSearch(ob.Planner):
     listing assigns the sampled parent, which would never move the search forward), and
     the start itself is goal-checked before the loop.
 
+    Batch expansion: once the tree has ``_BATCH_FROM_NODES`` nodes, B draws at a time
+    (the same draws: node uniform over the tree or the cheapest w.p. p, primitive, ξ, t0,
+    Δt uniform) are evaluated together per primitive through the sets' and primitives'
+    batched paths (``margin_batch``, ``dt_min_batch``, ``setpoint_batch``), then added in
+    draw order, stopping at the first that admits the goal. The tree they are drawn
+    against is up to B draws old; B is sized so that a batch adds at most 1/16 of the
+    tree at the rate seen so far. ``batch=1`` is the purely sequential loop.
+
+    Dead draws skipped (p = 0): a draw whose primitive's ξ-free part of S excludes the
+    drawn node does nothing, and on deep trees that is 97-98 % of them (dead leaves).
+    Drawing the (node, primitive) pairs that can act uniformly, and the number of draws
+    that could not (negative binomial), leaves the law of the tree's growth unchanged;
+    ``iterations`` counts both.
+
     It needs the space built by :class:`mp_ompl.ompl.PlanningSetup`. The inner loop works on
     NumPy arrays and calls no OMPL machinery; OMPL objects are touched only to read the
     start and to hand over the path. Without an exact solution when time runs out, it
@@ -50,10 +72,12 @@ class FeasiblePathSearch(ob.Planner):
 
     Raises:
         PlannerSetupError: ``si`` is not a motion primitive graph's space.
-        InvalidParameterError: ``p`` outside [0, 1].
+        OutOfRangeError: ``p`` outside [0, 1].
     """
 
-    def __init__(self, si: oc.SpaceInformation, p: float = DEFAULT_P, seed: int = 0) -> None:
+    def __init__(
+        self, si: oc.SpaceInformation, p: float = DEFAULT_P, seed: int = 0, batch: int | None = None
+    ) -> None:
         super().__init__(si, f"MPG(p={p:g})")
         space = si.getStateSpace()
         controls = si.getControlSpace()
@@ -68,6 +92,9 @@ class FeasiblePathSearch(ob.Planner):
         self._space = space
         self._controls = controls
         self.p = p
+        if batch is not None and not (isinstance(batch, int) and 1 <= batch <= 65536):
+            raise OutOfRangeError("batch", batch, "None (automatic) or integers in [1, 65536]")
+        self._batch = batch
         self.reseed(seed)
         self.iterations = 0
         self.tree_size = 0
@@ -80,7 +107,7 @@ class FeasiblePathSearch(ob.Planner):
     @p.setter
     def p(self, value: float) -> None:
         if not (isinstance(value, int | float) and 0.0 <= value <= 1.0):
-            raise InvalidParameterError("p", value, "[0, 1]")
+            raise OutOfRangeError("p", value, "[0, 1]")
         self._p = float(value)
 
     def reseed(self, seed: int) -> None:
@@ -100,6 +127,95 @@ class FeasiblePathSearch(ob.Planner):
         self._pos = 0
         return self._block
 
+    def _expand_batch(self, size, tree, cheapest, p_cheap, add, prims, bounds, live) -> int:
+        """Draw ``size`` candidates, evaluate them per primitive in NumPy, then offer the
+        ones whose transfer applies (and stays in bounds) to ``add`` in draw order,
+        stopping at the first that admits the goal. Returns the draws of Algorithm 1
+        this stands for: ``size``, plus, with ``live`` pairs, the skipped dead draws."""
+        n_prims = len(prims)
+        draws = self._rng.random((size, 5 + self._max_args))
+        skipped = 0
+        if live is not None:
+            # Only (node, primitive) pairs whose ξ-free part of S admits the node can do
+            # anything; a uniform draw over the tree lands on one with probability q. The
+            # draws that miss are no-ops: draw the live pairs uniformly and the number of
+            # misses (negative binomial) instead, which leaves the law of the search as is.
+            j = (draws[:, 1] * live.count).astype(np.intp)
+            nodes, kinds = live.nodes[j], live.kinds[j]
+            q = live.count / (live.synced * n_prims)
+            if q < 1.0:
+                skipped = int(self._rng.negative_binomial(size, q))
+        else:
+            nodes = (draws[:, 1] * tree.size).astype(np.intp)
+            if p_cheap > 0.0:
+                nodes[draws[:, 0] < p_cheap] = cheapest
+            kinds = (draws[:, 2] * n_prims).astype(np.intp)
+        accepted = []  # per primitive: (draw index, node, ξ (m, A), t0, Δt, x_next (m, n))
+        for k in range(n_prims):
+            idx = np.flatnonzero(kinds == k)
+            if idx.size == 0:
+                continue
+            prim = prims[k]
+            ns = nodes[idx]
+            free, dep = self._split[k]
+            if free is not None and live is None:
+                v = tree.verdicts[ns, k]
+                unknown = v < 0
+                if unknown.any():
+                    todo = ns[unknown]  # repeats get the same verdict twice: cheaper than unique
+                    x_todo = tree.x[todo]
+                    tree.verdicts[todo, k] = free.margin_batch(x_todo, _no_args(todo.size)) >= 0
+                    v = tree.verdicts[ns, k]
+                keep = v == 1
+                idx, ns = idx[keep], ns[keep]
+                if idx.size == 0:
+                    continue
+            x = tree.x[ns]
+            a = prim.args.dim
+            d = draws[idx]
+            xi = self._arg_lo[k] + d[:, 5 : 5 + a] * self._arg_span[k]
+            if dep is not None:
+                keep = dep.margin_batch(x, xi) >= 0.0
+                if not keep.all():
+                    idx, ns, x, xi, d = idx[keep], ns[keep], x[keep], xi[keep], d[keep]
+                    if idx.size == 0:
+                        continue
+            t_lo, t_hi = prim.t0_range_s
+            t0 = t_lo + d[:, 3] * (t_hi - t_lo)
+            dt = prim.dt_min_batch(x, xi, t0) + d[:, 4] * prim.dt_extra_max_s
+            xn = prim.setpoint_batch(x, xi, t0 + dt)
+            # Out of bounds (NaN included): no progress.
+            ok = np.all((xn >= bounds[0]) & (xn <= bounds[1]), axis=1)
+            if ok.any():
+                pad = np.zeros((int(ok.sum()), self._max_args))
+                pad[:, :a] = xi[ok]
+                accepted.append(
+                    (idx[ok], ns[ok], np.full(pad.shape[0], k), pad, t0[ok], dt[ok], xn[ok])
+                )
+        if not accepted:
+            return size + skipped
+        idx, ns, ks, xis, t0s, dts, xns = (np.concatenate(c) for c in zip(*accepted, strict=True))
+        order = np.argsort(idx, kind="stable")
+        # Equal successors within the batch: only the earliest draw can add a node.
+        _, first = np.unique(xns[order], axis=0, return_index=True)
+        order = order[np.sort(first)]
+        # The goal test, vectorised: only candidates inside S_d(ξ_d) get the exact one.
+        goal = self._goal_prim.safe_roa.margin_batch(xns[order], self._goal_args[order.size]) >= 0
+        arg_dim = self._arg_dim
+        for j, maybe_goal in zip(order.tolist(), goal.tolist(), strict=True):
+            k = int(ks[j])
+            if add(
+                int(ns[j]),
+                k,
+                xis[j, : arg_dim[k]].copy(),
+                float(t0s[j]),
+                float(dts[j]),
+                xns[j].copy(),
+                maybe_goal,
+            ):
+                break
+        return size + skipped
+
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         # pdef.getStartState() hands Python ownership of OMPL's start state (the wrapper
         # frees it when collected, a later planner then crashes): read it through
@@ -110,6 +226,7 @@ class FeasiblePathSearch(ob.Planner):
         graph = self._space.graph
         _, x0, elapsed0 = self._space.read(start)
         bounds = tuple(zip(graph.state_bounds.low, graph.state_bounds.high, strict=True))
+        bounds_lo_hi = (np.array(graph.state_bounds.low), np.array(graph.state_bounds.high))
         if not _within(x0, bounds):
             return ob.PlannerStatus(ob.PlannerStatus.INVALID_START)
 
@@ -125,6 +242,13 @@ class FeasiblePathSearch(ob.Planner):
         # and only the ξ-dependent rest is evaluated per draw. The draws themselves are
         # unchanged, so the search is still Algorithm 1's, only cheaper.
         split = [p.safe_roa.split_by_args() for p in prims]
+        self._split = split
+        self._max_args = max(p.args.dim for p in prims)
+        self._arg_lo = [p.args.low_array for p in prims]
+        self._arg_span = [p.args.high_array - p.args.low_array for p in prims]
+        self._arg_dim = [p.args.dim for p in prims]
+        self._goal_prim = graph.goal_primitive
+        self._goal_args = _Repeated(graph.goal_args)
         free_set = [f for f, _ in split]
         dep_set = [d for _, d in split]
         arg_dim = [p.args.dim for p in prims]
@@ -136,13 +260,12 @@ class FeasiblePathSearch(ob.Planner):
         cost_to_go = graph.cost_to_go
         goal_transfer = graph.goal_transfer
 
-        # The tree, as parallel lists indexed by node.
-        xs = [x0]
+        # The tree: states in a growing array (rows), the rest in lists, all by node.
+        tree = _Tree(x0, n_prims)
         parent = [-1]
         steps: list[tuple[int, np.ndarray, float, float] | None] = [None]
         come = [0.0]
         seen = {x0.tobytes()}
-        verdicts: list[list[bool | None]] = [[None] * n_prims]
         cheapest = 0
         cheapest_cost = cost_to_go(x0)
         found = goal_transfer(x0)
@@ -153,29 +276,89 @@ class FeasiblePathSearch(ob.Planner):
             self.tree_size = 1
             return ob.PlannerStatus(ob.PlannerStatus.INFEASIBLE)
 
+        def add(
+            ns: int,
+            k: int,
+            xi: np.ndarray,
+            t0: float,
+            dt: float,
+            xn: np.ndarray,
+            maybe_goal: bool = True,
+        ) -> bool:
+            """Add xn (reached from node ns by step k) unless already in the tree; True
+            when it admits the goal transfer (``found`` is then set). ``maybe_goal``
+            False: a batched test already found xn outside the goal's safe RoA."""
+            nonlocal cheapest, cheapest_cost, found, final
+            key = xn.tobytes()
+            if key in seen:
+                return False
+            seen.add(key)
+            c_come = come[ns] + cost(tree.x[ns], xn)
+            node = tree.append(xn)
+            parent.append(ns)
+            steps.append((k, xi, t0, dt))
+            come.append(c_come)
+            if p_cheap > 0.0:  # the cheapest node is only ever used when p > 0
+                total = c_come + cost_to_go(xn)
+                if total < cheapest_cost:
+                    cheapest_cost = total
+                    cheapest = node
+            if not maybe_goal:
+                return False
+            found = goal_transfer(xn)
+            if found is not None:
+                final = node
+                return True
+            return False
+
         p_cheap = self._p
         rnd = self._block
         pos = self._pos
         it = 0
+        batch_fixed = self._batch
+        # With p = 0 every draw is uniform over the tree, so dead draws can be skipped
+        # exactly (see _expand_batch); with p > 0 the cheapest node is drawn as it is.
+        live = _LivePairs(self._split) if p_cheap == 0.0 else None
+        evaluated = 0  # draws evaluated (live ones only, when skipping)
         while found is None:
+            n_nodes = tree.size
+            if batch_fixed != 1 and (batch_fixed is not None or n_nodes >= _BATCH_FROM_NODES):
+                # Batch expansion: B draws against the tree as it stands, evaluated
+                # together in NumPy, then kept in draw order. The draws are Algorithm 1's
+                # (each node uniform over the tree, or the cheapest w.p. p); only the
+                # tree is up to B draws stale, and B <= 1/4 of its size keeps that small.
+                if ptc():
+                    break
+                # Expected new nodes per batch <= 1/16 of the tree, from the rate so far.
+                if live is not None:
+                    live.sync(tree)
+                    if live.count == 0:  # no draw can ever act again: the search is over
+                        break
+                rate = max(n_nodes / max(evaluated or it, 1), 1e-6)
+                size = batch_fixed or int(min(_BATCH_MAX, max(_BATCH_MIN, n_nodes / (16 * rate))))
+                evaluated += size
+                it += self._expand_batch(
+                    size, tree, cheapest, p_cheap, add, prims, bounds_lo_hi, live
+                )
+                continue
             if it % _PTC_PERIOD == 0 and ptc():
                 break
             it += 1
             if pos + 5 + max_args > len(rnd):
                 rnd = self._uniforms()
                 pos = 0
-            ns = cheapest if rnd[pos] < p_cheap else int(rnd[pos + 1] * len(xs))
+            ns = cheapest if rnd[pos] < p_cheap else int(rnd[pos + 1] * n_nodes)
             k = int(rnd[pos + 2] * n_prims)
             t0 = t_lo[k] + rnd[pos + 3] * t_span[k]
             u_dt = rnd[pos + 4]
             a = arg_dim[k]
             pos += 5 + a
             prim = prims[k]
-            x = xs[ns]
+            x = tree.x[ns]
             if free_set[k] is not None:
-                verdict = verdicts[ns][k]
-                if verdict is None:
-                    verdict = verdicts[ns][k] = free_set[k].margin(x, no_args) >= 0.0
+                verdict = tree.verdicts[ns, k]
+                if verdict < 0:
+                    verdict = tree.verdicts[ns, k] = free_set[k].margin(x, no_args) >= 0.0
                 if not verdict:
                     continue
             if a:
@@ -190,33 +373,18 @@ class FeasiblePathSearch(ob.Planner):
             # Out of bounds (NaN included), or a state the tree has already: no progress.
             if not _within(xn, bounds):
                 continue
-            key = xn.tobytes()
-            if key in seen:
-                continue
-            seen.add(key)
-            c_come = come[ns] + cost(x, xn)
-            xs.append(xn)
-            verdicts.append([None] * n_prims)
-            parent.append(ns)
-            steps.append((k, xi, t0, dt))
-            come.append(c_come)
-            node = len(xs) - 1
-            if p_cheap > 0.0:  # the cheapest node is only ever used when p > 0
-                total = c_come + cost_to_go(xn)
-                if total < cheapest_cost:
-                    cheapest_cost = total
-                    cheapest = node
-            found = goal_transfer(xn)
-            if found is not None:
-                final = node
+            add(ns, k, xi, t0, dt, xn)
         self._block, self._pos = rnd, pos
         self.iterations = it
-        self.tree_size = len(xs)
+        self.tree_size = tree.size
+        xs = tree.x[: tree.size]
 
         approximate = found is None
         if approximate:
-            dist = [graph.goal_distance(x) for x in xs]
-            final = min(range(len(xs)), key=lambda i: (dist[i], come[i]))
+            # graph.goal_distance of every node, vectorised; ties broken by cost to come.
+            margin = graph.goal_primitive.safe_roa.margin_batch(xs, self._goal_args[len(xs)])
+            dist = np.maximum(0.0, -margin)
+            final = int(np.lexsort((np.asarray(come), dist))[0])
             if final == 0:  # nothing got closer than the start: no path to offer
                 return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
         chain = []
@@ -253,6 +421,86 @@ class FeasiblePathSearch(ob.Planner):
             if approximate
             else ob.PlannerStatus.EXACT_SOLUTION
         )
+
+
+class _Tree:
+    """The search tree's states (rows of a growing array) and memoised ξ-free verdicts."""
+
+    def __init__(self, x0: np.ndarray, n_prims: int) -> None:
+        self.x = np.empty((64, x0.size))
+        self.x[0] = x0
+        #: (capacity, K): -1 unknown, else whether node i is in primitive k's ξ-free part.
+        self.verdicts = np.full((64, n_prims), -1, dtype=np.int8)
+        self.size = 1
+
+    def append(self, xn: np.ndarray) -> int:
+        if self.size == self.x.shape[0]:
+            self.x = np.concatenate([self.x, np.empty_like(self.x)])
+            self.verdicts = np.concatenate([self.verdicts, np.full_like(self.verdicts, -1)])
+        self.x[self.size] = xn
+        self.size += 1
+        return self.size - 1
+
+
+class _Repeated:
+    """``r[m]``: ξ_d repeated as (m, a) rows, kept between calls (the goal test's ξ)."""
+
+    def __init__(self, xi: np.ndarray) -> None:
+        self._xi = np.asarray(xi, dtype=float)
+        self._rows = np.tile(self._xi, (64, 1))
+
+    def __getitem__(self, m: int) -> np.ndarray:
+        if m > self._rows.shape[0]:
+            self._rows = np.tile(self._xi, (2 * m, 1))
+        return self._rows[:m]
+
+
+class _LivePairs:
+    """The (node, primitive) pairs of the tree whose ξ-free part of S admits the node
+    (all pairs of a primitive without a ξ-free part): the only draws that can act."""
+
+    def __init__(self, split: list[tuple[StateSet | None, StateSet | None]]) -> None:
+        self._split = split
+        self.nodes = np.empty(256, dtype=np.intp)
+        self.kinds = np.empty(256, dtype=np.intp)
+        self.count = 0
+        self.synced = 0  # nodes 0..synced-1 are accounted for
+
+    def sync(self, tree: _Tree) -> None:
+        """Account for the nodes added since the last call (verdicts memoised in tree)."""
+        new = np.arange(self.synced, tree.size)
+        if new.size == 0:
+            return
+        x = tree.x[new]
+        for k, (free, _) in enumerate(self._split):
+            if free is None:
+                ok = np.ones(new.size, dtype=bool)
+            else:
+                v = tree.verdicts[new, k]
+                unknown = v < 0
+                if unknown.any():
+                    rows = new[unknown]
+                    tree.verdicts[rows, k] = free.margin_batch(x[unknown], _no_args(rows.size)) >= 0
+                ok = tree.verdicts[new, k] == 1
+            self._append(new[ok], k)
+        self.synced = tree.size
+
+    def _append(self, nodes: np.ndarray, k: int) -> None:
+        end = self.count + nodes.size
+        if end > self.nodes.size:
+            cap = max(2 * self.nodes.size, end)
+            self.nodes = np.resize(self.nodes, cap)
+            self.kinds = np.resize(self.kinds, cap)
+        self.nodes[self.count : end] = nodes
+        self.kinds[self.count : end] = k
+        self.count = end
+
+
+_EMPTY_ARGS = np.empty((_BATCH_MAX, 0))
+
+
+def _no_args(rows: int) -> np.ndarray:
+    return _EMPTY_ARGS[:rows] if rows <= _BATCH_MAX else np.empty((rows, 0))
 
 
 def _within(x: np.ndarray, bounds: tuple[tuple[float, float], ...]) -> bool:

@@ -6,7 +6,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.ops import NUMPY, Ops, Vector
 from mp_ompl.sets.base import StateSet
 
@@ -26,7 +26,7 @@ class Ball(StateSet):
         dims: state coordinates the ball constrains (all when None).
 
     Raises:
-        InvalidParameterError: radius not positive and finite.
+        OutOfRangeError: radius not positive and finite.
     """
 
     n_margins = 1
@@ -35,7 +35,7 @@ class Ball(StateSet):
         self, center: Sequence[float] | CenterFn, radius: float, dims: Sequence[int] | None = None
     ) -> None:
         if not (np.isfinite(radius) and radius > 0.0):
-            raise InvalidParameterError("radius", radius, "(0, inf)")
+            raise OutOfRangeError("radius", radius, "(0, inf)")
         self.radius = float(radius)
         self.dims = None if dims is None else np.asarray(dims, dtype=int)
         # Contiguous coordinates index as a slice: a view, cheaper than fancy indexing.
@@ -67,6 +67,26 @@ class Ball(StateSet):
         c = self._center if self._center_fn is None else self._center_fn(xi, NUMPY)
         d = (x if self.dims is None else x[self._index]) - c
         return (self._r_sq - float(d.dot(d))) * self._inv_2r
+
+    def margins_batch(self, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        if self._center_fn is None:
+            c = self._center  # (k,)
+        else:
+            from mp_ompl.sets.batch import BATCH, call_batched
+
+            k = x.shape[1] if self.dims is None else self.dims.size
+            c, self._center_batch_ok = call_batched(
+                lambda: self._center_fn(xi.T, BATCH),
+                lambda i: self._center_fn(xi[i], NUMPY),
+                x.shape[0],
+                k,
+                check=self._center_batch_ok is None,
+            )  # (B, k)
+        d = (x if self.dims is None else x[:, self._index]) - c
+        return ((self._r_sq - np.einsum("ij,ij->i", d, d)) * self._inv_2r)[:, None]
+
+    #: Whether the centre function ran vectorised last time (None: not tried yet).
+    _center_batch_ok: bool | None = None
 
     @property
     def depends_on_args(self) -> bool:
