@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.ops import NUMPY, Ops, Scalar
 
 
@@ -30,11 +30,11 @@ class ExponentialConvergence:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.m) and self.m >= 1.0):
-            raise InvalidParameterError("convergence m", self.m, "[1, inf)")
+            raise OutOfRangeError("convergence m", self.m, "[1, inf)")
         if not (math.isfinite(self.alpha_per_s) and self.alpha_per_s > 0.0):
-            raise InvalidParameterError("convergence alpha_per_s", self.alpha_per_s, "(0, inf) 1/s")
+            raise OutOfRangeError("convergence alpha_per_s", self.alpha_per_s, "(0, inf) 1/s")
         if not (math.isfinite(self.epsilon) and self.epsilon > 0.0):
-            raise InvalidParameterError("convergence epsilon", self.epsilon, "(0, inf)")
+            raise OutOfRangeError("convergence epsilon", self.epsilon, "(0, inf)")
 
     def dt_min_from_sq(self, dist_sq: Scalar, ops: Ops = NUMPY) -> Scalar:
         """Δt_min (s) from the squared initial deviation d² (either backend)."""

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 
 
@@ -37,9 +37,9 @@ class WeightedDistanceCost(Cost):
     def __init__(self, weights: Sequence[float], smoothing: float = 1e-3) -> None:
         w = np.asarray(weights, dtype=float)
         if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w < 0):
-            raise InvalidParameterError("cost weights", weights, "a 1-D vector of numbers >= 0")
+            raise OutOfRangeError("cost weights", weights, "a 1-D vector of numbers >= 0")
         if not (math.isfinite(smoothing) and smoothing > 0):
-            raise InvalidParameterError("cost smoothing", smoothing, "(0, inf)")
+            raise OutOfRangeError("cost smoothing", smoothing, "(0, inf)")
         self.weights = w
         self.smoothing = float(smoothing)
         self._delta_sq = self.smoothing**2

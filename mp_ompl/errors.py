@@ -150,7 +150,3 @@ class UnavailableError(MpOmplError, RuntimeError):
         self.feature = feature
         self.reason = reason
         super().__init__(f"{feature} unavailable: {reason}")
-
-
-# --- legacy name, removed once every module uses OutOfRangeError (issue 8) ------------
-InvalidParameterError = OutOfRangeError

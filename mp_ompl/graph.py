@@ -11,9 +11,9 @@ import numpy as np
 from mp_ompl.cost import Cost
 from mp_ompl.errors import (
     DuplicateNameError,
-    InvalidParameterError,
     MalformedArrayError,
     MpOmplError,
+    OutOfRangeError,
     UnknownNameError,
 )
 from mp_ompl.primitive import MotionPrimitive
@@ -52,12 +52,12 @@ class StateBounds:
         low = tuple(float(v) for v in self.low)
         high = tuple(float(v) for v in self.high)
         if len(low) != len(high) or not low:
-            raise InvalidParameterError("state bounds", (self.low, self.high), "equal lengths >= 1")
+            raise OutOfRangeError("state bounds", (self.low, self.high), "equal lengths >= 1")
         for i, (lo, hi) in enumerate(zip(low, high, strict=True)):
             if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-                raise InvalidParameterError(f"state bounds[{i}]", (lo, hi), "finite, low < high")
+                raise OutOfRangeError(f"state bounds[{i}]", (lo, hi), "finite, low < high")
         if self.names and len(self.names) != len(low):
-            raise InvalidParameterError("state bound names", self.names, f"{len(low)} names")
+            raise OutOfRangeError("state bound names", self.names, f"{len(low)} names")
         object.__setattr__(self, "low", low)
         object.__setattr__(self, "high", high)
 
@@ -100,7 +100,7 @@ class MotionPrimitiveGraph:
         seen: set[str] = set()
         for p in primitives:
             if not isinstance(p, MotionPrimitive):
-                raise InvalidParameterError("primitive", type(p).__name__, "MotionPrimitive")
+                raise OutOfRangeError("primitive", type(p).__name__, "MotionPrimitive")
             if p.name in seen:
                 raise DuplicateNameError("primitive", p.name)
             seen.add(p.name)
@@ -125,7 +125,7 @@ class MotionPrimitiveGraph:
         dims = (0, 1) if projection_dims is None else tuple(int(d) for d in projection_dims)
         dims = tuple(d for d in dims if d < n) or (0,)
         if any(d < 0 for d in dims):
-            raise InvalidParameterError("projection_dims", projection_dims, f"[0, {n - 1}]")
+            raise OutOfRangeError("projection_dims", projection_dims, f"[0, {n - 1}]")
         self.projection_dims = dims
         self.max_args = max(p.args.dim for p in primitives)
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from mp_ompl.errors import InvalidParameterError, MalformedArrayError
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError
 
 
 def check_state(x: object, dim: int, field: str = "state") -> np.ndarray:
@@ -32,12 +32,12 @@ def check_finite_scalar(name: str, value: object, low: float, high: float) -> fl
     """``value`` as a float in [low, high].
 
     Raises:
-        InvalidParameterError: not a number, NaN/Inf, or out of range.
+        OutOfRangeError: not a number, NaN/Inf, or out of range.
     """
     try:
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError) as exc:
-        raise InvalidParameterError(name, value, f"[{low:g}, {high:g}]") from exc
+        raise OutOfRangeError(name, value, f"[{low:g}, {high:g}]") from exc
     if not (math.isfinite(v) and low <= v <= high):
-        raise InvalidParameterError(name, value, f"[{low:g}, {high:g}]")
+        raise OutOfRangeError(name, value, f"[{low:g}, {high:g}]")
     return v

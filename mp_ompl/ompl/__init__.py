@@ -15,7 +15,7 @@ for approximate solutions; the bounds check lets NaN through.
 from mp_ompl.ompl._runtime import seed_ompl, set_log_level
 from mp_ompl.ompl.controls import PrimitiveControlSpace
 from mp_ompl.ompl.goal import PrimitiveGoal
-from mp_ompl.ompl.planner import FeasiblePathSearch, PlannerSetupError
+from mp_ompl.ompl.planner import FeasiblePathSearch
 from mp_ompl.ompl.projection import StateProjection
 from mp_ompl.ompl.propagator import TransferPropagator
 from mp_ompl.ompl.setup import PLANNERS, PlanningSetup, PlanResult, plan
@@ -25,7 +25,6 @@ __all__ = [
     "PLANNERS",
     "FeasiblePathSearch",
     "PlanResult",
-    "PlannerSetupError",
     "PlanningSetup",
     "PrimitiveControlSpace",
     "PrimitiveGoal",

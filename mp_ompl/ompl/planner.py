@@ -6,7 +6,7 @@ import numpy as np
 from ompl import base as ob
 from ompl import control as oc
 
-from mp_ompl.errors import MpOmplError, OutOfRangeError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.ompl.controls import PrimitiveControlSpace
 from mp_ompl.ompl.space import PrimitiveGraphStateSpace
 from mp_ompl.sets.base import StateSet
@@ -25,10 +25,6 @@ _BATCH_MAX = 4096
 #: Default probability of expanding the cheapest node (measured best on the shipped
 #: problems, see benchmarks/bench_planners.py).
 DEFAULT_P = 0.0
-
-
-class PlannerSetupError(MpOmplError):
-    """The planner was given a space it can't plan in."""
 
 
 class FeasiblePathSearch(ob.Planner):
@@ -84,9 +80,10 @@ class FeasiblePathSearch(ob.Planner):
         if not isinstance(space, PrimitiveGraphStateSpace) or not isinstance(
             controls, PrimitiveControlSpace
         ):
-            raise PlannerSetupError(
-                "FeasiblePathSearch plans in a motion primitive graph's space; "
-                "build the SimpleSetup with mp_ompl.ompl.PlanningSetup"
+            raise UnknownNameError(
+                "FeasiblePathSearch state/control space",
+                f"{type(space).__name__}/{type(controls).__name__}",
+                ("PrimitiveGraphStateSpace/PrimitiveControlSpace (use PlanningSetup)",),
             )
         self._si = si
         self._space = space

@@ -95,7 +95,7 @@ class PlanningSetup:
         """Set the start state (mode "none", elapsed 0); returns the checked x0 (n,).
 
         Raises:
-            InvalidStateError: wrong shape or NaN/Inf (OMPL's bounds check lets NaN pass).
+            MalformedArrayError: wrong shape or NaN/Inf (OMPL's bounds check lets NaN pass).
         """
         x = check_state(x0, self.graph.state_dim, "start state")
         start = self.space.allocState()
@@ -180,7 +180,7 @@ def plan(
     which OMPL honours only once per process (see :func:`seed_ompl`).
 
     Raises:
-        InvalidStateError: x0 malformed or not finite.
+        MalformedArrayError: x0 malformed or not finite.
         UnknownNameError: unknown planner.
         OutOfRangeError: time limit or p out of range.
     """

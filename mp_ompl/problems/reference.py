@@ -61,7 +61,7 @@ def grid_optimum(
     ``max_expansions`` states.
 
     Raises:
-        InvalidStateError: x0 malformed.
+        MalformedArrayError: x0 malformed.
     """
     x_start = check_state(x0, graph.state_dim, "x0")
     per_prim = []

@@ -112,7 +112,7 @@ def postprocess(
         tol: cost decrease (cost units) below which a refinement counts as no change.
 
     Raises:
-        InvalidStateError: x0 malformed or not finite.
+        MalformedArrayError: x0 malformed or not finite.
         InfeasiblePathError: ``steps`` is not a feasible path to the goal.
         UnknownNameError: unknown ``refine``.
         OutOfRangeError: max_rounds < 1 or tol < 0.

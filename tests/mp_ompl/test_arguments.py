@@ -5,10 +5,9 @@ import pytest
 
 from mp_ompl import ArgumentBox
 from mp_ompl.errors import (
-    ArgumentCountError,
     ArgumentOutOfRangeError,
-    InvalidStateError,
-    MalformedArgumentBoxError,
+    DuplicateNameError,
+    MalformedArrayError,
     UnknownNameError,
 )
 
@@ -34,12 +33,14 @@ def test_inside_box_returns_array():
 
 
 def test_nan_argument_rejected():
-    with pytest.raises(InvalidStateError, match="walk argument h: nan is not finite"):
+    with pytest.raises(MalformedArrayError, match=r"^walk\.h=nan not in finite values$"):
         BOX.check([float("nan"), 0.0], "walk")
 
 
 def test_wrong_count():
-    with pytest.raises(ArgumentCountError, match=r"got 1 argument value\(s\), expected 2"):
+    with pytest.raises(
+        MalformedArrayError, match=r"^walk argument count=1 not in \{2\} \(h, vx\)$"
+    ):
         BOX.check([0.2], "walk")
 
 
@@ -47,23 +48,36 @@ def test_empty_box_accepts_empty_only():
     empty = ArgumentBox()
     assert empty.dim == 0
     assert empty.check([], "lie").shape == (0,)
-    with pytest.raises(ArgumentCountError, match="expected 0 \\(none\\)"):
+    with pytest.raises(MalformedArrayError, match=r"^lie argument count=1 not in \{0\} \(\)$"):
         empty.check([1.0], "lie")
 
 
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        (dict(names=("h",), low=(0.3,), high=(0.2,)), "argument box h: low=0.3 > high=0.2"),
-        (dict(names=("h",), low=(0.1, 0.2), high=(0.3,)), "argument box shape"),
-        (dict(names=("h",), low=(float("nan"),), high=(1.0,)), "must be finite"),
-        (dict(names=("h", "h"), low=(0, 0), high=(1, 1)), "'h' appears more than once"),
-        (dict(names=("2x",), low=(0,), high=(1,)), "'2x' is not an identifier"),
+        (
+            dict(names=("h",), low=(0.3,), high=(0.2,)),
+            r"^h bounds=\(0\.3, 0\.2\) not in low <= high$",
+        ),
+        (dict(names=("h",), low=(0.1, 0.2), high=(0.3,)), r"lengths=\(1, 2, 1, 1\) not in equal"),
+        (
+            dict(names=("h",), low=(float("nan"),), high=(1.0,)),
+            r"^h bounds=\(nan, 1\.0\) not in finite",
+        ),
+        (
+            dict(names=("2x",), low=(0,), high=(1,)),
+            r"^argument names\[0\]='2x' not in Python identifiers$",
+        ),
     ],
 )
 def test_malformed_boxes(kwargs, message):
-    with pytest.raises(MalformedArgumentBoxError, match=message):
+    with pytest.raises(MalformedArrayError, match=message):
         ArgumentBox(**kwargs)
+
+
+def test_repeated_argument_names():
+    with pytest.raises(DuplicateNameError, match=r"^argument='h' not in unused names"):
+        ArgumentBox(names=("h", "h"), low=(0, 0), high=(1, 1))
 
 
 def test_from_mapping_rejects_unknown_key():

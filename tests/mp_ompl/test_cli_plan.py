@@ -58,8 +58,8 @@ def test_readable_summary(capsys):
             ["--problem", "chain", "--planner", "prm"],
             "planner='prm' not in {mpg, rrt, kpiece, est}",
         ),
-        (["--problem", "chain", "--time-limit", "-1"], "--time-limit=-1 not in (0, 3600] s"),
-        (["--problem", "chain", "--p", "2"], "p=2 not in [0, 1]"),
+        (["--problem", "chain", "--time-limit", "-1"], "--time-limit=-1.0 not in (0, 3600] s"),
+        (["--problem", "chain", "--p", "2"], "p=2.0 not in [0, 1]"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args, message):

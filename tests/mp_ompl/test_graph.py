@@ -6,8 +6,8 @@ import pytest
 from mp_ompl import GoalSpec, MotionPrimitiveGraph, StateBounds, WeightedDistanceCost
 from mp_ompl.errors import (
     ArgumentOutOfRangeError,
-    DuplicatePrimitiveError,
-    StateDimensionMismatchError,
+    DuplicateNameError,
+    MalformedArrayError,
     UnknownNameError,
 )
 from mp_ompl.problems import PROBLEMS, load_problem
@@ -25,14 +25,12 @@ class WideSettle(Settle):
 
 
 def test_duplicate_names():
-    with pytest.raises(DuplicatePrimitiveError, match=r"^duplicate primitive name 'rise'"):
+    with pytest.raises(DuplicateNameError, match=r"^primitive='rise' not in unused names"):
         MotionPrimitiveGraph([Rise(), Rise(), Dock()], COST, GoalSpec("dock", (2.0,)), BOUNDS)
 
 
 def test_dimension_mismatch():
-    with pytest.raises(
-        StateDimensionMismatchError, match=r"^primitive 'settle' has state dimension 3, expected 2$"
-    ):
+    with pytest.raises(MalformedArrayError, match=r"^settle\.state_dim=3 not in \{2\}$"):
         MotionPrimitiveGraph([Move(), WideSettle()], COST, GoalSpec("move", (0.1,)), BOUNDS)
 
 

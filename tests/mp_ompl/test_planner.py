@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from mp_ompl import reaches_goal, rollout
-from mp_ompl.errors import InvalidStateError, OutOfRangeError, UnknownNameError
-from mp_ompl.ompl import FeasiblePathSearch, PlannerSetupError, PlanningSetup, plan
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnknownNameError
+from mp_ompl.ompl import FeasiblePathSearch, PlanningSetup, plan
 from mp_ompl.problems import load_problem
 
 CHAIN = load_problem("chain")
@@ -100,13 +100,13 @@ def test_start_already_in_goal_region():
 @pytest.mark.parametrize(
     ("x0", "message"),
     [
-        ([0.0, float("nan")], r"^start state: x\[1\]=nan is not finite$"),
-        ([float("inf"), 0.0], r"^start state: x\[0\]=inf is not finite$"),
-        ([0.0, 0.0, 0.0], r"^start state: shape \(3,\), expected \(2,\)$"),
+        ([0.0, float("nan")], r"^start state\[1\]=nan not in finite values$"),
+        ([float("inf"), 0.0], r"^start state\[0\]=inf not in finite values$"),
+        ([0.0, 0.0, 0.0], r"^start state\.shape=\(3,\) not in \(2,\)$"),
     ],
 )
 def test_bad_start_states(x0, message):
-    with pytest.raises(InvalidStateError, match=message):
+    with pytest.raises(MalformedArrayError, match=message):
         plan(CHAIN.graph, x0)
 
 
@@ -139,7 +139,9 @@ def test_planner_refuses_foreign_spaces():
     space.setBounds(bounds)
     controls = oc.RealVectorControlSpace(space, 1)
     si = oc.SpaceInformation(space, controls)
-    with pytest.raises(PlannerSetupError, match=r"build the SimpleSetup with"):
+    with pytest.raises(
+        UnknownNameError, match=r"not in \{PrimitiveGraphStateSpace/.*PlanningSetup"
+    ):
         FeasiblePathSearch(si)
 
 

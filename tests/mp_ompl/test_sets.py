@@ -35,12 +35,12 @@ def test_box_margins_and_open_sides():
 
 
 def test_box_rejects_low_above_high():
-    with pytest.raises(OutOfRangeError, match=r"low\[1\]=3 not in \(-inf, high\[1\]=2\]"):
+    with pytest.raises(OutOfRangeError, match=r"^low\[1\]=3\.0 not in \(-inf, high\[1\]=2\]$"):
         Box((0.0, 3.0), (1.0, 2.0))
 
 
 def test_ball_rejects_bad_radius():
-    with pytest.raises(OutOfRangeError, match=r"radius=0 not in"):
+    with pytest.raises(OutOfRangeError, match=r"^radius=0\.0 not in \(0, inf\)$"):
         Ball((0.0,), 0.0)
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from mp_ompl import CASADI, ExponentialConvergence, Step, path_cost, reaches_goal, rollout
-from mp_ompl.errors import ArgumentOutOfRangeError, InvalidStateError, OutOfRangeError
+from mp_ompl.errors import ArgumentOutOfRangeError, MalformedArrayError, OutOfRangeError
 from mp_ompl.problems import load_problem
 
 GRAPH = load_problem("chain").graph
@@ -82,13 +82,13 @@ def test_composition_stops_at_a_transfer_that_does_not_apply():
 
 
 def test_transfer_rejects_bad_input():
-    with pytest.raises(InvalidStateError, match=r"^rise: x0: x\[1\]=nan is not finite$"):
+    with pytest.raises(MalformedArrayError, match=r"^rise: x0\[1\]=nan not in finite values$"):
         RISE.transfer([0.0, float("nan")], [1.0], 0.0, 1.0)
     with pytest.raises(ArgumentOutOfRangeError, match=r"^rise.z=2.5 not in \[0, 2\] m$"):
         RISE.transfer([0.0, 0.0], [2.5], 0.0, 1.0)
-    with pytest.raises(OutOfRangeError, match=r"^rise: dt_s=-1 not in \[0, inf\]$"):
+    with pytest.raises(OutOfRangeError, match=r"^rise: dt_s=-1.0 not in \[0, inf\]$"):
         RISE.transfer([0.0, 0.0], [1.0], 0.0, -1.0)
-    with pytest.raises(InvalidStateError, match=r"shape \(3,\), expected \(2,\)"):
+    with pytest.raises(MalformedArrayError, match=r"^rise: x0\.shape=\(3,\) not in \(2,\)$"):
         RISE.transfer([0.0, 0.0, 0.0], [1.0], 0.0, 1.0)
 
 

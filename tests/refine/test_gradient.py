@@ -54,9 +54,9 @@ def test_descent_never_raises_the_cost_on_random_paths(chain, random_paths):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"step": 0.0}, "step=0 not in (0, inf)"),
+        ({"step": 0.0}, "step=0.0 not in (0, inf)"),
         ({"max_sweeps": 0}, "max_sweeps=0 not in integers >= 1"),
-        ({"armijo": 1.0}, "armijo=1 not in (0, 1)"),
+        ({"armijo": 1.0}, "armijo=1.0 not in (0, 1)"),
         ({"dt_tol_s": -1e-6}, "dt_tol_s=-1e-06 not in [0, inf)"),
     ],
 )

@@ -165,7 +165,7 @@ def test_a_primitive_that_is_not_written_against_ops_is_reported():
 def test_bad_parameters_name_the_field():
     with pytest.raises(UnknownNameError, match=r"NLP solver='snopt' not in \{ipopt, sqp\}"):
         NlpRefiner("snopt")
-    with pytest.raises(OutOfRangeError, match=r"margin_tol=-1 not in"):
+    with pytest.raises(OutOfRangeError, match=r"^margin_tol=-1\.0 not in \[0, inf\)$"):
         NlpRefiner(margin_tol=-1.0)
     with pytest.raises(OutOfRangeError, match=r"time_weight_per_s=nan not in \[0, inf\)"):
         NlpRefiner(time_weight_per_s=float("nan"))

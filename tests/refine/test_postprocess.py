@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mp_ompl.errors import InvalidStateError, OutOfRangeError, UnknownNameError
+from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnknownNameError
 from mp_ompl.ompl import plan
 from mp_ompl.path import Step, path_cost, reaches_goal, rollout
 from mp_ompl.problems import load_problem
@@ -76,7 +76,7 @@ def test_an_infeasible_or_approximate_path_is_refused(chain, hand_path):
     with pytest.raises(InfeasiblePathError):
         postprocess(unreachable.graph, unreachable.start, res.steps)
     bad = (*hand_path[:2], Step("move", (1.0,), 0.5, 0.5), hand_path[3])
-    message = r"path step 2: move: dt_s=0\.5 < dt_min=1\.07939 s"
+    message = r"^path\[2\]='move: dt_s=0\.5 < dt_min=1\.07939 s' not in a feasible path"
     with pytest.raises(InfeasiblePathError, match=message):
         postprocess(chain.graph, chain.start, bad)
 
@@ -86,7 +86,7 @@ def test_bad_arguments_name_the_field(chain, hand_path):
         postprocess(chain.graph, chain.start, hand_path, refine="newton")
     with pytest.raises(OutOfRangeError, match="max_rounds=0 not in"):
         postprocess(chain.graph, chain.start, hand_path, max_rounds=0)
-    with pytest.raises(InvalidStateError, match=r"x0: x\[1\]=nan is not finite"):
+    with pytest.raises(MalformedArrayError, match=r"x0\[1\]=nan not in finite values"):
         postprocess(chain.graph, [0.0, float("nan")], hand_path)
 
 

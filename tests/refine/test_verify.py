@@ -46,12 +46,14 @@ def test_infeasible_paths_are_rejected_with_the_offending_step(
 def test_a_transfer_from_outside_its_safe_region_is_rejected(chain, hand_path):
     # move straight after settle: z = 0 is below move's band
     steps = (hand_path[0], hand_path[2], hand_path[3])
-    with pytest.raises(InfeasiblePathError, match=r"path step 1: move: input state .* outside S"):
+    with pytest.raises(InfeasiblePathError, match=r"^path\[1\]='move: input state .* outside S"):
         require_feasible(chain.graph, chain.start, steps)
 
 
 def test_a_path_must_end_in_the_goal(chain, hand_path):
     with pytest.raises(InfeasiblePathError, match="ends in 'move', not 'dock'"):
         require_feasible(chain.graph, chain.start, hand_path[:3])
-    with pytest.raises(InfeasiblePathError, match="path: no steps"):
+    with pytest.raises(
+        InfeasiblePathError, match=r"^path='no steps' not in a feasible path to the goal"
+    ):
         require_feasible(chain.graph, chain.start, ())
