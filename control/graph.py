@@ -1,0 +1,88 @@
+"""The A1's motion primitive graph for a commanded goal (Lie, Stand, Walk, Land over x (37,)).
+
+``a1_graph(goal)`` puts the four primitives of :mod:`control.primitives`, a weighted
+distance cost and the state bounds together with the commanded primitive
+``Walk(h, vx, vy, wz)`` or ``Stand(h, theta_x, theta_y, theta_z)`` (or Lie / Land) as the
+graph's goal. OMPL-free (the planner lives in :mod:`mp_ompl.ompl`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from control.model import NQ, NX
+from control.primitives import PRIMITIVES, a1_primitives
+from mp_ompl import GoalSpec, MotionPrimitiveGraph, StateBounds, WeightedDistanceCost
+from mp_ompl.errors import UnknownNameError
+
+#: Bound on every position and velocity coordinate of x (m, rad, m/s, rad/s): loose, the
+#: sets do the real work; OMPL needs finite bounds.
+STATE_BOUND = 50.0
+#: Cost weights: base position (m) and joints (rad) (velocities and quaternion free).
+BASE_POSITION_WEIGHT = 1.0
+JOINT_WEIGHT = 0.1
+
+
+def a1_cost_weights() -> np.ndarray:
+    """Weights (37,) of the graph's J(x_a, x_b) = ||W (x_b - x_a)|| (smoothed)."""
+    w = np.zeros(NX)
+    w[:3] = BASE_POSITION_WEIGHT
+    w[7:NQ] = JOINT_WEIGHT
+    return w
+
+
+def a1_state_bounds() -> StateBounds:
+    """Loose box bounds (37,) of x; the quaternion within [-1, 1]."""
+    low, high = np.full(NX, -STATE_BOUND), np.full(NX, STATE_BOUND)
+    low[3:7], high[3:7] = -1.0, 1.0
+    return StateBounds(tuple(low), tuple(high))
+
+
+def goal_args(primitive: str, args: Mapping[str, float] | Sequence[float] = ()) -> tuple:
+    """ξ_d of ``primitive`` from a mapping (missing names take 0 if 0 is in Ξ, else Ξ's
+    centre) or a full sequence, checked against Ξ.
+
+    Raises:
+        UnknownNameError: unknown primitive or argument name.
+        ArgumentOutOfRangeError: an argument outside Ξ.
+    """
+    if primitive not in PRIMITIVES:
+        raise UnknownNameError("primitive", primitive, PRIMITIVES)
+    box = PRIMITIVES[primitive].controller_class.args
+    if isinstance(args, Mapping):
+        unknown = [k for k in args if k not in box.names]
+        if unknown:
+            raise UnknownNameError(f"{primitive} argument", unknown[0], box.names)
+        values = []
+        for name, lo, hi in zip(box.names, box.low, box.high, strict=True):
+            default = 0.0 if lo <= 0.0 <= hi else 0.5 * (lo + hi)
+            values.append(float(args.get(name, default)))
+        args = values
+    return tuple(float(v) for v in box.check(args, primitive))
+
+
+def a1_graph(
+    goal: str = "walk",
+    args: Mapping[str, float] | Sequence[float] = (),
+    *,
+    ground_z_m: float = 0.0,
+) -> MotionPrimitiveGraph:
+    """The A1 graph with goal ``goal(args)`` over flat ground at ``ground_z_m`` (m).
+
+    Raises:
+        UnknownNameError: unknown goal primitive or argument name.
+        ArgumentOutOfRangeError: ξ_d outside Ξ_d.
+    """
+    xi = goal_args(goal, args)
+    return MotionPrimitiveGraph(
+        a1_primitives(ground_z_m),
+        WeightedDistanceCost(a1_cost_weights()),
+        GoalSpec(goal, xi),
+        a1_state_bounds(),
+        projection_dims=(2, 0),
+    )
+
+
+__all__ = ["a1_cost_weights", "a1_graph", "a1_state_bounds", "goal_args"]

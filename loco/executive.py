@@ -1,0 +1,481 @@
+"""The motion primitive executive: the paper's 1 kHz control framework (Section IV-C).
+
+Each tick (:meth:`Executive.tick`) the executive
+
+1. checks the measured state (a non-finite one sends joint damping, logged);
+2. takes any planner reply without waiting (a path planned from an older state is used
+   only if its first transfer applies from the current measured state);
+3. follows the current path: it moves to step k+1 when step k's Δt has elapsed and the
+   measured state lies in S of step k+1; if Δt has elapsed but it does not, it keeps step
+   k's primitive and asks for a new plan;
+4. asks for a new plan when the command changes, when the state leaves the active
+   primitive's safe set C (for ``c_debounce_s``), when it leaves the tracking tube
+   ``||W (x - x*(t))|| <= tube_scale (M e^{-α τ} d0 + ε) + tube_floor`` around the
+   step's prediction, and every ``replan_period_s``. Leaving S is *not* a trigger: S is a
+   set of starting states;
+5. with no valid path: keeps the active primitive while the state is in its C; else Land
+   if Land's S holds the state; else joint damping;
+6. runs the active primitive's controller (an exception or a non-finite torque sends
+   damping, logged). No exception leaves :meth:`tick`.
+
+Where S, C, ε, M and α come from does not matter here: they are read from the primitives
+(``safe_roa``, ``safe_set``, ``convergence``, ``setpoint``, ``deviation_weights``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from control.model import NQ, NX
+from control.primitives import PRIMITIVES, a1_primitives
+from loco.ground import GroundEstimate
+from loco.planning_worker import PlanReply, PlanRequest
+from mp_ompl.errors import OutOfRangeError
+from mp_ompl.path import Step
+
+#: Index of each primitive in the per-tick log (-1: joint damping, no primitive).
+PRIMITIVE_INDEX: dict[str, int] = {name: i for i, name in enumerate(PRIMITIVES)}
+DAMPING = "damping"
+
+
+#: Arguments equal within this count as the same (they pass through OMPL's normalised
+#: controls, which round them by ~1e-15).
+ARGS_TOL = 1e-9
+
+
+def same_args(a, b) -> bool:
+    """Whether argument tuples a and b are equal within :data:`ARGS_TOL`."""
+    return len(a) == len(b) and all(abs(x - y) <= ARGS_TOL for x, y in zip(a, b, strict=True))
+
+
+class Command(NamedTuple):
+    """The commanded primitive P_d(ξ_d): a name and its full argument tuple."""
+
+    primitive: str
+    args: tuple[float, ...] = ()
+
+
+@dataclass(frozen=True)
+class ExecutiveConfig:
+    """Tuning of the executive (times in s of sim time).
+
+    Attributes:
+        dt_s: tick length.
+        replan_period_s: periodic replanning.
+        min_replan_interval_s: least time between two requests of the same non-urgent
+            trigger (tube, next-not-in-S, stale result, periodic).
+        no_path_retry_s: request period while there is no valid path.
+        c_debounce_s: the state must stay outside C this long to count as having left it
+            (contact margins flicker for a tick or two at touchdown).
+        tube_check_ticks: the tube is checked every this many ticks.
+        tube_scale, tube_floor: the tube is tube_scale (M e^{-α τ} d0 + ε) + tube_floor.
+        health_check_ticks: the planner host's health is checked every this many ticks.
+        plan_time_limit_s: the search's time limit per request.
+        refine: post-processing of every feasible path ("nlp", "gradient", "none").
+        damping_nms: joint damping of the damping fallback (N·m·s/rad).
+    """
+
+    dt_s: float = 0.001
+    replan_period_s: float = 1.0
+    min_replan_interval_s: float = 0.2
+    no_path_retry_s: float = 0.1
+    c_debounce_s: float = 0.03
+    tube_check_ticks: int = 10
+    tube_scale: float = 3.0
+    tube_floor: float = 0.1
+    health_check_ticks: int = 20
+    plan_time_limit_s: float = 0.2
+    refine: str = "nlp"
+    damping_nms: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name in ("dt_s", "replan_period_s", "no_path_retry_s", "plan_time_limit_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise OutOfRangeError(name, value, "(0, inf) s")
+        for name in ("min_replan_interval_s", "c_debounce_s", "tube_floor", "damping_nms"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise OutOfRangeError(name, value, "[0, inf)")
+        if not (math.isfinite(self.tube_scale) and self.tube_scale > 0.0):
+            raise OutOfRangeError("tube_scale", self.tube_scale, "(0, inf)")
+        for name in ("tube_check_ticks", "health_check_ticks"):
+            if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
+                raise OutOfRangeError(name, getattr(self, name), "integers >= 1")
+
+
+class _ActivePath:
+    """The path being followed: its steps, the current index and the step's start."""
+
+    __slots__ = ("d0", "k", "request_id", "stage", "step_start_s", "steps", "x_step0")
+
+    def __init__(self, steps: tuple[Step, ...], request_id: int, stage: str) -> None:
+        self.steps = steps
+        self.request_id = request_id
+        self.stage = stage
+        self.k = 0
+        self.step_start_s = 0.0
+        self.x_step0 = np.zeros(NX)
+        self.d0 = 0.0
+
+
+class Executive:
+    """The 1 kHz loop's brain over a plant with the simulator's interface.
+
+    Args:
+        command: the commanded primitive.
+        planner: an :class:`~loco.planning_worker.AsyncPlanner` or ``LockstepPlanner``
+            (started by the caller).
+        ground_z_m: initial ground height (m), see :mod:`loco.ground`.
+        seed: base seed of the planner's per-request seeds.
+        config: tuning.
+        controller_options: per primitive name, options for ``make_controller``.
+    """
+
+    def __init__(
+        self,
+        command: Command,
+        planner,
+        *,
+        ground_z_m: float = 0.0,
+        seed: int = 0,
+        config: ExecutiveConfig | None = None,
+        controller_options: dict[str, dict] | None = None,
+    ) -> None:
+        self.config = config or ExecutiveConfig()
+        self.planner = planner
+        self.seed = int(seed)
+        self.ground = GroundEstimate(ground_z_m)
+        self._prim_cache: dict[float, dict[str, object]] = {}
+        prims = self._primitives(self.ground.z_m)
+        options = controller_options or {}
+        self.controllers = {
+            name: p.make_controller(**options.get(name, {})) for name, p in prims.items()
+        }
+        self.events: list[dict] = []
+        self.command = Command(command[0], tuple(float(a) for a in command[1]))
+        self._x = np.zeros(NX)
+        self._tau = np.zeros(12)
+        self._v_good = np.zeros(NQ - 1)
+        self.tick_count = 0
+        self.active = DAMPING
+        self.active_xi: tuple[float, ...] = ()
+        self.active_since_s = 0.0
+        self._path: _ActivePath | None = None
+        self._applied: set[tuple[int, str]] = set()
+        self._next_id = 1
+        self._last_request_s = -math.inf
+        self._last_by_trigger: dict[str, float] = {}
+        self._out_of_c_ticks = 0
+        self._in_c = False
+        self._nonfinite = False
+        self._waiting_next = False
+        self.replan_requested = False  # set on ticks that sent a request (for the log)
+        self.requests = 0
+        self._request_new_plan(0.0, "start", urgent=True)
+
+    # -- public --------------------------------------------------------------------------
+
+    @property
+    def commanded_active(self) -> bool:
+        """Whether the commanded primitive with the commanded arguments is active."""
+        return self.active == self.command.primitive and same_args(
+            self.active_xi, self.command.args
+        )
+
+    @property
+    def active_index(self) -> int:
+        return PRIMITIVE_INDEX.get(self.active, -1)
+
+    def set_command(self, command: Command, t_s: float) -> None:
+        """Change the command; a new plan is requested at once."""
+        self.command = Command(command[0], tuple(float(a) for a in command[1]))
+        self._log(t_s, "command", primitive=self.command.primitive, args=list(self.command.args))
+        self._request_new_plan(t_s, "command", urgent=True)
+
+    def tick(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        contacts: np.ndarray,
+        foot_pos_world: np.ndarray,
+        t_s: float,
+    ) -> np.ndarray:
+        """Joint torques (12,) (N·m) for this tick. Never raises."""
+        self.tick_count += 1
+        self.replan_requested = False
+        try:
+            return self._tick(q, v, contacts, foot_pos_world, float(t_s))
+        except Exception as exc:  # nothing may leave the loop
+            self._fault(t_s, "executive_error", f"{type(exc).__name__}: {exc}")
+            self._enter_damping(t_s, "executive_error")
+            return self._damping(self._v_good)
+
+    # -- the tick ------------------------------------------------------------------------
+
+    def _tick(self, q, v, contacts, foot_pos_world, t: float) -> np.ndarray:
+        cfg = self.config
+        if not math.isfinite(float(q @ q) + float(v @ v) + t):
+            if not self._nonfinite:
+                self._nonfinite = True
+                self._fault(t, "nonfinite_state", "measured q or v not finite: damping")
+            self._enter_damping(t, "nonfinite_state")
+            return self._damping(self._v_good)
+        if self._nonfinite:
+            self._nonfinite = False
+            self._log(t, "fault_cleared", kind="nonfinite_state")
+            self._request_new_plan(t, "state_restored", urgent=True)
+        x = self._x
+        x[:NQ] = q
+        x[NQ:] = v
+        self._v_good[:] = v
+        prims = self._primitives(self.ground.update(contacts, foot_pos_world))
+
+        if self.tick_count % cfg.health_check_ticks == 0:
+            self.planner.check_health()
+            for event in self.planner.events():
+                if event.kind in ("worker_died", "worker_hung"):
+                    self._fault(t, event.kind, event.detail)
+                else:
+                    self._log(t, "planner", kind=event.kind, detail=event.detail)
+        reply = self.planner.poll(self.tick_count)
+        while reply is not None:
+            self._consider(reply, x, t, prims)
+            reply = self.planner.poll(self.tick_count)
+
+        if self.active != DAMPING:
+            p = prims[self.active]
+            if p.safe_set.contains(x, np.asarray(self.active_xi)):
+                self._out_of_c_ticks = 0
+                self._in_c = True
+            else:
+                self._out_of_c_ticks += 1
+                if self._in_c and self._out_of_c_ticks * cfg.dt_s >= cfg.c_debounce_s:
+                    self._in_c = False
+                    self._log(t, "left_C", primitive=self.active)
+                    if self._path is not None:
+                        self._path = None
+                        self._log(t, "path_dropped", reason="left_C")
+                    self._request_new_plan(t, "left_C", urgent=True)
+
+        if self._path is not None:
+            self._follow(x, t, prims)
+        if self._path is not None and self.tick_count % cfg.tube_check_ticks == 0:
+            self._check_tube(x, t, prims)
+
+        if t - self._last_request_s >= (
+            cfg.no_path_retry_s if self._path is None else cfg.replan_period_s
+        ):
+            self._request_new_plan(t, "no_path" if self._path is None else "periodic")
+
+        if self._path is None:
+            self._fallback(x, t, prims)
+        return self._control(q, v, contacts, t)
+
+    def _control(self, q, v, contacts, t: float) -> np.ndarray:
+        if self.active == DAMPING:
+            return self._damping(v)
+        try:
+            tau = self.controllers[self.active].compute(q, v, contacts, t)
+        except Exception as exc:
+            self._fault(t, "controller_error", f"{self.active}: {type(exc).__name__}: {exc}")
+            self._enter_damping(t, "controller_error")
+            return self._damping(v)
+        if not math.isfinite(float(tau @ tau)):
+            self._fault(t, "nonfinite_torque", f"{self.active} returned a non-finite torque")
+            self._enter_damping(t, "nonfinite_torque")
+            return self._damping(v)
+        return tau
+
+    def _damping(self, v: np.ndarray) -> np.ndarray:
+        ctrl = self.controllers["lie"]
+        np.multiply(v[6:], -self.config.damping_nms, out=self._tau)
+        np.clip(self._tau, -ctrl.tau_max, ctrl.tau_max, out=self._tau)
+        return self._tau.copy()
+
+    # -- planner replies -----------------------------------------------------------------
+
+    def _consider(self, reply: PlanReply, x: np.ndarray, t: float, prims) -> None:
+        key = (reply.request_id, reply.stage)
+        if key in self._applied:
+            return  # never swap in the same policy twice
+        self._applied.add(key)
+        self._log(
+            t,
+            "result",
+            request_id=reply.request_id,
+            stage=reply.stage,
+            status=reply.status,
+            primitives=list(reply.primitives),
+            args=[list(s.args) for s in reply.steps],
+            dt_s=[s.dt_s for s in reply.steps],
+            cost=None if math.isnan(reply.cost) else reply.cost,
+            compute_ms=1e3 * reply.compute_s,
+            latency_ms=1e3 * (t - reply.t_s),
+            error=reply.error or None,
+        )
+        if reply.stage == "error":
+            self._fault(t, "planner_error", reply.error)
+            return
+        if reply.status != "exact" or not reply.steps:
+            return
+        if self._path is not None and reply.request_id < self._path.request_id:
+            self._log(t, "result_ignored", request_id=reply.request_id, reason="older")
+            return
+        first = reply.steps[0]
+        p = prims[first.primitive]
+        xi = np.asarray(first.args)
+        # The path was planned from the request's state; it is used only if its first
+        # transfer applies from the state measured now: x in S(ξ), with Δt stretched to
+        # this state's Δt_min if that is longer (Proposition 1 from the new start).
+        if not p.safe_roa.contains(x, xi):
+            self._log(
+                t, "result_rejected", request_id=reply.request_id, stage=reply.stage,
+                reason="first transfer does not apply from the current state",
+            )  # fmt: skip
+            self._request_new_plan(t, "stale_result", urgent=True)
+            return
+        steps = reply.steps
+        dt_min = float(p.dt_min(x, xi, first.t0_s))
+        if dt_min > first.dt_s:
+            steps = (first._replace(dt_s=dt_min), *steps[1:])
+            self._log(t, "first_step_stretched", request_id=reply.request_id, dt_s=dt_min)
+        path = _ActivePath(steps, reply.request_id, reply.stage)
+        self._path = path
+        self._waiting_next = False
+        self._start_step(0, x, t, prims, reason=f"plan {reply.request_id} {reply.stage}")
+
+    def _start_step(self, k: int, x: np.ndarray, t: float, prims, reason: str) -> None:
+        path = self._path
+        step = path.steps[k]
+        path.k = k
+        path.step_start_s = t
+        path.x_step0[:] = x
+        p = prims[step.primitive]
+        xi = np.asarray(step.args)
+        path.d0 = math.sqrt(max(0.0, p.deviation_sq(x, xi, step.t0_s)))
+        same = self.active == step.primitive and same_args(self.active_xi, step.args)
+        if not same:
+            self._switch(step.primitive, tuple(step.args), x, t, reason)
+
+    def _switch(self, name: str, xi: tuple[float, ...], x: np.ndarray, t: float, reason: str):
+        try:
+            self.controllers[name].reset(x, xi, t)
+        except Exception as exc:
+            self._fault(t, "controller_reset_error", f"{name}: {type(exc).__name__}: {exc}")
+            self._enter_damping(t, "controller_reset_error")
+            return
+        self._log(
+            t, "switch", primitive=name, args=list(xi), previous=self.active, reason=reason
+        )  # fmt: skip
+        self.active = name
+        self.active_xi = xi
+        self.active_since_s = t
+        self._out_of_c_ticks = 0
+        self._in_c = True
+
+    def _enter_damping(self, t: float, reason: str) -> None:
+        if self.active != DAMPING:
+            self._log(t, "switch", primitive=DAMPING, args=[], previous=self.active, reason=reason)
+            self.active = DAMPING
+            self.active_xi = ()
+            self.active_since_s = t
+        if self._path is not None:
+            self._path = None
+            self._log(t, "path_dropped", reason=reason)
+
+    # -- path following and triggers -------------------------------------------------------
+
+    def _follow(self, x: np.ndarray, t: float, prims) -> None:
+        path = self._path
+        step = path.steps[path.k]
+        if path.k + 1 >= len(path.steps) or t - path.step_start_s < step.dt_s:
+            return
+        nxt = path.steps[path.k + 1]
+        if prims[nxt.primitive].safe_roa.contains(x, np.asarray(nxt.args)):
+            self._waiting_next = False
+            self._start_step(path.k + 1, x, t, prims, reason="step done")
+        elif not self._waiting_next:
+            self._waiting_next = True
+            self._log(t, "next_not_in_S", primitive=nxt.primitive, k=path.k + 1)
+            self._request_new_plan(t, "next_not_in_S")
+        else:
+            self._request_new_plan(t, "next_not_in_S")
+
+    def _check_tube(self, x: np.ndarray, t: float, prims) -> None:
+        path = self._path
+        step = path.steps[path.k]
+        p = prims[step.primitive]
+        tau = t - path.step_start_s
+        pred = p.setpoint(path.x_step0, np.asarray(step.args), step.t0_s + tau)
+        e = x - pred
+        e *= p.deviation_weights
+        dev = math.sqrt(float(e @ e))
+        conv = p.convergence
+        bound = (
+            self.config.tube_scale * (conv.m * math.exp(-conv.alpha_per_s * tau) * path.d0
+            + conv.epsilon) + self.config.tube_floor
+        )  # fmt: skip
+        if dev > bound:
+            self._request_new_plan(t, "tube", deviation=dev, bound=bound)
+
+    def _fallback(self, x: np.ndarray, t: float, prims) -> None:
+        if self.active != DAMPING and self._in_c:
+            return  # keep the active primitive while the state is in its C
+        if self.active == "land":
+            return
+        if prims["land"].safe_roa.contains(x, np.zeros(0)):
+            self._switch("land", (), x, t, reason="fallback: no path, Land's S holds")
+        elif self.active != DAMPING:
+            self._enter_damping(t, "fallback: no path, outside C and Land's S")
+
+    def _request_new_plan(self, t: float, trigger: str, urgent: bool = False, **info) -> None:
+        cfg = self.config
+        if not urgent:
+            last = self._last_by_trigger.get(trigger, -math.inf)
+            if t - last < cfg.min_replan_interval_s:
+                return
+        self._last_by_trigger[trigger] = t
+        self._last_request_s = t
+        rid = self._next_id
+        self._next_id += 1
+        request = PlanRequest(
+            rid,
+            self._x.copy(),
+            t,
+            (self.command.primitive, self.command.args),
+            self.ground.z_m,
+            (self.seed * 1_000_003 + rid) % (2**31),
+            cfg.plan_time_limit_s,
+            cfg.refine,
+        )
+        self.requests += 1
+        self.replan_requested = True
+        self._log(t, "replan_request", request_id=rid, trigger=trigger, **info)
+        try:
+            self.planner.submit(request, self.tick_count)
+        except Exception as exc:
+            self._fault(t, "planner_submit_error", f"{type(exc).__name__}: {exc}")
+
+    # -- helpers ---------------------------------------------------------------------------
+
+    def _primitives(self, ground_z_m: float) -> dict[str, object]:
+        prims = self._prim_cache.get(ground_z_m)
+        if prims is None:
+            prims = {p.name: p for p in a1_primitives(ground_z_m)}
+            self._prim_cache[ground_z_m] = prims
+        return prims
+
+    def primitives_at(self, ground_z_m: float) -> dict[str, object]:
+        """The primitives over flat ground at ``ground_z_m`` (cached)."""
+        return self._primitives(ground_z_m)
+
+    def _log(self, t: float, event_type: str, /, **data) -> None:
+        self.events.append({"t_s": round(float(t), 6), "type": event_type, **data})
+
+    def _fault(self, t: float, kind: str, detail: str) -> None:
+        self._log(t, "fault", kind=kind, detail=str(detail)[:300])

@@ -1,0 +1,46 @@
+"""kick-stand: command Stand(h = 0.25 m); three horizontal trunk kicks of increasing size
+(seeded directions) at t = 2, 6 and 10 s; 15 s in all.
+
+Sizes (chosen by measurement, see the benchmark note): a small kick that Stand absorbs
+without a transition, a moderate one after which the executive goes through another
+primitive (Land/Lie) back to Stand, and a large one with a different response.
+
+Success: at the end Stand(0.25, 0, 0, 0) is active (>= 1 s) and converged: over the last
+1 s no fall, the mean height is within 0.03 m of 0.25 m and the mean tilt below 0.1 rad
+(the share of the window in Stand's S is reported). Reported per kick: the
+primitives passed through until the next kick; falls; time from the last kick to the
+final Stand (recover_s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from loco.executive import Command
+from loco.experiments.base import Experiment
+
+KICK_TIMES_S = (2.0, 6.0, 10.0)
+KICK_IMPULSES_NS = (6.0, 14.0, 22.0)
+KICK_DURATION_S = 0.01
+
+
+def kicks(rng: np.random.Generator) -> tuple:
+    from sim import TrunkKick
+
+    out = []
+    for t, size in zip(KICK_TIMES_S, KICK_IMPULSES_NS, strict=True):
+        heading = float(rng.uniform(-np.pi, np.pi))
+        impulse = size * np.array([np.cos(heading), np.sin(heading), 0.0])
+        out.append(TrunkKick(impulse_ns=impulse, start_s=t, duration_s=KICK_DURATION_S))
+    return tuple(out)
+
+
+EXPERIMENT = Experiment(
+    name="kick-stand",
+    arena="flat",
+    command=Command("stand", (0.25, 0.0, 0.0, 0.0)),
+    duration_s=15.0,
+    start=lambda sim, rng: sim.named_state("standing"),
+    disturbances=kicks,
+    description=__doc__,
+)

@@ -1,0 +1,45 @@
+"""ledge: tossed off the 0.5 m ledge while commanded Walk(h = 0.25 m, vx = 0.2 m/s), 8 s.
+
+The robot starts in the air just past the platform's edge (x = 0.5 m), its base 0.3 m above
+the platform's top (0.8 m above the floor), moving forward at a seeded 0.3-0.8 m/s and
+yawing by a seeded ±0.2 rad: it falls 0.8 m onto the floor.
+
+Success: at the end Walk(0.25, 0.2, 0, 0) is active (>= 1 s) and converged (as in
+``nominal``, height measured above the floor). Reported: falls, time from the start to the
+final Walk (recover_s), distance walked.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from loco.executive import Command
+from loco.experiments.base import Experiment, no_disturbances
+
+TOSS_X_M = 0.65
+TOSS_HEIGHT_M = 0.3
+TOSS_SPEED_RANGE_MPS = (0.3, 0.8)
+TOSS_YAW_RAD = 0.2
+
+
+def toss(sim, rng: np.random.Generator):
+    speed = float(rng.uniform(*TOSS_SPEED_RANGE_MPS))
+    yaw = float(rng.uniform(-TOSS_YAW_RAD, TOSS_YAW_RAD))
+    return sim.named_state(
+        "airborne",
+        height_m=TOSS_HEIGHT_M,
+        base_xy_m=(TOSS_X_M, 0.0),
+        rpy_rad=(0.0, 0.0, yaw),
+        velocity_world_mps=(speed * np.cos(yaw), speed * np.sin(yaw), 0.0),
+    )
+
+
+EXPERIMENT = Experiment(
+    name="ledge",
+    arena="ledge",
+    command=Command("walk", (0.25, 0.2, 0.0, 0.0)),
+    duration_s=8.0,
+    start=toss,
+    disturbances=no_disturbances,
+    description=__doc__,
+)

@@ -1,0 +1,470 @@
+"""Planning next to the 1 kHz loop: a worker process (async) or in-process after a latency.
+
+The loop sends a :class:`PlanRequest` (measured state, time, command, ground height) and
+later polls for :class:`PlanReply` objects without ever waiting. A request yields up to
+two replies: the feasible path as soon as the search finds it (``stage="feasible"``), then
+the refined one (``stage="refined"``) when post-processing improved it.
+
+- :class:`AsyncPlanner`: the search runs in a separate process (OMPL's bindings hold the
+  GIL). A receiver thread moves replies into a :class:`PolicyBuffer`; the loop takes them
+  with a try-lock and a pointer swap (OCS2's MRT hand-over), a "new" flag guarding
+  against taking the same reply twice. A worker that dies, or does not answer within
+  ``hang_timeout_s``, is logged, killed and restarted; the latest request is re-sent.
+- :class:`LockstepPlanner`: the same computation in-process at submit time, its replies
+  released ``ceil(latency_s / dt_s)`` ticks later. Deterministic: same seed, same run.
+
+Both planners share :func:`compute_replies`, which never raises: a failure becomes an
+``stage="error"`` reply.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import threading
+import time
+import traceback
+from collections import deque
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from mp_ompl.errors import OutOfRangeError
+from mp_ompl.path import Step
+
+#: Replies of one request, in the order a worker sends them.
+STAGES: tuple[str, ...] = ("feasible", "refined", "error")
+
+
+class PlanRequest(NamedTuple):
+    """One planning query.
+
+    Attributes:
+        request_id: increasing per executive (1, 2, ...).
+        x: measured state (37,) = (q, v) when the request was made.
+        t_s: sim time of that measurement (s).
+        goal: (primitive name, ξ_d tuple): the command.
+        ground_z_m: ground height the primitives' sets assume (m).
+        seed: the planner's seed for this request.
+        time_limit_s: search time limit (s).
+        refine: post-processing: "nlp", "gradient" or "none" (pruning always runs).
+    """
+
+    request_id: int
+    x: np.ndarray
+    t_s: float
+    goal: tuple[str, tuple[float, ...]]
+    ground_z_m: float
+    seed: int
+    time_limit_s: float
+    refine: str
+
+
+class PlanReply(NamedTuple):
+    """One answer to a :class:`PlanRequest`.
+
+    Attributes:
+        request_id: the request's id.
+        stage: "feasible", "refined" or "error".
+        status: the planner's status ("exact", "timeout", ...; "error" for stage error).
+        steps: the path from the request's x (empty unless exact).
+        cost: Σ J of the path (nan without one).
+        compute_s: wall time spent on this stage (s).
+        x: the request's state (37,); t_s: its time (s).
+        error: one line (stage "error"), else "".
+    """
+
+    request_id: int
+    stage: str
+    status: str
+    steps: tuple[Step, ...]
+    cost: float
+    compute_s: float
+    x: np.ndarray
+    t_s: float
+    error: str = ""
+
+    @property
+    def primitives(self) -> tuple[str, ...]:
+        return tuple(s.primitive for s in self.steps)
+
+
+@dataclass(frozen=True)
+class PlannerFaults:
+    """Faults injected into the planner, by request id (for tests; empty by default).
+
+    Attributes:
+        raise_on: request ids whose planning raises RuntimeError.
+        delay_s: request id -> extra seconds the planner sleeps before answering.
+    """
+
+    raise_on: tuple[int, ...] = ()
+    delay_s: dict[int, float] = field(default_factory=dict)
+
+
+class _GraphCache:
+    """A1 graphs by (goal, ground height); building one costs a few ms."""
+
+    def __init__(self) -> None:
+        self._graphs: dict[tuple, object] = {}
+
+    def get(self, goal: tuple[str, tuple[float, ...]], ground_z_m: float):
+        from control.graph import a1_graph
+
+        key = (goal[0], tuple(goal[1]), float(ground_z_m))
+        graph = self._graphs.get(key)
+        if graph is None:
+            if len(self._graphs) > 64:
+                self._graphs.clear()
+            graph = a1_graph(goal[0], goal[1], ground_z_m=ground_z_m)
+            self._graphs[key] = graph
+        return graph
+
+
+def compute_replies(
+    request: PlanRequest, cache: _GraphCache, faults: PlannerFaults | None = None
+) -> Iterator[PlanReply]:
+    """Plan (and then post-process) ``request``; yields the feasible reply, then the
+    refined one when it is cheaper. Never raises: a failure yields one "error" reply."""
+    from mp_ompl.ompl import plan
+    from mp_ompl.refine import postprocess
+
+    x = np.asarray(request.x, dtype=float)
+    t0 = time.perf_counter()
+    try:
+        if faults is not None:
+            if request.request_id in faults.raise_on:
+                raise RuntimeError(f"injected planner fault on request {request.request_id}")
+            delay = faults.delay_s.get(request.request_id, 0.0)
+            if delay > 0.0:
+                time.sleep(delay)
+        graph = cache.get(request.goal, request.ground_z_m)
+        result = plan(graph, x, seed=request.seed, time_limit_s=request.time_limit_s)
+        exact = result.status == "exact"
+        yield PlanReply(
+            request.request_id,
+            "feasible",
+            result.status,
+            tuple(result.steps) if exact else (),
+            float(result.cost) if exact else math.nan,
+            time.perf_counter() - t0,
+            x,
+            request.t_s,
+        )
+        if not exact:
+            return
+        t1 = time.perf_counter()
+        out = postprocess(graph, x, result.steps, refine=request.refine, prune=True)
+        if out.verified and out.cost_after < result.cost - 1e-9:
+            yield PlanReply(
+                request.request_id,
+                "refined",
+                "exact",
+                tuple(out.steps),
+                float(out.cost_after),
+                time.perf_counter() - t1,
+                x,
+                request.t_s,
+            )
+    except Exception as exc:  # the loop must survive any planner failure
+        detail = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
+        yield PlanReply(
+            request.request_id, "error", "error", (), math.nan,
+            time.perf_counter() - t0, x, request.t_s, detail,
+        )  # fmt: skip
+
+
+class PolicyBuffer:
+    """OCS2-MRT-style hand-over of replies from a receiver thread to the loop.
+
+    ``put`` (receiver) stores the latest reply under the lock and raises the "new" flag;
+    ``take`` (loop) reads the flag without locking, then try-locks (never blocks) and
+    swaps the pointer out, lowering the flag so the same reply is never taken twice.
+    Replies queue (at most a few) so that a feasible reply is not lost behind its
+    refined successor.
+    """
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._pending: deque[PlanReply] = deque(maxlen=8)
+        self._new = False
+
+    def put(self, reply: PlanReply) -> None:
+        with self._lock:
+            self._pending.append(reply)
+            self._new = True
+
+    def take(self) -> PlanReply | None:
+        if not self._new:
+            return None
+        if not self._lock.acquire(blocking=False):
+            return None  # the receiver is writing: try again next tick
+        try:
+            reply = self._pending.popleft() if self._pending else None
+            self._new = bool(self._pending)
+            return reply
+        finally:
+            self._lock.release()
+
+
+class PlannerEvent(NamedTuple):
+    """Something the planner host noticed (for the executive's event log)."""
+
+    kind: str  # "worker_started", "worker_died", "worker_hung", "worker_restarted"
+    detail: str
+
+
+def _worker_main(conn, faults: PlannerFaults) -> None:
+    """Worker process: answer requests, newest first (older pending ones are dropped)."""
+    cache = _GraphCache()
+    conn.send(("ready", None))
+    while True:
+        try:
+            request = conn.recv()
+            while conn.poll(0):  # only the newest request matters
+                request = conn.recv()
+        except (EOFError, OSError):
+            return
+        if request is None:
+            return
+        for reply in compute_replies(request, cache, faults):
+            try:
+                conn.send(("reply", reply))
+            except (BrokenPipeError, OSError):
+                return
+
+
+class AsyncPlanner:
+    """The planner in a separate process; every method returns at once.
+
+    Args:
+        faults: injected faults (tests).
+        hang_timeout_s: wall time after which an unanswered request counts as hung (s).
+        start_timeout_s: wall time :meth:`start` waits for the worker's first "ready".
+        context: multiprocessing start method ("fork" is fastest to restart).
+
+    Raises:
+        OutOfRangeError: a timeout not positive.
+    """
+
+    lockstep = False
+
+    def __init__(
+        self,
+        faults: PlannerFaults | None = None,
+        *,
+        hang_timeout_s: float = 1.0,
+        start_timeout_s: float = 60.0,
+        context: str = "fork",
+    ) -> None:
+        for name, value in (("hang_timeout_s", hang_timeout_s), ("start_timeout_s", start_timeout_s)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise OutOfRangeError(name, value, "(0, inf) s")
+        self.faults = faults or PlannerFaults()
+        self.hang_timeout_s = float(hang_timeout_s)
+        self.start_timeout_s = float(start_timeout_s)
+        self._ctx = mp.get_context(context)
+        self._buffer = PolicyBuffer()
+        self._events: deque[PlannerEvent] = deque()
+        self._process = None
+        self._conn = None
+        self._thread = None
+        self._latest: PlanRequest | None = None
+        self._sent_wall: float | None = None  # wall time of the oldest unanswered request
+        self._generation = 0
+        self.restarts = 0
+
+    # -- lifecycle ---------------------------------------------------------------------
+
+    def start(self) -> None:
+        """Start (or restart) the worker; waits for its "ready" only on the first start."""
+        parent, child = self._ctx.Pipe(duplex=True)
+        self._generation += 1
+        process = self._ctx.Process(
+            target=_worker_main, args=(child, self.faults), daemon=True, name="loco-planner"
+        )
+        process.start()
+        child.close()
+        self._process, self._conn = process, parent
+        generation = self._generation
+        first = self._thread is None
+        ready = threading.Event()
+        self._thread = threading.Thread(
+            target=self._receive, args=(parent, generation, ready), daemon=True
+        )
+        self._thread.start()
+        if first:
+            ready.wait(self.start_timeout_s)
+        self._events.append(PlannerEvent("worker_started", f"pid {process.pid}"))
+
+    def _receive(self, conn, generation: int, ready: threading.Event) -> None:
+        while True:
+            try:
+                kind, payload = conn.recv()  # blocking read: releases the GIL
+            except (EOFError, OSError, TypeError, ValueError):
+                return
+            if generation != self._generation:
+                return
+            if kind == "ready":
+                ready.set()
+            elif kind == "reply":
+                latest = getattr(self._latest, "request_id", None)
+                # the worker is alive and answering: restart the hang clock
+                self._sent_wall = None if payload.request_id == latest else time.perf_counter()
+                self._buffer.put(payload)
+
+    def close(self) -> None:
+        """Stop the worker (joins it briefly, then kills it)."""
+        self._generation += 1
+        if self._conn is not None:
+            try:
+                self._conn.send(None)
+            except (BrokenPipeError, OSError):
+                pass
+        if self._process is not None:
+            self._process.join(0.5)
+            if self._process.is_alive():
+                self._process.kill()
+                self._process.join(1.0)
+        if self._conn is not None:
+            self._conn.close()
+        self._process = self._conn = None
+
+    @property
+    def pid(self) -> int | None:
+        return None if self._process is None else self._process.pid
+
+    # -- the loop's side -----------------------------------------------------------------
+
+    def submit(self, request: PlanRequest, tick: int) -> None:
+        """Send ``request`` (never blocks on the worker; a dead pipe triggers a restart)."""
+        del tick
+        self._latest = request
+        if self._sent_wall is None:
+            self._sent_wall = time.perf_counter()
+        try:
+            self._conn.send(request)
+        except (BrokenPipeError, OSError, AttributeError) as exc:
+            self._restart("worker_died", f"send failed: {type(exc).__name__}")
+
+    def poll(self, tick: int) -> PlanReply | None:
+        """The next reply, or None; never waits."""
+        del tick
+        return self._buffer.take()
+
+    def check_health(self) -> None:
+        """Restart a dead or hung worker (call it every few ticks; costs a few µs)."""
+        if self._process is None:
+            return
+        if not self._process.is_alive():
+            self._restart("worker_died", f"exit code {self._process.exitcode}")
+        elif (
+            self._sent_wall is not None
+            and time.perf_counter() - self._sent_wall > self.hang_timeout_s
+        ):
+            self._restart("worker_hung", f"no reply within {self.hang_timeout_s:g} s")
+
+    def events(self) -> list[PlannerEvent]:
+        out = list(self._events)
+        self._events.clear()
+        return out
+
+    def _restart(self, kind: str, detail: str) -> None:
+        self._events.append(PlannerEvent(kind, detail))
+        old = self._process
+        self._generation += 1
+        if old is not None and old.is_alive():
+            old.kill()
+        if self._conn is not None:
+            self._conn.close()
+        if old is not None:
+            old.join(0.05)
+        self.restarts += 1
+        self._sent_wall = None
+        self.start()
+        self._events.append(PlannerEvent("worker_restarted", f"restart {self.restarts}"))
+        if self._latest is not None:
+            # the request was lost with the worker; the executive's next trigger refreshes it
+            self.submit(self._latest, 0)
+
+
+class LockstepPlanner:
+    """The planner in-process, its replies released after a fixed latency (deterministic).
+
+    Args:
+        latency_s: delay between a request and its feasible reply (s of sim time, rounded
+            up to whole ticks); the refined reply follows one more latency later.
+        dt_s: tick length (s).
+        faults: injected faults; a delay fault adds its seconds (rounded up to ticks) to
+            the release instead of sleeping.
+
+    Raises:
+        OutOfRangeError: latency negative or dt not positive.
+    """
+
+    lockstep = True
+
+    def __init__(
+        self, latency_s: float = 0.02, dt_s: float = 0.001, faults: PlannerFaults | None = None
+    ) -> None:
+        if not (math.isfinite(latency_s) and latency_s >= 0.0):
+            raise OutOfRangeError("latency_s", latency_s, "[0, inf) s")
+        if not (math.isfinite(dt_s) and dt_s > 0.0):
+            raise OutOfRangeError("dt_s", dt_s, "(0, inf) s")
+        self.latency_ticks = max(1, math.ceil(latency_s / dt_s - 1e-9))
+        self.dt_s = float(dt_s)
+        self.faults = faults or PlannerFaults()
+        self._cache = _GraphCache()
+        self._queue: list[tuple[int, int, PlanReply]] = []  # (release tick, order, reply)
+        self._order = 0
+        self.restarts = 0
+        self.pid = None
+
+    def start(self) -> None:
+        pass
+
+    def close(self) -> None:
+        self._queue.clear()
+
+    def submit(self, request: PlanRequest, tick: int) -> None:
+        extra = math.ceil(self.faults.delay_s.get(request.request_id, 0.0) / self.dt_s - 1e-9)
+        no_sleep = PlannerFaults(self.faults.raise_on, {})
+        release = tick + self.latency_ticks + extra
+        for reply in compute_replies(request, self._cache, no_sleep):
+            self._queue.append((release, self._order, reply))
+            self._order += 1
+            release += self.latency_ticks
+        self._queue.sort(key=lambda item: (item[0], item[1]))
+
+    def poll(self, tick: int) -> PlanReply | None:
+        if self._queue and self._queue[0][0] <= tick:
+            return self._queue.pop(0)[2]
+        return None
+
+    def check_health(self) -> None:
+        pass
+
+    def events(self) -> list[PlannerEvent]:
+        return []
+
+
+def make_planner(
+    mode: str, *, dt_s: float = 0.001, latency_s: float = 0.02, faults=None, **kw
+) -> AsyncPlanner | LockstepPlanner:
+    """``"async"`` → :class:`AsyncPlanner`, ``"lockstep"`` → :class:`LockstepPlanner`.
+
+    Raises:
+        UnknownNameError: another mode.
+    """
+    from mp_ompl.errors import UnknownNameError
+
+    if mode == "async":
+        return AsyncPlanner(faults, **kw)
+    if mode == "lockstep":
+        return LockstepPlanner(latency_s, dt_s, faults)
+    raise UnknownNameError("mode", mode, ("async", "lockstep"))
+
+
+PlannerFactory = Callable[[], AsyncPlanner | LockstepPlanner]

@@ -1,0 +1,396 @@
+"""Run a named experiment closed loop: the executive, a planner host and the simulated A1."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from loco.executive import DAMPING, PRIMITIVE_INDEX, Command, Executive, ExecutiveConfig
+from loco.experiments import get_experiment
+from loco.experiments.base import (
+    CONVERGED_WINDOW_S,
+    HEIGHT_TOL_M,
+    MIN_ACTIVE_S,
+    STAND_HEIGHT_TOL_M,
+    STAND_TILT_TOL_RAD,
+    WALK_SPEED_TOL_MPS,
+    WALK_TILT_TOL_RAD,
+    Experiment,
+)
+from loco.ground import spawn_ground_height_m
+from loco.planning_worker import PlannerFaults, make_planner
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
+
+MODES: tuple[str, ...] = ("async", "lockstep")
+MAX_DURATION_S = 600.0
+#: Runs longer than this (s of sim time) show a progress bar on a terminal.
+PROGRESS_MIN_S = 3.0
+
+
+@dataclass(frozen=True)
+class FaultInjection:
+    """Faults injected into a run (tests and benchmarks).
+
+    Attributes:
+        planner: faults inside the planner (raise / delay by request id).
+        kill_worker_at_s: sim times at which the async worker process is SIGKILLed.
+        nan_state_s: (start, duration) (s) during which the executive is fed NaN in q.
+    """
+
+    planner: PlannerFaults = PlannerFaults()
+    kill_worker_at_s: tuple[float, ...] = ()
+    nan_state_s: tuple[float, float] | None = None
+
+
+class TickLog(NamedTuple):
+    """Per-tick records (n ticks).
+
+    t_s (n,), q (n, 19), v (n, 18), tau_nm (n, 12), contacts (n, 4) bool, active (n,) int8
+    (index in PRIMITIVE_INDEX, -1 damping), ground_z_m (n,), tick_s (n,) the executive's
+    wall time per tick (controller + executive, physics excluded), tick_cpu_s (n,) the
+    same in the loop thread's CPU time (excludes time the OS gave to other processes), replan (n,) bool (a request
+    was sent), disturbance_n (n,) the norm of the scheduled disturbance force (N),
+    fell (n,) bool.
+    """
+
+    t_s: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau_nm: np.ndarray
+    contacts: np.ndarray
+    active: np.ndarray
+    ground_z_m: np.ndarray
+    tick_s: np.ndarray
+    tick_cpu_s: np.ndarray
+    replan: np.ndarray
+    disturbance_n: np.ndarray
+    fell: np.ndarray
+
+
+class ExperimentResult(NamedTuple):
+    """What a run gives (see :func:`run_experiment`); ``summary()`` is its JSON."""
+
+    experiment: str
+    seed: int
+    mode: str
+    success: bool
+    timeline: list[dict]
+    replans: int
+    plan_ms: dict[str, float | None]
+    recover_s: float | None
+    fell: bool
+    tick_ms: dict[str, float]
+    tick_cpu_ms: dict[str, float]
+    real_time_factor: float
+    duration_s: float
+    distance_m: float
+    falls: int
+    converged: dict[str, object]
+    responses: list[dict]
+    faults: list[dict]
+    planner_restarts: int
+    log: TickLog
+    events: list[dict]
+
+    def summary(self) -> dict[str, object]:
+        """The JSON-able summary (no log, no events)."""
+        out = self._asdict()
+        del out["log"], out["events"]
+        return out
+
+
+def _rpy(q: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw (n, 3) from q (n, 19) (quaternion x, y, z, w)."""
+    x, y, z, w = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.stack([roll, pitch, yaw], axis=1)
+
+
+def tilt_rad(q: np.ndarray) -> np.ndarray:
+    """Angle (n,) between the trunk's z axis and the world's (rad)."""
+    return np.arccos(np.clip(1.0 - 2.0 * (q[:, 3] ** 2 + q[:, 4] ** 2), -1.0, 1.0))
+
+
+def heading_speed_mps(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Forward speed (n,) in the heading frame (m/s), from base-frame v."""
+    x, y, z, w = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+    r00, r01, r02 = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+    r10, r11, r12 = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+    vx_w = r00 * v[:, 0] + r01 * v[:, 1] + r02 * v[:, 2]
+    vy_w = r10 * v[:, 0] + r11 * v[:, 1] + r12 * v[:, 2]
+    yaw = _rpy(q)[:, 2]
+    return np.cos(yaw) * vx_w + np.sin(yaw) * vy_w
+
+
+def judge_converged(exp: Experiment, ex: Executive, log: TickLog, n: int) -> dict[str, object]:
+    """The success test of the experiments' docstrings, over the run's first n ticks."""
+    cmd = ex.command
+    out: dict[str, object] = {
+        "commanded_active": ex.commanded_active,
+        "active_for_s": float(log.t_s[n - 1] - ex.active_since_s) if n else 0.0,
+    }
+    window = max(1, round(CONVERGED_WINDOW_S / ex.config.dt_s))
+    lo = max(0, n - window)
+    idx = np.arange(lo, n, 10)
+    if idx.size == 0:
+        out["ok"] = False
+        return out
+    xi = np.asarray(cmd.args)
+    in_s = 0
+    for k in idx:
+        p = ex.primitives_at(float(log.ground_z_m[k]))[cmd.primitive]
+        x = np.concatenate([log.q[k], log.v[k]])
+        in_s += bool(p.safe_roa.contains(x, xi))
+    share = in_s / idx.size
+    q, v = log.q[lo:n], log.v[lo:n]
+    height = float(np.mean(q[:, 2] - log.ground_z_m[lo:n]))
+    out["in_S_share"] = share
+    out["height_m"] = height
+    ok = bool(out["commanded_active"]) and out["active_for_s"] >= MIN_ACTIVE_S
+    ok = ok and not bool(log.fell[lo:n].any())
+    tilt = float(np.mean(tilt_rad(q)))
+    out["tilt_rad"] = tilt
+    if cmd.primitive == "walk":
+        speed = float(np.mean(heading_speed_mps(q, v)))
+        out["speed_mps"] = speed
+        ok = ok and abs(speed - cmd.args[1]) <= WALK_SPEED_TOL_MPS
+        ok = ok and abs(height - cmd.args[0]) <= HEIGHT_TOL_M and tilt <= WALK_TILT_TOL_RAD
+    elif cmd.primitive == "stand":
+        ok = ok and abs(height - cmd.args[0]) <= STAND_HEIGHT_TOL_M and tilt <= STAND_TILT_TOL_RAD
+    out["ok"] = bool(ok)
+    return out
+
+
+def _disturbance_norms(disturbances, n: int, dt_s: float) -> np.ndarray:
+    out = np.zeros(n)
+    for d in disturbances:
+        plan = d.schedule(dt_s)
+        out[plan.first_step : min(plan.end_step, n)] += float(np.linalg.norm(plan.force_world_n))
+    return out
+
+
+def _check_args(name: str, seed: int, duration_s: float | None, mode: str, exp: Experiment):
+    if mode not in MODES:
+        raise UnknownNameError("mode", mode, MODES)
+    if not (isinstance(seed, (int, np.integer)) and 0 <= int(seed) < 2**31):
+        raise OutOfRangeError("seed", seed, "[0, 2**31) (int)")
+    duration = exp.duration_s if duration_s is None else float(duration_s)
+    if not (math.isfinite(duration) and 0.0 < duration <= MAX_DURATION_S):
+        raise OutOfRangeError("duration_s", duration_s, f"(0, {MAX_DURATION_S:g}] s")
+    return duration
+
+
+def run_experiment(
+    name: str,
+    seed: int = 0,
+    duration_s: float | None = None,
+    mode: str = "lockstep",
+    out_dir: str | Path | None = None,
+    *,
+    config: ExecutiveConfig | None = None,
+    latency_s: float = 0.02,
+    faults: FaultInjection | None = None,
+    progress: bool | None = None,
+) -> ExperimentResult:
+    """Run experiment ``name`` with ``seed`` for ``duration_s`` (s; None: its default) with
+    the planner ``mode`` ("async": worker process; "lockstep": in-process after
+    ``latency_s``, deterministic). With ``out_dir``, write the per-tick log (log.npz), the
+    events (events.jsonl), the summary (summary.json) and the timeline figure
+    (timeline.png).
+
+    Raises:
+        UnknownNameError: unknown experiment or mode.
+        OutOfRangeError: seed or duration out of range.
+    """
+    from sim import A1Sim, PhysicsDivergedError
+
+    exp = get_experiment(name)
+    duration = _check_args(name, seed, duration_s, mode, exp)
+    faults = faults or FaultInjection()
+    config = config or ExecutiveConfig()
+    rng = np.random.default_rng(int(seed))
+    sim = A1Sim(exp.arena, int(seed))
+    start = exp.start(sim, rng)
+    disturbances = exp.disturbances(rng)
+    sim.reset(initial_state=start, disturbances=disturbances)
+    planner = make_planner(mode, dt_s=sim.dt_s, latency_s=latency_s, faults=faults.planner)
+    planner.start()
+    n = round(duration / sim.dt_s)
+    log = TickLog(
+        np.zeros(n), np.zeros((n, 19)), np.zeros((n, 18)), np.zeros((n, 12)),
+        np.zeros((n, 4), dtype=bool), np.full(n, -1, dtype=np.int8), np.zeros(n),
+        np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), _disturbance_norms(disturbances, n, sim.dt_s),
+        np.zeros(n, dtype=bool),
+    )  # fmt: skip
+    ex = Executive(
+        Command(*exp.command),
+        planner,
+        ground_z_m=spawn_ground_height_m(sim),
+        seed=int(seed),
+        config=config,
+    )
+    kills = sorted(round(t / sim.dt_s) for t in faults.kill_worker_at_s)
+    nan_lo = nan_hi = -1
+    if faults.nan_state_s is not None:
+        nan_lo = round(faults.nan_state_s[0] / sim.dt_s)
+        nan_hi = nan_lo + max(1, round(faults.nan_state_s[1] / sim.dt_s))
+    q_bad = np.full(19, np.nan)
+    bar = None
+    if progress is None:
+        progress = duration > PROGRESS_MIN_S and sys.stderr.isatty()
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, desc=f"{name} seed {seed}", unit="tick", mininterval=0.5)
+    perf = time.perf_counter
+    cpu = time.thread_time
+    done = n
+    wall0 = perf()
+    try:
+        for k in range(n):
+            if kills and k == kills[0]:
+                kills.pop(0)
+                if planner.pid is not None:
+                    os.kill(planner.pid, signal.SIGKILL)
+                    ex.events.append({"t_s": sim.time_s, "type": "injected", "kind": "kill"})
+            q, v, contacts, t = sim.q, sim.v, sim.foot_contacts, sim.time_s
+            q_in = q_bad if nan_lo <= k < nan_hi else q
+            c0 = cpu()
+            t0 = perf()
+            tau = ex.tick(q_in, v, contacts, sim.foot_pos_world, t)
+            log.tick_s[k] = perf() - t0
+            log.tick_cpu_s[k] = cpu() - c0
+            log.t_s[k] = t
+            log.q[k] = q
+            log.v[k] = v
+            log.tau_nm[k] = tau
+            log.contacts[k] = contacts
+            log.active[k] = ex.active_index
+            log.ground_z_m[k] = ex.ground.z_m
+            log.replan[k] = ex.replan_requested
+            try:
+                sim.step(tau)
+            except PhysicsDivergedError as exc:
+                ex.events.append({"t_s": t, "type": "fault", "kind": "physics", "detail": str(exc)})
+                done = k + 1
+                break
+            log.fell[k] = sim.fell
+            if bar is not None and k % 500 == 499:
+                bar.update(500)
+    finally:
+        wall = perf() - wall0
+        if bar is not None:
+            bar.close()
+        restarts = planner.restarts
+        planner.close()
+    if done < n:
+        log = TickLog(*(a[:done] for a in log))
+    result = _summarise(exp, int(seed), mode, duration, ex, log, wall, restarts)
+    if out_dir is not None:
+        from loco.log import write_outputs
+
+        write_outputs(result, Path(out_dir))
+    return result
+
+
+def _summarise(
+    exp: Experiment, seed: int, mode: str, duration: float, ex: Executive, log: TickLog,
+    wall_s: float, restarts: int,
+) -> ExperimentResult:  # fmt: skip
+    n = log.t_s.size
+    events = ex.events
+    cmd = ex.command
+    timeline = [
+        {"t_s": e["t_s"], "primitive": e["primitive"], "args": e["args"]}
+        for e in events
+        if e["type"] == "switch"
+    ]
+    plan_ms = []
+    for e in events:
+        if e["type"] == "result" and e["stage"] == "feasible":
+            plan_ms.append(e["compute_ms"])
+    converged = judge_converged(exp, ex, log, n)
+    # recover: from the onset of the last disturbance (or the start) to the final entry
+    # into the commanded primitive (0 if it was never left after the disturbance).
+    onset = 0.0
+    dist_ticks = np.flatnonzero(log.disturbance_n > 0)
+    if dist_ticks.size:
+        starts = dist_ticks[np.r_[True, np.diff(dist_ticks) > 1]]
+        onset = float(log.t_s[starts[-1]])
+    recover = None
+    if converged["commanded_active"]:
+        entry = ex.active_since_s
+        recover = max(0.0, entry - onset) if entry > onset or onset == 0.0 else 0.0
+    falls = int(np.count_nonzero(np.diff(log.fell.astype(np.int8)) == 1) + int(log.fell[0]))
+    responses = []
+    if dist_ticks.size:
+        starts = dist_ticks[np.r_[True, np.diff(dist_ticks) > 1]]
+        ends = [*(int(s) for s in starts[1:]), n]
+        for s, end in zip(starts, ends, strict=True):
+            t_lo = float(log.t_s[s])
+            t_hi = float(log.t_s[end]) if end < n else math.inf
+            seq = [e["primitive"] for e in timeline if t_lo <= e["t_s"] < t_hi]
+            responses.append(
+                {
+                    "t_s": t_lo,
+                    "force_n": float(log.disturbance_n[s]),
+                    "primitives": seq,
+                    "transition": any(p != cmd.primitive for p in seq),
+                    "fell": bool(log.fell[s:end].any()),
+                }
+            )
+    ticks_ms = log.tick_s * 1e3
+    xy = log.q[:, :2]
+    return ExperimentResult(
+        experiment=exp.name,
+        seed=seed,
+        mode=mode,
+        success=bool(converged["ok"]) and n == round(duration / ex.config.dt_s),
+        timeline=timeline,
+        replans=int(ex.requests),
+        plan_ms={
+            "median": float(np.median(plan_ms)) if plan_ms else None,
+            "p95": float(np.percentile(plan_ms, 95)) if plan_ms else None,
+        },
+        recover_s=recover,
+        fell=bool(log.fell.any()),
+        tick_ms={
+            "median": float(np.median(ticks_ms)) if n else math.nan,
+            "p99": float(np.percentile(ticks_ms, 99)) if n else math.nan,
+        },
+        tick_cpu_ms={
+            "median": float(np.median(log.tick_cpu_s * 1e3)) if n else math.nan,
+            "p99": float(np.percentile(log.tick_cpu_s * 1e3, 99)) if n else math.nan,
+        },
+        real_time_factor=float(log.t_s[-1] + ex.config.dt_s) / wall_s if n and wall_s > 0 else 0.0,
+        duration_s=duration,
+        distance_m=float(np.linalg.norm(xy[-1] - xy[0])) if n else 0.0,
+        falls=falls,
+        converged=converged,
+        responses=responses,
+        faults=[e for e in events if e["type"] == "fault"],
+        planner_restarts=int(restarts),
+        log=log,
+        events=events,
+    )
+
+
+__all__ = [
+    "DAMPING",
+    "MODES",
+    "PRIMITIVE_INDEX",
+    "ExperimentResult",
+    "FaultInjection",
+    "TickLog",
+    "run_experiment",
+]
