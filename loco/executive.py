@@ -236,7 +236,7 @@ class Executive:
         prims = self._primitives(self.ground.update(contacts, foot_pos_world))
 
         if self.tick_count % cfg.health_check_ticks == 0:
-            self.planner.check_health()
+            self.planner.check_health(t)
             for event in self.planner.events():
                 if event.kind in ("worker_died", "worker_hung"):
                     self._fault(t, event.kind, event.detail)

@@ -8,8 +8,9 @@ the refined one (``stage="refined"``) when post-processing improved it.
 - :class:`AsyncPlanner`: the search runs in a separate process (OMPL's bindings hold the
   GIL). A receiver thread moves replies into a :class:`PolicyBuffer`; the loop takes them
   with a try-lock and a pointer swap (OCS2's MRT hand-over), a "new" flag guarding
-  against taking the same reply twice. A worker that dies, or does not answer within
-  ``hang_timeout_s``, is logged, killed and restarted; the latest request is re-sent.
+  against taking the same reply twice. A worker that dies, or sends nothing for
+  ``hang_timeout_s`` of the loop's (sim) time while a request is unanswered, is logged,
+  killed and restarted; the latest request is re-sent.
 - :class:`LockstepPlanner`: the same computation in-process at submit time, its replies
   released ``ceil(latency_s / dt_s)`` ticks later. Deterministic: same seed, same run.
 
@@ -218,6 +219,9 @@ class PlannerEvent(NamedTuple):
 
 def _worker_main(conn, faults: PlannerFaults) -> None:
     """Worker process: answer requests, newest first (older pending ones are dropped)."""
+    import mp_ompl.ompl  # noqa: F401  (already imported when forked: see AsyncPlanner.start)
+    import mp_ompl.refine  # noqa: F401
+
     cache = _GraphCache()
     conn.send(("ready", None))
     while True:
@@ -241,7 +245,8 @@ class AsyncPlanner:
 
     Args:
         faults: injected faults (tests).
-        hang_timeout_s: wall time after which an unanswered request counts as hung (s).
+        hang_timeout_s: loop (sim) time without any reply while a request is unanswered
+            after which the worker counts as hung (s).
         start_timeout_s: wall time :meth:`start` waits for the worker's first "ready".
         context: multiprocessing start method ("fork" is fastest to restart).
 
@@ -272,7 +277,10 @@ class AsyncPlanner:
         self._conn = None
         self._thread = None
         self._latest: PlanRequest | None = None
-        self._sent_wall: float | None = None  # wall time of the oldest unanswered request
+        self._waiting_since_s: float | None = None  # sim time since no reply came
+        self._answered_id = 0  # written by the receiver thread (an int store is atomic)
+        self._replies = 0
+        self._replies_seen = 0
         self._generation = 0
         self.restarts = 0
 
@@ -280,6 +288,11 @@ class AsyncPlanner:
 
     def start(self) -> None:
         """Start (or restart) the worker; waits for its "ready" only on the first start."""
+        # Import the planner here so that a forked worker inherits it: a restart then
+        # costs a fork (~ms), not OMPL's and CasADi's imports (~1 s).
+        import mp_ompl.ompl  # noqa: F401
+        import mp_ompl.refine  # noqa: F401
+
         parent, child = self._ctx.Pipe(duplex=True)
         self._generation += 1
         process = self._ctx.Process(
@@ -309,10 +322,10 @@ class AsyncPlanner:
                 return
             if kind == "ready":
                 ready.set()
+                self._replies += 1  # alive: restarts the hang clock
             elif kind == "reply":
-                latest = getattr(self._latest, "request_id", None)
-                # the worker is alive and answering: restart the hang clock
-                self._sent_wall = None if payload.request_id == latest else time.perf_counter()
+                self._answered_id = max(self._answered_id, payload.request_id)
+                self._replies += 1
                 self._buffer.put(payload)
 
     def close(self) -> None:
@@ -342,8 +355,8 @@ class AsyncPlanner:
         """Send ``request`` (never blocks on the worker; a dead pipe triggers a restart)."""
         del tick
         self._latest = request
-        if self._sent_wall is None:
-            self._sent_wall = time.perf_counter()
+        if self._waiting_since_s is None:
+            self._waiting_since_s = float(request.t_s)
         try:
             self._conn.send(request)
         except (BrokenPipeError, OSError, AttributeError) as exc:
@@ -354,24 +367,28 @@ class AsyncPlanner:
         del tick
         return self._buffer.take()
 
-    def check_health(self) -> None:
-        """Restart a dead or hung worker (call it every few ticks; costs a few µs)."""
+    def check_health(self, t_s: float) -> None:
+        """Restart a dead or hung worker (call it every few ticks at sim time ``t_s``)."""
         if self._process is None:
             return
         if not self._process.is_alive():
             self._restart("worker_died", f"exit code {self._process.exitcode}")
-        elif (
-            self._sent_wall is not None
-            and time.perf_counter() - self._sent_wall > self.hang_timeout_s
-        ):
-            self._restart("worker_hung", f"no reply within {self.hang_timeout_s:g} s")
+            return
+        latest = 0 if self._latest is None else self._latest.request_id
+        if self._answered_id >= latest:
+            self._waiting_since_s = None
+        elif self._replies != self._replies_seen:
+            self._waiting_since_s = t_s  # it is alive and answering: restart the clock
+        self._replies_seen = self._replies
+        if self._waiting_since_s is not None and t_s - self._waiting_since_s > self.hang_timeout_s:
+            self._restart("worker_hung", f"no reply for {self.hang_timeout_s:g} s", t_s)
 
     def events(self) -> list[PlannerEvent]:
         out = list(self._events)
         self._events.clear()
         return out
 
-    def _restart(self, kind: str, detail: str) -> None:
+    def _restart(self, kind: str, detail: str, t_s: float | None = None) -> None:
         self._events.append(PlannerEvent(kind, detail))
         old = self._process
         self._generation += 1
@@ -382,12 +399,17 @@ class AsyncPlanner:
         if old is not None:
             old.join(0.05)
         self.restarts += 1
-        self._sent_wall = None
+        self._waiting_since_s = None
+        self._answered_id = 0
+        self._replies = self._replies_seen = 0
         self.start()
         self._events.append(PlannerEvent("worker_restarted", f"restart {self.restarts}"))
         if self._latest is not None:
-            # the request was lost with the worker; the executive's next trigger refreshes it
+            # the request was lost with the worker: send it again (it is answered only if
+            # its first transfer still applies when it comes back)
             self.submit(self._latest, 0)
+            if t_s is not None:
+                self._waiting_since_s = t_s
 
 
 class LockstepPlanner:
@@ -443,7 +465,7 @@ class LockstepPlanner:
             return self._queue.pop(0)[2]
         return None
 
-    def check_health(self) -> None:
+    def check_health(self, t_s: float) -> None:
         pass
 
     def events(self) -> list[PlannerEvent]:

@@ -3,28 +3,15 @@
 import numpy as np
 import pytest
 
-from control.primitives import a1_primitives
-from mp_ompl import GoalSpec, MotionPrimitiveGraph, StateBounds, WeightedDistanceCost, reaches_goal
+from control.graph import a1_graph as _a1_graph
+from mp_ompl import MotionPrimitiveGraph, reaches_goal
 from mp_ompl.ompl import plan
 from mp_ompl.refine import postprocess
 from sim import initial_state
 
-N = 37  # x = (q, v)
-
 
 def a1_graph() -> MotionPrimitiveGraph:
-    low, high = np.full(N, -50.0), np.full(N, 50.0)
-    low[3:7], high[3:7] = -1.0, 1.0  # quaternion
-    weights = np.zeros(N)
-    weights[:3] = 1.0  # base position (m)
-    weights[7:19] = 0.1  # joints (rad)
-    return MotionPrimitiveGraph(
-        a1_primitives(),
-        WeightedDistanceCost(weights),
-        GoalSpec("walk", (0.25, 0.2, 0.0, 0.0)),
-        StateBounds(tuple(low), tuple(high)),
-        projection_dims=(2, 0),
-    )
+    return _a1_graph("walk", {"h": 0.25, "vx": 0.2})
 
 
 @pytest.mark.parametrize("start", ["standing", "airborne", "lying"])

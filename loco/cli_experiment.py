@@ -1,0 +1,71 @@
+"""``mp-ompl experiment``: run one of the paper's five experiments closed loop."""
+
+from __future__ import annotations
+
+import argparse
+
+from mp_ompl.errors import MpOmplError
+
+ERRORS = (MpOmplError,)
+
+#: Exit code of a run that did not meet its success criterion (0 = success, 2 = bad input).
+EXIT_FAILED = 1
+#: Experiment names (kept here so that ``--help`` imports nothing heavy).
+NAMES: tuple[str, ...] = ("nominal", "kick-stand", "leg-pull", "stones", "ledge")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "experiment",
+        help="run one of the paper's experiments on the simulated A1 with replanning",
+        description="Run a named experiment (" + ", ".join(NAMES) + ") closed loop: the "
+        "executive at 1 kHz, the planner asynchronous (a worker process) or in lockstep "
+        "(in-process, deterministic). Prints the primitive timeline; exit code 0 when the "
+        "experiment's success criterion holds, 1 otherwise, 2 for bad input.",
+    )
+    parser.add_argument("name", help="experiment: " + ", ".join(NAMES))
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument(
+        "--duration", type=float, default=None, metavar="S",
+        help="sim time (s; default: the experiment's)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--mode", default="async", help="async (worker process, default) or lockstep"
+    )
+    parser.add_argument(
+        "--latency", type=float, default=0.02, metavar="S",
+        help="lockstep: planner latency in sim time (s, rounded up to ticks; default 0.02)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--out", default=None, metavar="DIR",
+        help="write log.npz, events.jsonl, summary.json and timeline.png here",
+    )  # fmt: skip
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from loco.log import summary_json
+    from loco.run import run_experiment
+
+    result = run_experiment(
+        args.name, args.seed, args.duration, args.mode, args.out, latency_s=args.latency
+    )
+    if args.json:
+        print(summary_json(result))
+    else:
+        print(f"{result.experiment} seed {result.seed} ({result.mode})")
+        for entry in result.timeline:
+            arg_text = ", ".join(f"{a:g}" for a in entry["args"])
+            print(f"  {entry['t_s']:8.3f} s  {entry['primitive']}({arg_text})")
+        plan = result.plan_ms
+        plan_text = "n/a" if plan["median"] is None else f"{plan['median']:.1f}/{plan['p95']:.1f}"
+        recover = "n/a" if result.recover_s is None else f"{result.recover_s:.2f} s"
+        print(
+            f"success={result.success} fell={result.fell} replans={result.replans} "
+            f"recover={recover} distance={result.distance_m:.2f} m "
+            f"plan_ms(median/p95)={plan_text} "
+            f"tick_ms(median/p99)={result.tick_ms['median']:.3f}/{result.tick_ms['p99']:.3f} "
+            f"rtf={result.real_time_factor:.2f}"
+        )
+    return 0 if result.success else EXIT_FAILED

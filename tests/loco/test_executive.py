@@ -1,0 +1,114 @@
+"""The executive in closed loop: determinism in lockstep, and faults that never stop the loop."""
+
+import math
+
+import numpy as np
+import pytest
+
+from loco.planning_worker import (
+    LockstepPlanner,
+    PlannerFaults,
+    PlanReply,
+    PolicyBuffer,
+)
+from loco.run import FaultInjection, run_experiment
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
+
+STAND = "kick-stand"  # Stand(h = 0.25) from standing; its first kick is at t = 2 s
+
+
+def _kinds(result, event_type="fault"):
+    return [e.get("kind") for e in result.events if e["type"] == event_type]
+
+
+def _finite_controlled(result, n_ticks):
+    assert result.log.t_s.size == n_ticks  # the loop ran every tick
+    assert np.all(np.isfinite(result.log.tau_nm))
+    assert np.all(np.abs(result.log.tau_nm) <= 33.5 + 1e-9)
+
+
+def test_policy_buffer_hands_each_reply_over_once():
+    buf = PolicyBuffer()
+    assert buf.take() is None
+    reply = PlanReply(1, "feasible", "exact", (), 0.0, 0.0, np.zeros(37), 0.0)
+    buf.put(reply)
+    assert buf.take() is reply
+    assert buf.take() is None  # the flag is down: the same policy is not swapped twice
+
+
+def test_lockstep_latency_is_rounded_up_to_whole_ticks():
+    assert LockstepPlanner(0.0201, 0.001).latency_ticks == 21
+    assert LockstepPlanner(0.02, 0.001).latency_ticks == 20
+    with pytest.raises(OutOfRangeError):
+        LockstepPlanner(-1.0)
+
+
+def test_bad_names_raise_at_the_entry():
+    with pytest.raises(UnknownNameError, match="experiment"):
+        run_experiment("nope")
+    with pytest.raises(UnknownNameError, match="mode"):
+        run_experiment("nominal", mode="sync")
+    with pytest.raises(OutOfRangeError, match="duration"):
+        run_experiment("nominal", duration_s=-1.0)
+
+
+def test_lockstep_same_seed_gives_a_bit_identical_run():
+    a = run_experiment("nominal", 3, 2.5, "lockstep", progress=False)
+    b = run_experiment("nominal", 3, 2.5, "lockstep", progress=False)
+    assert a.timeline == b.timeline
+    assert len(a.timeline) >= 2  # it did switch primitives
+    assert np.array_equal(a.log.q, b.log.q)
+    assert np.array_equal(a.log.tau_nm, b.log.tau_nm)
+    assert np.array_equal(a.log.active, b.log.active)
+    c = run_experiment("nominal", 4, 2.5, "lockstep", progress=False)
+    assert not np.array_equal(a.log.q, c.log.q)  # the seed matters
+
+
+def test_planner_that_raises_is_logged_and_the_loop_goes_on():
+    faults = FaultInjection(planner=PlannerFaults(raise_on=(1, 2)))
+    r = run_experiment(STAND, 0, 1.5, "lockstep", faults=faults, progress=False)
+    _finite_controlled(r, 1500)
+    assert _kinds(r).count("planner_error") == 2
+    # with no path, the fallback ran a primitive (Land holds the standing state)
+    assert r.timeline[0]["primitive"] == "land"
+    assert r.timeline[-1]["primitive"] == "stand"  # a later plan brought it back
+    assert not r.fell
+
+
+def test_nan_in_the_measured_state_sends_damping_and_recovers():
+    faults = FaultInjection(nan_state_s=(0.6, 0.02))
+    r = run_experiment(STAND, 0, 1.8, "lockstep", faults=faults, progress=False)
+    _finite_controlled(r, 1800)
+    assert "nonfinite_state" in _kinds(r)
+    nan_ticks = slice(600, 620)
+    assert np.all(r.log.active[nan_ticks] == -1)  # damping while the state is NaN
+    assert any(e["type"] == "fault_cleared" for e in r.events)
+    assert r.log.active[-1] != -1  # controlled again afterwards
+    assert not r.fell
+
+
+def test_async_worker_killed_is_restarted():
+    faults = FaultInjection(kill_worker_at_s=(0.5,))
+    r = run_experiment(STAND, 0, 1.5, "async", faults=faults, progress=False)
+    _finite_controlled(r, 1500)
+    assert "worker_died" in _kinds(r)
+    assert r.planner_restarts >= 1
+    later = [
+        e for e in r.events
+        if e["type"] == "result" and e["t_s"] > 0.5 and e["status"] == "exact"
+    ]  # fmt: skip
+    assert later, "the restarted worker answered"
+    assert r.timeline[-1]["primitive"] == "stand"
+    assert not r.fell
+
+
+def test_async_planner_delayed_2s_is_treated_as_hung():
+    faults = FaultInjection(planner=PlannerFaults(delay_s={1: 2.0}))
+    r = run_experiment(STAND, 0, 2.5, "async", faults=faults, progress=False)
+    _finite_controlled(r, 2500)
+    assert "worker_hung" in _kinds(r)
+    fallback = [e for e in r.events if e["type"] == "switch" and "fallback" in e["reason"]]
+    assert fallback, "the robot was kept controlled by the fallback meanwhile"
+    assert r.timeline[-1]["primitive"] == "stand"
+    assert not r.fell
+    assert math.isfinite(r.tick_ms["p99"])
