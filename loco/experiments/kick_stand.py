@@ -1,9 +1,11 @@
 """kick-stand: command Stand(h = 0.25 m); three horizontal trunk kicks of increasing size
 (seeded directions) at t = 2, 6 and 10 s; 15 s in all.
 
-Sizes (chosen by measurement, see the benchmark note): a small kick that Stand absorbs
-without a transition, a moderate one after which the executive goes through another
-primitive (Land/Lie) back to Stand, and a large one with a different response.
+Sizes 6, 11 and 17 N·s, chosen by measurement (single kicks from standing, 4 seeded
+directions each, lockstep): up to 8 N·s Stand absorbs the kick without a transition;
+at 10-14 N·s the executive mostly goes through Lie back to Stand (Land → Stand in one
+direction of four); at 16-18 N·s the response is usually different, through Land (Land →
+Stand or Land → Lie → Stand), and one direction of four falls for good.
 
 Success: at the end Stand(0.25, 0, 0, 0) is active (>= 1 s) and converged: over the last
 1 s no fall, the mean height is within 0.03 m of 0.25 m and the mean tilt below 0.1 rad
@@ -20,7 +22,7 @@ from loco.executive import Command
 from loco.experiments.base import Experiment
 
 KICK_TIMES_S = (2.0, 6.0, 10.0)
-KICK_IMPULSES_NS = (6.0, 14.0, 22.0)
+KICK_IMPULSES_NS = (6.0, 11.0, 17.0)
 KICK_DURATION_S = 0.01
 
 

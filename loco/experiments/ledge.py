@@ -1,8 +1,9 @@
 """ledge: tossed off the 0.5 m ledge while commanded Walk(h = 0.25 m, vx = 0.2 m/s), 8 s.
 
-The robot starts in the air just past the platform's edge (x = 0.5 m), its base 0.3 m above
-the platform's top (0.8 m above the floor), moving forward at a seeded 0.3-0.8 m/s and
-yawing by a seeded ±0.2 rad: it falls 0.8 m onto the floor.
+The robot starts in the air past the platform's edge (x = 0.5 m; base at x = 0.9 m, so no
+part of it clips the edge), its feet at the platform's height, moving forward at a seeded
+0.2-0.5 m/s and yawed by a seeded ±0.2 rad: its feet fall 0.5 m onto the floor (about
+3.1 m/s at touchdown).
 
 Success: at the end Walk(0.25, 0.2, 0, 0) is active (>= 1 s) and converged (as in
 ``nominal``, height measured above the floor). Reported: falls, time from the start to the
@@ -16,9 +17,10 @@ import numpy as np
 from loco.executive import Command
 from loco.experiments.base import Experiment, no_disturbances
 
-TOSS_X_M = 0.65
-TOSS_HEIGHT_M = 0.3
-TOSS_SPEED_RANGE_MPS = (0.3, 0.8)
+TOSS_X_M = 0.9
+#: Base above the platform's top (m): the nominal stance's feet just clear it.
+TOSS_HEIGHT_M = 0.31
+TOSS_SPEED_RANGE_MPS = (0.2, 0.5)
 TOSS_YAW_RAD = 0.2
 
 
