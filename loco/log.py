@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -76,7 +77,7 @@ def timeline_figure(result, path: Path) -> Path:
     change = np.flatnonzero(np.diff(log.active)) + 1
     edges = np.r_[0, change, t.size]
     for ax, (y, label) in zip(axes, series, strict=True):
-        for a, b in zip(edges[:-1], edges[1:], strict=True):
+        for a, b in pairwise(edges):
             name = names.get(int(log.active[a]), "damping")
             ax.axvspan(t[a], t[min(b, t.size - 1)], color=COLOURS[name], alpha=0.2, lw=0)
         ax.plot(t, y, color="k", lw=0.8)

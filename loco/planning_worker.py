@@ -20,11 +20,11 @@ Both planners share :func:`compute_replies`, which never raises: a failure becom
 
 from __future__ import annotations
 
+import contextlib
 import math
 import multiprocessing as mp
 import threading
 import time
-import traceback
 from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -219,7 +219,7 @@ class PlannerEvent(NamedTuple):
 
 def _worker_main(conn, faults: PlannerFaults) -> None:
     """Worker process: answer requests, newest first (older pending ones are dropped)."""
-    import mp_ompl.ompl  # noqa: F401  (already imported when forked: see AsyncPlanner.start)
+    import mp_ompl.ompl
     import mp_ompl.refine  # noqa: F401
 
     cache = _GraphCache()
@@ -264,7 +264,10 @@ class AsyncPlanner:
         start_timeout_s: float = 60.0,
         context: str = "fork",
     ) -> None:
-        for name, value in (("hang_timeout_s", hang_timeout_s), ("start_timeout_s", start_timeout_s)):
+        for name, value in (
+            ("hang_timeout_s", hang_timeout_s),
+            ("start_timeout_s", start_timeout_s),
+        ):
             if not (math.isfinite(value) and value > 0.0):
                 raise OutOfRangeError(name, value, "(0, inf) s")
         self.faults = faults or PlannerFaults()
@@ -290,7 +293,7 @@ class AsyncPlanner:
         """Start (or restart) the worker; waits for its "ready" only on the first start."""
         # Import the planner here so that a forked worker inherits it: a restart then
         # costs a fork (~ms), not OMPL's and CasADi's imports (~1 s).
-        import mp_ompl.ompl  # noqa: F401
+        import mp_ompl.ompl
         import mp_ompl.refine  # noqa: F401
 
         parent, child = self._ctx.Pipe(duplex=True)
@@ -332,10 +335,8 @@ class AsyncPlanner:
         """Stop the worker (joins it briefly, then kills it)."""
         self._generation += 1
         if self._conn is not None:
-            try:
+            with contextlib.suppress(BrokenPipeError, OSError):
                 self._conn.send(None)
-            except (BrokenPipeError, OSError):
-                pass
         if self._process is not None:
             self._process.join(0.5)
             if self._process.is_alive():

@@ -7,7 +7,7 @@ import os
 import signal
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
 
@@ -45,7 +45,7 @@ class FaultInjection:
         nan_state_s: (start, duration) (s) during which the executive is fed NaN in q.
     """
 
-    planner: PlannerFaults = PlannerFaults()
+    planner: PlannerFaults = field(default_factory=PlannerFaults)
     kill_worker_at_s: tuple[float, ...] = ()
     nan_state_s: tuple[float, float] | None = None
 
@@ -56,7 +56,8 @@ class TickLog(NamedTuple):
     t_s (n,), q (n, 19), v (n, 18), tau_nm (n, 12), contacts (n, 4) bool, active (n,) int8
     (index in PRIMITIVE_INDEX, -1 damping), ground_z_m (n,), tick_s (n,) the executive's
     wall time per tick (controller + executive, physics excluded), tick_cpu_s (n,) the
-    same in the loop thread's CPU time (excludes time the OS gave to other processes), replan (n,) bool (a request
+    same in the loop thread's CPU time (excludes time the OS gave to other processes),
+    replan (n,) bool (a request
     was sent), disturbance_n (n,) the norm of the scheduled disturbance force (N),
     fell (n,) bool.
     """
@@ -171,6 +172,15 @@ def judge_converged(exp: Experiment, ex: Executive, log: TickLog, n: int) -> dic
     return out
 
 
+def _thread_time_overhead_s() -> float:
+    """Median cost of one time.thread_time() reading (s), subtracted from each sample."""
+    samples = []
+    for _ in range(21):
+        a = time.thread_time()
+        samples.append(time.thread_time() - a)
+    return float(np.median(samples))
+
+
 def _disturbance_norms(disturbances, n: int, dt_s: float) -> np.ndarray:
     out = np.zeros(n)
     for d in disturbances:
@@ -229,8 +239,8 @@ def run_experiment(
     log = TickLog(
         np.zeros(n), np.zeros((n, 19)), np.zeros((n, 18)), np.zeros((n, 12)),
         np.zeros((n, 4), dtype=bool), np.full(n, -1, dtype=np.int8), np.zeros(n),
-        np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), _disturbance_norms(disturbances, n, sim.dt_s),
-        np.zeros(n, dtype=bool),
+        np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool),
+        _disturbance_norms(disturbances, n, sim.dt_s), np.zeros(n, dtype=bool),
     )  # fmt: skip
     ex = Executive(
         Command(*exp.command),
@@ -254,6 +264,7 @@ def run_experiment(
         bar = tqdm(total=n, desc=f"{name} seed {seed}", unit="tick", mininterval=0.5)
     perf = time.perf_counter
     cpu = time.thread_time
+    cpu_overhead = _thread_time_overhead_s()
     done = n
     wall0 = perf()
     try:
@@ -269,7 +280,7 @@ def run_experiment(
             t0 = perf()
             tau = ex.tick(q_in, v, contacts, sim.foot_pos_world, t)
             log.tick_s[k] = perf() - t0
-            log.tick_cpu_s[k] = cpu() - c0
+            log.tick_cpu_s[k] = cpu() - c0 - cpu_overhead
             log.t_s[k] = t
             log.q[k] = q
             log.v[k] = v
@@ -369,8 +380,8 @@ def _summarise(
             "p99": float(np.percentile(ticks_ms, 99)) if n else math.nan,
         },
         tick_cpu_ms={
-            "median": float(np.median(log.tick_cpu_s * 1e3)) if n else math.nan,
-            "p99": float(np.percentile(log.tick_cpu_s * 1e3, 99)) if n else math.nan,
+            "median": float(np.nanmedian(log.tick_cpu_s * 1e3)) if n else math.nan,
+            "p99": float(np.nanpercentile(log.tick_cpu_s * 1e3, 99)) if n else math.nan,
         },
         real_time_factor=float(log.t_s[-1] + ex.config.dt_s) / wall_s if n and wall_s > 0 else 0.0,
         duration_s=duration,
