@@ -35,6 +35,8 @@ import numpy as np
 from mp_ompl.errors import OutOfRangeError
 from mp_ompl.path import Step
 
+#: Iteration budget of a lockstep search (about 0.2 s of our planner on this machine).
+LOCKSTEP_MAX_ITERATIONS = 50_000
 #: Replies of one request, in the order a worker sends them.
 STAGES: tuple[str, ...] = ("feasible", "refined", "error")
 
@@ -51,6 +53,8 @@ class PlanRequest(NamedTuple):
         seed: the planner's seed for this request.
         time_limit_s: search time limit (s).
         refine: post-processing: "nlp", "gradient" or "none" (pruning always runs).
+        max_iterations: if > 0, the search stops after this many iterations instead
+            (deterministic: lockstep mode), with 25 × time_limit_s of wall time as a cap.
     """
 
     request_id: int
@@ -61,6 +65,7 @@ class PlanRequest(NamedTuple):
     seed: int
     time_limit_s: float
     refine: str
+    max_iterations: int = 0
 
 
 class PlanReply(NamedTuple):
@@ -124,6 +129,36 @@ class _GraphCache:
         return graph
 
 
+#: The planner polls its termination condition every this many iterations
+#: (mp_ompl.ompl.planner's period; a larger true period only makes the budget larger,
+#: never non-deterministic).
+_PTC_PERIOD_ITERATIONS = 8
+#: Wall-time cap of an iteration-budgeted search, in multiples of its time limit.
+_ITERATION_WALL_CAP = 25.0
+
+
+def _plan_iterations(graph, x: np.ndarray, request: PlanRequest):
+    """Our planner (mpg) on ``graph`` from x, stopped by an iteration budget."""
+    from ompl import base as ob
+
+    from mp_ompl.ompl import PlanningSetup
+
+    setup = PlanningSetup(graph)
+    x0 = setup.set_start(x)
+    planner = setup.make_planner("mpg", seed=request.seed)
+    setup.simple_setup.setPlanner(planner)
+    polls = [0]
+    budget = request.max_iterations / _PTC_PERIOD_ITERATIONS
+    deadline = time.perf_counter() + _ITERATION_WALL_CAP * request.time_limit_s
+
+    def stop() -> bool:
+        polls[0] += 1
+        return polls[0] > budget or time.perf_counter() > deadline
+
+    status = setup.simple_setup.solve(ob.PlannerTerminationCondition(stop))
+    return setup.result(status, x0, planner.getName())
+
+
 def compute_replies(
     request: PlanRequest, cache: _GraphCache, faults: PlannerFaults | None = None
 ) -> Iterator[PlanReply]:
@@ -142,7 +177,10 @@ def compute_replies(
             if delay > 0.0:
                 time.sleep(delay)
         graph = cache.get(request.goal, request.ground_z_m)
-        result = plan(graph, x, seed=request.seed, time_limit_s=request.time_limit_s)
+        if request.max_iterations > 0:
+            result = _plan_iterations(graph, x, request)
+        else:
+            result = plan(graph, x, seed=request.seed, time_limit_s=request.time_limit_s)
         exact = result.status == "exact"
         yield PlanReply(
             request.request_id,
@@ -422,6 +460,8 @@ class LockstepPlanner:
         dt_s: tick length (s).
         faults: injected faults; a delay fault adds its seconds (rounded up to ticks) to
             the release instead of sleeping.
+        max_iterations: every search stops after this many iterations rather than at its
+            time limit, so that the run does not depend on the machine's speed.
 
     Raises:
         OutOfRangeError: latency negative or dt not positive.
@@ -430,12 +470,19 @@ class LockstepPlanner:
     lockstep = True
 
     def __init__(
-        self, latency_s: float = 0.02, dt_s: float = 0.001, faults: PlannerFaults | None = None
+        self,
+        latency_s: float = 0.02,
+        dt_s: float = 0.001,
+        faults: PlannerFaults | None = None,
+        max_iterations: int = LOCKSTEP_MAX_ITERATIONS,
     ) -> None:
         if not (math.isfinite(latency_s) and latency_s >= 0.0):
             raise OutOfRangeError("latency_s", latency_s, "[0, inf) s")
         if not (math.isfinite(dt_s) and dt_s > 0.0):
             raise OutOfRangeError("dt_s", dt_s, "(0, inf) s")
+        if not (isinstance(max_iterations, int) and max_iterations >= 1):
+            raise OutOfRangeError("max_iterations", max_iterations, "integers >= 1")
+        self.max_iterations = max_iterations
         self.latency_ticks = max(1, math.ceil(latency_s / dt_s - 1e-9))
         self.dt_s = float(dt_s)
         self.faults = faults or PlannerFaults()
@@ -452,6 +499,7 @@ class LockstepPlanner:
         self._queue.clear()
 
     def submit(self, request: PlanRequest, tick: int) -> None:
+        request = request._replace(max_iterations=self.max_iterations)
         extra = math.ceil(self.faults.delay_s.get(request.request_id, 0.0) / self.dt_s - 1e-9)
         no_sleep = PlannerFaults(self.faults.raise_on, {})
         release = tick + self.latency_ticks + extra
