@@ -77,7 +77,17 @@ class TickLog(NamedTuple):
 
 
 class ExperimentResult(NamedTuple):
-    """What a run gives (see :func:`run_experiment`); ``summary()`` is its JSON."""
+    """What a run gives (see :func:`run_experiment`); ``summary()`` is its JSON.
+
+    plan_ms: compute time of every request's first reply (the search, whatever its
+    status: a search from a state no path leaves runs to its limit); plan_exact_ms: the
+    same over the replies that carried a path. tick_ms: the executive's wall time per
+    tick (controller + executive, physics excluded); tick_cpu_ms: the same in the loop
+    thread's CPU time. recover_s: from the onset of the last disturbance (the start if
+    none) to the final entry into the commanded primitive (0 if the disturbance never
+    took it out), None if it does not end there. responses: per disturbance, the
+    primitives entered until the next one.
+    """
 
     experiment: str
     seed: int
@@ -86,6 +96,7 @@ class ExperimentResult(NamedTuple):
     timeline: list[dict]
     replans: int
     plan_ms: dict[str, float | None]
+    plan_exact_ms: dict[str, float | None]
     recover_s: float | None
     fell: bool
     tick_ms: dict[str, float]
@@ -326,10 +337,12 @@ def _summarise(
         for e in events
         if e["type"] == "switch"
     ]
-    plan_ms = []
+    plan_ms, exact_ms = [], []
     for e in events:
         if e["type"] == "result" and e["stage"] == "feasible":
             plan_ms.append(e["compute_ms"])
+            if e["status"] == "exact":
+                exact_ms.append(e["compute_ms"])
     converged = judge_converged(exp, ex, log, n)
     # recover: from the onset of the last disturbance (or the start) to the final entry
     # into the commanded primitive (0 if it was never left after the disturbance).
@@ -372,6 +385,10 @@ def _summarise(
         plan_ms={
             "median": float(np.median(plan_ms)) if plan_ms else None,
             "p95": float(np.percentile(plan_ms, 95)) if plan_ms else None,
+        },
+        plan_exact_ms={
+            "median": float(np.median(exact_ms)) if exact_ms else None,
+            "p95": float(np.percentile(exact_ms, 95)) if exact_ms else None,
         },
         recover_s=recover,
         fell=bool(log.fell.any()),
