@@ -39,6 +39,7 @@ def main(argv=None) -> int:
         "--delay", type=float, default=0.0, help="sleep (s) added to every planner request"
     )
     parser.add_argument("--out", default=None, help="write each run's files under here")
+    parser.add_argument("--realtime", action="store_true", help="hold each loop to real time")
     parser.add_argument("--jsonl", default=None, help="append one summary per run here")
     args = parser.parse_args(argv)
     rows = []
@@ -52,7 +53,14 @@ def main(argv=None) -> int:
                 )
             out = None if args.out is None else Path(args.out) / f"{name}_{seed}"
             r = run_experiment(
-                name, seed, args.duration, args.mode, out, faults=faults, progress=False
+                name,
+                seed,
+                args.duration,
+                args.mode,
+                out,
+                faults=faults,
+                progress=False,
+                pace=args.realtime,
             )
             runs.append(r)
             prims = [e["primitive"] for e in r.timeline]

@@ -40,6 +40,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--out", default=None, metavar="DIR",
         help="write log.npz, events.jsonl, summary.json and timeline.png here",
     )  # fmt: skip
+    parser.add_argument(
+        "--realtime", action="store_true",
+        help="hold the loop to real time (default: as fast as it runs)",
+    )  # fmt: skip
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
@@ -49,7 +53,13 @@ def run(args: argparse.Namespace) -> int:
     from loco.run import run_experiment
 
     result = run_experiment(
-        args.name, args.seed, args.duration, args.mode, args.out, latency_s=args.latency
+        args.name,
+        args.seed,
+        args.duration,
+        args.mode,
+        args.out,
+        latency_s=args.latency,
+        pace=args.realtime,
     )
     if args.json:
         print(summary_json(result))

@@ -9,8 +9,9 @@ the refined one (``stage="refined"``) when post-processing improved it.
   GIL). A receiver thread moves replies into a :class:`PolicyBuffer`; the loop takes them
   with a try-lock and a pointer swap (OCS2's MRT hand-over), a "new" flag guarding
   against taking the same reply twice. A worker that dies, or sends nothing for
-  ``hang_timeout_s`` of the loop's (sim) time while a request is unanswered, is logged,
-  killed and restarted; the latest request is re-sent.
+  ``hang_timeout_s`` of both the loop's (sim) time and wall time while a request is
+  unanswered, is logged, killed and restarted; the latest request is re-sent. A newer
+  request preempts the search in progress (and its refinement).
 - :class:`LockstepPlanner`: the same computation in-process at submit time, its replies
   released ``ceil(latency_s / dt_s)`` ticks later. Deterministic: same seed, same run.
 
@@ -137,8 +138,9 @@ _PTC_PERIOD_ITERATIONS = 8
 _ITERATION_WALL_CAP = 25.0
 
 
-def _plan_iterations(graph, x: np.ndarray, request: PlanRequest):
-    """Our planner (mpg) on ``graph`` from x, stopped by an iteration budget."""
+def _plan_with_stop(graph, x: np.ndarray, request: PlanRequest, preempt=None):
+    """Our planner (mpg) on ``graph`` from x, stopped by the request's iteration budget
+    (if any), its time limit (or the wall cap of a budgeted search) or ``preempt()``."""
     from ompl import base as ob
 
     from mp_ompl.ompl import PlanningSetup
@@ -148,23 +150,33 @@ def _plan_iterations(graph, x: np.ndarray, request: PlanRequest):
     planner = setup.make_planner("mpg", seed=request.seed)
     setup.simple_setup.setPlanner(planner)
     polls = [0]
-    budget = request.max_iterations / _PTC_PERIOD_ITERATIONS
-    deadline = time.perf_counter() + _ITERATION_WALL_CAP * request.time_limit_s
+    if request.max_iterations > 0:
+        budget = request.max_iterations / _PTC_PERIOD_ITERATIONS
+        deadline = time.perf_counter() + _ITERATION_WALL_CAP * request.time_limit_s
+    else:
+        budget = math.inf
+        deadline = time.perf_counter() + request.time_limit_s
 
     def stop() -> bool:
         polls[0] += 1
-        return polls[0] > budget or time.perf_counter() > deadline
+        if polls[0] > budget or time.perf_counter() > deadline:
+            return True
+        return preempt is not None and preempt()
 
     status = setup.simple_setup.solve(ob.PlannerTerminationCondition(stop))
     return setup.result(status, x0, planner.getName())
 
 
 def compute_replies(
-    request: PlanRequest, cache: _GraphCache, faults: PlannerFaults | None = None
+    request: PlanRequest,
+    cache: _GraphCache,
+    faults: PlannerFaults | None = None,
+    preempt: Callable[[], bool] | None = None,
 ) -> Iterator[PlanReply]:
     """Plan (and then post-process) ``request``; yields the feasible reply, then the
-    refined one when it is cheaper. Never raises: a failure yields one "error" reply."""
-    from mp_ompl.ompl import plan
+    refined one when it is cheaper. ``preempt()`` True (a newer request is waiting) stops
+    the search (status "preempted") and skips the refinement. Never raises: a failure
+    yields one "error" reply."""
     from mp_ompl.refine import postprocess
 
     x = np.asarray(request.x, dtype=float)
@@ -177,22 +189,22 @@ def compute_replies(
             if delay > 0.0:
                 time.sleep(delay)
         graph = cache.get(request.goal, request.ground_z_m)
-        if request.max_iterations > 0:
-            result = _plan_iterations(graph, x, request)
-        else:
-            result = plan(graph, x, seed=request.seed, time_limit_s=request.time_limit_s)
+        result = _plan_with_stop(graph, x, request, preempt)
         exact = result.status == "exact"
+        status = result.status
+        if not exact and preempt is not None and preempt():
+            status = "preempted"
         yield PlanReply(
             request.request_id,
             "feasible",
-            result.status,
+            status,
             tuple(result.steps) if exact else (),
             float(result.cost) if exact else math.nan,
             time.perf_counter() - t0,
             x,
             request.t_s,
         )
-        if not exact:
+        if not exact or (preempt is not None and preempt()):
             return
         t1 = time.perf_counter()
         out = postprocess(graph, x, result.steps, refine=request.refine, prune=True)
@@ -271,7 +283,7 @@ def _worker_main(conn, faults: PlannerFaults) -> None:
             return
         if request is None:
             return
-        for reply in compute_replies(request, cache, faults):
+        for reply in compute_replies(request, cache, faults, conn.poll):
             try:
                 conn.send(("reply", reply))
             except (BrokenPipeError, OSError):
@@ -283,8 +295,9 @@ class AsyncPlanner:
 
     Args:
         faults: injected faults (tests).
-        hang_timeout_s: loop (sim) time without any reply while a request is unanswered
-            after which the worker counts as hung (s).
+        hang_timeout_s: time without any reply while a request is unanswered after which
+            the worker counts as hung (s), in sim time and in wall time both (a run
+            faster than real time must not call a 1 s NLP refinement a hang).
         start_timeout_s: wall time :meth:`start` waits for the worker's first "ready".
         context: multiprocessing start method ("fork" is fastest to restart).
 
@@ -298,7 +311,7 @@ class AsyncPlanner:
         self,
         faults: PlannerFaults | None = None,
         *,
-        hang_timeout_s: float = 1.0,
+        hang_timeout_s: float = 1.5,
         start_timeout_s: float = 60.0,
         context: str = "fork",
     ) -> None:
@@ -319,6 +332,7 @@ class AsyncPlanner:
         self._thread = None
         self._latest: PlanRequest | None = None
         self._waiting_since_s: float | None = None  # sim time since no reply came
+        self._waiting_since_wall = 0.0
         self._answered_id = 0  # written by the receiver thread (an int store is atomic)
         self._replies = 0
         self._replies_seen = 0
@@ -396,6 +410,7 @@ class AsyncPlanner:
         self._latest = request
         if self._waiting_since_s is None:
             self._waiting_since_s = float(request.t_s)
+            self._waiting_since_wall = time.perf_counter()
         try:
             self._conn.send(request)
         except (BrokenPipeError, OSError, AttributeError) as exc:
@@ -417,9 +432,15 @@ class AsyncPlanner:
         if self._answered_id >= latest:
             self._waiting_since_s = None
         elif self._replies != self._replies_seen:
-            self._waiting_since_s = t_s  # it is alive and answering: restart the clock
+            # it is alive and answering: restart the clocks
+            self._waiting_since_s = t_s
+            self._waiting_since_wall = time.perf_counter()
         self._replies_seen = self._replies
-        if self._waiting_since_s is not None and t_s - self._waiting_since_s > self.hang_timeout_s:
+        if (
+            self._waiting_since_s is not None
+            and t_s - self._waiting_since_s > self.hang_timeout_s
+            and time.perf_counter() - self._waiting_since_wall > self.hang_timeout_s
+        ):
             self._restart("worker_hung", f"no reply for {self.hang_timeout_s:g} s", t_s)
 
     def events(self) -> list[PlannerEvent]:
@@ -449,6 +470,7 @@ class AsyncPlanner:
             self.submit(self._latest, 0)
             if t_s is not None:
                 self._waiting_since_s = t_s
+                self._waiting_since_wall = time.perf_counter()
 
 
 class LockstepPlanner:

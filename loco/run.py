@@ -31,6 +31,8 @@ from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
 MODES: tuple[str, ...] = ("async", "lockstep")
 MAX_DURATION_S = 600.0
+#: A paced loop sleeps when it is this far ahead of real time (s).
+PACE_SLACK_S = 0.002
 #: Runs longer than this (s of sim time) show a progress bar on a terminal.
 PROGRESS_MIN_S = 3.0
 
@@ -222,12 +224,16 @@ def run_experiment(
     latency_s: float = 0.02,
     faults: FaultInjection | None = None,
     progress: bool | None = None,
+    pace: bool = False,
 ) -> ExperimentResult:
     """Run experiment ``name`` with ``seed`` for ``duration_s`` (s; None: its default) with
     the planner ``mode`` ("async": worker process; "lockstep": in-process after
     ``latency_s``, deterministic). With ``out_dir``, write the per-tick log (log.npz), the
     events (events.jsonl), the summary (summary.json) and the timeline figure
-    (timeline.png).
+    (timeline.png). ``pace``: hold the loop to real time (sleeping when ahead), so that
+    an async planner's latency meets the robot as it would on hardware; otherwise the
+    loop runs as fast as it can. ``progress``: a tqdm bar (default: on a terminal, for
+    runs longer than 3 s).
 
     Raises:
         UnknownNameError: unknown experiment or mode.
@@ -286,6 +292,10 @@ def run_experiment(
                     os.kill(planner.pid, signal.SIGKILL)
                     ex.events.append({"t_s": sim.time_s, "type": "injected", "kind": "kill"})
             q, v, contacts, t = sim.q, sim.v, sim.foot_contacts, sim.time_s
+            if pace:
+                ahead = k * sim.dt_s - (perf() - wall0)
+                if ahead > PACE_SLACK_S:
+                    time.sleep(ahead - 0.5 * PACE_SLACK_S)
             q_in = q_bad if nan_lo <= k < nan_hi else q
             c0 = cpu()
             t0 = perf()

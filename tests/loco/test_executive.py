@@ -104,8 +104,8 @@ def test_async_worker_killed_is_restarted():
 
 def test_async_planner_delayed_2s_is_treated_as_hung():
     faults = FaultInjection(planner=PlannerFaults(delay_s={1: 2.0}))
-    r = run_experiment(STAND, 0, 2.5, "async", faults=faults, progress=False)
-    _finite_controlled(r, 2500)
+    r = run_experiment(STAND, 0, 1.9, "async", faults=faults, progress=False, pace=True)
+    _finite_controlled(r, 1900)
     assert "worker_hung" in _kinds(r)
     fallback = [e for e in r.events if e["type"] == "switch" and "fallback" in e["reason"]]
     assert fallback, "the robot was kept controlled by the fallback meanwhile"
