@@ -31,6 +31,9 @@ from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
 MODES: tuple[str, ...] = ("async", "lockstep")
 MAX_DURATION_S = 600.0
+#: Video frame rate (1/s) and size (pixels) of --out's video.mp4.
+VIDEO_FPS = 30.0
+VIDEO_SIZE = (480, 360)
 #: A paced loop sleeps when it is this far ahead of real time (s).
 PACE_SLACK_S = 0.002
 #: Runs longer than this (s of sim time) show a progress bar on a terminal.
@@ -185,6 +188,32 @@ def judge_converged(exp: Experiment, ex: Executive, log: TickLog, n: int) -> dic
     return out
 
 
+def _open_video(sim, out_dir: Path, ex: Executive):
+    """(renderer, writer) for out_dir/video.mp4, or (None, None) with the reason logged."""
+    from sim.render import OffscreenRenderer, rendering_unavailable_reason
+    from sim.video import Mp4Writer, video_unavailable_reason
+
+    reason = rendering_unavailable_reason() or video_unavailable_reason()
+    if reason is None:
+        try:
+            out_dir.mkdir(parents=True, exist_ok=True)
+            renderer = OffscreenRenderer(sim.model, width=VIDEO_SIZE[0], height=VIDEO_SIZE[1])
+        except Exception as exc:  # rendering is optional: say why and go on
+            reason = f"{type(exc).__name__}: {exc}"
+        else:
+            try:
+                writer = Mp4Writer(
+                    out_dir / "video.mp4", width=VIDEO_SIZE[0], height=VIDEO_SIZE[1], fps=VIDEO_FPS
+                )
+            except Exception as exc:
+                renderer.close()
+                reason = f"{type(exc).__name__}: {exc}"
+            else:
+                return renderer, writer
+    ex.events.append({"t_s": 0.0, "type": "video_unavailable", "reason": str(reason)[:300]})
+    return None, None
+
+
 def _thread_time_overhead_s() -> float:
     """Median cost of one time.thread_time() reading (s), subtracted from each sample."""
     samples = []
@@ -228,12 +257,15 @@ def run_experiment(
 ) -> ExperimentResult:
     """Run experiment ``name`` with ``seed`` for ``duration_s`` (s; None: its default) with
     the planner ``mode`` ("async": worker process; "lockstep": in-process after
-    ``latency_s``, deterministic). With ``out_dir``, write the per-tick log (log.npz), the
-    events (events.jsonl), the summary (summary.json) and the timeline figure
-    (timeline.png). ``pace``: hold the loop to real time (sleeping when ahead), so that
-    an async planner's latency meets the robot as it would on hardware; otherwise the
-    loop runs as fast as it can. ``progress``: a tqdm bar (default: on a terminal, for
-    runs longer than 3 s).
+    ``latency_s``, deterministic).
+
+    With ``out_dir``, write the per-tick log (log.npz), the events (events.jsonl), the
+    summary (summary.json), the timeline figure (timeline.png) and, where offscreen
+    rendering works, video.mp4 (30 fps, rendered between ticks: it lowers the real-time
+    factor, not the tick times). ``pace``: hold the loop to real time (sleeping when
+    ahead), so that an async planner's latency meets the robot as it would on hardware;
+    otherwise the loop runs as fast as it can. ``progress``: a tqdm bar (default: on a
+    terminal, for runs longer than 3 s).
 
     Raises:
         UnknownNameError: unknown experiment or mode.
@@ -279,6 +311,10 @@ def run_experiment(
         from tqdm import tqdm
 
         bar = tqdm(total=n, desc=f"{name} seed {seed}", unit="tick", mininterval=0.5)
+    renderer = writer = None
+    if out_dir is not None:
+        renderer, writer = _open_video(sim, Path(out_dir), ex)
+    frame_ticks = round(1.0 / (VIDEO_FPS * sim.dt_s))
     perf = time.perf_counter
     cpu = time.thread_time
     cpu_overhead = _thread_time_overhead_s()
@@ -317,6 +353,8 @@ def run_experiment(
                 done = k + 1
                 break
             log.fell[k] = sim.fell
+            if writer is not None and k % frame_ticks == 0:
+                writer.write(renderer.render(sim.data))
             if bar is not None and k % 500 == 499:
                 bar.update(500)
     finally:
@@ -325,6 +363,10 @@ def run_experiment(
             bar.close()
         restarts = planner.restarts
         planner.close()
+        if renderer is not None:
+            renderer.close()
+        if writer is not None:
+            writer.close()
     if done < n:
         log = TickLog(*(a[:done] for a in log))
     result = _summarise(exp, int(seed), mode, duration, ex, log, wall, restarts)
