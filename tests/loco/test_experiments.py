@@ -3,7 +3,7 @@
 The issue asks for >= 8 of 10 seeds per experiment. Ten seeds of all five cost ~10 min of
 CI on 2 cores, so these tests run fewer seeds and ask for the same share (the full ten
 are in benchmarks/bench_executive.py). Measured there (lockstep, seeds 0-9):
-nominal 10/10, ledge 10/10, kick-stand 6/10, stones 6/10, leg-pull 0/10. The last three
+nominal 10/10, ledge 10/10, kick-stand 6/10, stones 6/10, leg-pull 1/10. The last three
 are marked xfail(strict) with the reason; the seeds they run are known to include
 failures, so a fix shows up as an XPASS failure that asks for the mark to go.
 """
@@ -72,9 +72,9 @@ def test_kick_stand_success_rate():
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured 0/10: the pulled leg takes Walk out of its C while the joint speeds "
-    "(> 8 rad/s) keep the state outside Land's S, so the fallback is joint damping and the "
-    "collapsed robot rests with a joint at its limit, outside every C",
+    reason="measured 1/10: the pulled leg takes Walk out of its C while the joint speeds "
+    "(> 8 rad/s) keep the state outside Land's S, so the fallback is joint damping; in 9 "
+    "of 10 seeds the collapsed robot rests with a joint at its limit, outside every C",
 )
 def test_leg_pull_recovers_through_another_primitive():
     r = _run("leg-pull", 0)
