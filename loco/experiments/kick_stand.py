@@ -1,0 +1,48 @@
+"""kick-stand: command Stand(h = 0.25 m); three horizontal trunk kicks of increasing size
+(seeded directions) at t = 2, 6 and 10 s; 15 s in all.
+
+Sizes 6, 11 and 17 N·s, chosen by measurement (single kicks from standing, 4 seeded
+directions each, lockstep): up to 8 N·s Stand absorbs the kick without a transition;
+at 10-14 N·s the executive mostly goes through Lie back to Stand (Land → Stand in one
+direction of four); at 16-18 N·s the response is usually different, through Land (Land →
+Stand or Land → Lie → Stand), and one direction of four falls for good.
+
+Success: at the end Stand(0.25, 0, 0, 0) is active (>= 1 s) and converged: over the last
+1 s no fall, the mean height is within 0.03 m of 0.25 m and the mean tilt below 0.1 rad
+(the share of the window in Stand's S is reported). Reported per kick: the
+primitives passed through until the next kick; falls; time from the last kick to the
+final Stand (recover_s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from loco.executive import Command
+from loco.experiments.base import Experiment
+
+KICK_TIMES_S = (2.0, 6.0, 10.0)
+KICK_IMPULSES_NS = (6.0, 11.0, 17.0)
+KICK_DURATION_S = 0.01
+
+
+def kicks(rng: np.random.Generator) -> tuple:
+    from sim import TrunkKick
+
+    out = []
+    for t, size in zip(KICK_TIMES_S, KICK_IMPULSES_NS, strict=True):
+        heading = float(rng.uniform(-np.pi, np.pi))
+        impulse = size * np.array([np.cos(heading), np.sin(heading), 0.0])
+        out.append(TrunkKick(impulse_ns=impulse, start_s=t, duration_s=KICK_DURATION_S))
+    return tuple(out)
+
+
+EXPERIMENT = Experiment(
+    name="kick-stand",
+    arena="flat",
+    command=Command("stand", (0.25, 0.0, 0.0, 0.0)),
+    duration_s=15.0,
+    start=lambda sim, rng: sim.named_state("standing"),
+    disturbances=kicks,
+    description=__doc__,
+)
