@@ -24,11 +24,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--problem",
         required=True,
-        help="problem name: chain, unreachable, deep-4, deep-8, deep-16, deep-32",
+        help="problem name: chain, unreachable, deep-4, deep-8, deep-16, deep-32, and the "
+        "installed robots' (a1)",
     )
     parser.add_argument(
         "--planner", default="mpg", help="mpg (ours, Algorithm 1), rrt, kpiece or est"
     )
+    parser.add_argument(
+        "--start", default=None, help="the problem's start, where it has several (a1: lying, "
+        "standing, airborne, kicked)",
+    )  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument(
         "--time-limit",
@@ -72,7 +77,8 @@ def run(args: argparse.Namespace) -> int:
     from mp_ompl.ompl.planner import DEFAULT_P
     from mp_ompl.problems import load_problem
 
-    problem = load_problem(args.problem)
+    options = {} if args.start is None else {"start": args.start}
+    problem = load_problem(args.problem, **options)
     if args.planner not in PLANNERS:
         from mp_ompl.errors import UnknownNameError
 

@@ -295,7 +295,7 @@ def plan_parallel(
             process starts).
     """
     from mp_ompl.ompl import PLANNERS
-    from mp_ompl.problems import PROBLEMS
+    from mp_ompl.problems import problem_names
     from mp_ompl.refine.postprocess import get_refiner
 
     if not (isinstance(k, int) and k >= 1):
@@ -303,8 +303,8 @@ def plan_parallel(
     limit = check_finite_scalar("time_limit_s", time_limit_s, 1e-6, 3600.0)
     if p is not None and not (0.0 <= p <= 1.0):
         raise OutOfRangeError("p", p, "[0, 1]")
-    if isinstance(problem, str) and problem not in PROBLEMS:
-        raise UnknownNameError("problem", problem, PROBLEMS)
+    if isinstance(problem, str) and problem not in problem_names():
+        raise UnknownNameError("problem", problem, problem_names())
     if planner not in PLANNERS:
         raise UnknownNameError("planner", planner, PLANNERS)
     get_refiner(refine)
