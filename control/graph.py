@@ -12,7 +12,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from control.model import NQ, NX
+from control.model import Robot, default_robot
 from control.primitives import PRIMITIVES, a1_primitives
 from mp_ompl import GoalSpec, MotionPrimitiveGraph, StateBounds, WeightedDistanceCost
 from mp_ompl.errors import UnknownNameError
@@ -25,17 +25,19 @@ BASE_POSITION_WEIGHT = 1.0
 JOINT_WEIGHT = 0.1
 
 
-def a1_cost_weights() -> np.ndarray:
-    """Weights (37,) of the graph's J(x_a, x_b) = ||W (x_b - x_a)|| (smoothed)."""
-    w = np.zeros(NX)
+def a1_cost_weights(robot: Robot | None = None) -> np.ndarray:
+    """Weights (nx,) of the graph's J(x_a, x_b) = ||W (x_b - x_a)|| (smoothed)."""
+    robot = robot or default_robot()
+    w = np.zeros(robot.nx)
     w[:3] = BASE_POSITION_WEIGHT
-    w[7:NQ] = JOINT_WEIGHT
+    w[7 : robot.nq] = JOINT_WEIGHT
     return w
 
 
-def a1_state_bounds() -> StateBounds:
-    """Loose box bounds (37,) of x; the quaternion within [-1, 1]."""
-    low, high = np.full(NX, -STATE_BOUND), np.full(NX, STATE_BOUND)
+def a1_state_bounds(robot: Robot | None = None) -> StateBounds:
+    """Loose box bounds (nx,) of x; the quaternion within [-1, 1]."""
+    nx = (robot or default_robot()).nx
+    low, high = np.full(nx, -STATE_BOUND), np.full(nx, STATE_BOUND)
     low[3:7], high[3:7] = -1.0, 1.0
     return StateBounds(tuple(low), tuple(high))
 
@@ -50,7 +52,7 @@ def goal_args(primitive: str, args: Mapping[str, float] | Sequence[float] = ()) 
     """
     if primitive not in PRIMITIVES:
         raise UnknownNameError("primitive", primitive, PRIMITIVES)
-    box = PRIMITIVES[primitive].controller_class.args
+    box = PRIMITIVES[primitive].controller_class.argument_box(default_robot())
     if isinstance(args, Mapping):
         unknown = [k for k in args if k not in box.names]
         if unknown:
@@ -68,6 +70,7 @@ def a1_graph(
     args: Mapping[str, float] | Sequence[float] = (),
     *,
     ground_z_m: float = 0.0,
+    robot: Robot | None = None,
 ) -> MotionPrimitiveGraph:
     """The A1 graph with goal ``goal(args)`` over flat ground at ``ground_z_m`` (m).
 
@@ -77,10 +80,10 @@ def a1_graph(
     """
     xi = goal_args(goal, args)
     return MotionPrimitiveGraph(
-        a1_primitives(ground_z_m),
-        WeightedDistanceCost(a1_cost_weights()),
+        a1_primitives(ground_z_m, robot),
+        WeightedDistanceCost(a1_cost_weights(robot)),
         GoalSpec(goal, xi),
-        a1_state_bounds(),
+        a1_state_bounds(robot),
         projection_dims=(2, 0),
     )
 

@@ -30,7 +30,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from control.model import NQ, NX
+from control.model import Robot, default_robot
 from control.primitives import PRIMITIVES, a1_primitives
 from loco.ground import GroundEstimate
 from loco.planning_worker import PlanReply, PlanRequest
@@ -113,13 +113,13 @@ class _ActivePath:
 
     __slots__ = ("d0", "k", "request_id", "stage", "step_start_s", "steps", "x_step0")
 
-    def __init__(self, steps: tuple[Step, ...], request_id: int, stage: str) -> None:
+    def __init__(self, steps: tuple[Step, ...], request_id: int, stage: str, nx: int) -> None:
         self.steps = steps
         self.request_id = request_id
         self.stage = stage
         self.k = 0
         self.step_start_s = 0.0
-        self.x_step0 = np.zeros(NX)
+        self.x_step0 = np.zeros(nx)
         self.d0 = 0.0
 
 
@@ -134,6 +134,7 @@ class Executive:
         seed: base seed of the planner's per-request seeds.
         config: tuning.
         controller_options: per primitive name, options for ``make_controller``.
+        robot: the robot (the A1 by default).
     """
 
     def __init__(
@@ -145,11 +146,13 @@ class Executive:
         seed: int = 0,
         config: ExecutiveConfig | None = None,
         controller_options: dict[str, dict] | None = None,
+        robot: Robot | None = None,
     ) -> None:
+        self.robot = robot or default_robot()
         self.config = config or ExecutiveConfig()
         self.planner = planner
         self.seed = int(seed)
-        self.ground = GroundEstimate(ground_z_m)
+        self.ground = GroundEstimate(ground_z_m, self.robot.foot_radius_m)
         self._prim_cache: dict[float, dict[str, object]] = {}
         prims = self._primitives(self.ground.z_m)
         options = controller_options or {}
@@ -158,9 +161,10 @@ class Executive:
         }
         self.events: list[dict] = []
         self.command = Command(command[0], tuple(float(a) for a in command[1]))
-        self._x = np.zeros(NX)
+        self._x = np.zeros(self.robot.nx)
         self._tau = np.zeros(12)
-        self._v_good = np.zeros(NQ - 1)
+        self._v_good = np.zeros(self.robot.nv)
+        self._nq = self.robot.nq
         self.tick_count = 0
         self.active = DAMPING
         self.active_xi: tuple[float, ...] = ()
@@ -230,8 +234,8 @@ class Executive:
             self._log(t, "fault_cleared", kind="nonfinite_state")
             self._request_new_plan(t, "state_restored", urgent=True)
         x = self._x
-        x[:NQ] = q
-        x[NQ:] = v
+        x[: self._nq] = q
+        x[self._nq :] = v
         self._v_good[:] = v
         prims = self._primitives(self.ground.update(contacts, foot_pos_world))
 
@@ -344,7 +348,7 @@ class Executive:
         if dt_min > first.dt_s:
             steps = (first._replace(dt_s=dt_min), *steps[1:])
             self._log(t, "first_step_stretched", request_id=reply.request_id, dt_s=dt_min)
-        path = _ActivePath(steps, reply.request_id, reply.stage)
+        path = _ActivePath(steps, reply.request_id, reply.stage, self.robot.nx)
         self._path = path
         self._waiting_next = False
         self._start_step(0, x, t, prims, reason=f"plan {reply.request_id} {reply.stage}")
@@ -466,7 +470,7 @@ class Executive:
     def _primitives(self, ground_z_m: float) -> dict[str, object]:
         prims = self._prim_cache.get(ground_z_m)
         if prims is None:
-            prims = {p.name: p for p in a1_primitives(ground_z_m)}
+            prims = {p.name: p for p in a1_primitives(ground_z_m, self.robot)}
             self._prim_cache[ground_z_m] = prims
         return prims
 

@@ -1,8 +1,8 @@
 """Where the primitives' ground height comes from (one place, so it is easy to switch).
 
-Today a primitive takes its flat ground height at construction (``ground_z_m``) and
-``control/runner.py`` passes the arena's spawn height. The executive needs more (the ledge
-drops 0.5 m, stones raise feet a few cm), so :class:`GroundEstimate` starts at the
+A primitive takes its flat ground height at construction (``ground_z_m``); the primitive
+runner (:mod:`loco.runner`) passes the arena's spawn height. The executive needs more (the
+ledge drops 0.5 m, stones raise feet a few cm), so :class:`GroundEstimate` starts at the
 arena's spawn height and follows the highest foot the plant reports in contact.
 """
 
@@ -12,14 +12,12 @@ import math
 
 import numpy as np
 
-from control.model import FOOT_RADIUS_M
-
 #: Ground estimates are quantised to this (m), so that graphs and sets can be cached.
 GROUND_QUANTUM_M = 0.01
 
 
 def spawn_ground_height_m(plant: object) -> float:
-    """The ground height under the start, as control/runner.py reads it today (m)."""
+    """The ground height under the start: the arena's spawn height (m)."""
     arena = getattr(plant, "arena", None)
     return float(getattr(arena, "spawn_height_m", 0.0))
 
@@ -34,10 +32,15 @@ class GroundEstimate:
 
     ``update(contacts (4,) bool, foot_pos_world (4, 3))`` returns the quantised height (m);
     with no foot in contact the last estimate is kept.
+
+    Args:
+        initial_z_m: the starting estimate (m).
+        foot_radius_m: the robot's foot sphere radius (m): foot frames are sphere centres.
     """
 
-    def __init__(self, initial_z_m: float) -> None:
+    def __init__(self, initial_z_m: float, foot_radius_m: float) -> None:
         self.z_m = quantise_ground_m(float(initial_z_m))
+        self._foot_radius_m = float(foot_radius_m)
 
     def update(self, contacts: np.ndarray, foot_pos_world: np.ndarray) -> float:
         best = -math.inf
@@ -47,5 +50,5 @@ class GroundEstimate:
                 if z > best:
                     best = z
         if best > -math.inf and math.isfinite(best):
-            self.z_m = quantise_ground_m(best - FOOT_RADIUS_M)
+            self.z_m = quantise_ground_m(best - self._foot_radius_m)
         return self.z_m

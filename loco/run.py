@@ -13,6 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from control.kinematics import rpy_rows, world_velocity_rows
 from loco.executive import DAMPING, PRIMITIVE_INDEX, Command, Executive, ExecutiveConfig
 from loco.experiments import get_experiment
 from loco.experiments.base import (
@@ -124,15 +125,6 @@ class ExperimentResult(NamedTuple):
         return out
 
 
-def _rpy(q: np.ndarray) -> np.ndarray:
-    """Roll, pitch, yaw (n, 3) from q (n, 19) (quaternion x, y, z, w)."""
-    x, y, z, w = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.stack([roll, pitch, yaw], axis=1)
-
-
 def tilt_rad(q: np.ndarray) -> np.ndarray:
     """Angle (n,) between the trunk's z axis and the world's (rad)."""
     return np.arccos(np.clip(1.0 - 2.0 * (q[:, 3] ** 2 + q[:, 4] ** 2), -1.0, 1.0))
@@ -140,13 +132,9 @@ def tilt_rad(q: np.ndarray) -> np.ndarray:
 
 def heading_speed_mps(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Forward speed (n,) in the heading frame (m/s), from base-frame v."""
-    x, y, z, w = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-    r00, r01, r02 = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
-    r10, r11, r12 = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
-    vx_w = r00 * v[:, 0] + r01 * v[:, 1] + r02 * v[:, 2]
-    vy_w = r10 * v[:, 0] + r11 * v[:, 1] + r12 * v[:, 2]
-    yaw = _rpy(q)[:, 2]
-    return np.cos(yaw) * vx_w + np.sin(yaw) * vy_w
+    v_world = world_velocity_rows(q, v)
+    yaw = rpy_rows(q)[:, 2]
+    return np.cos(yaw) * v_world[:, 0] + np.sin(yaw) * v_world[:, 1]
 
 
 def judge_converged(exp: Experiment, ex: Executive, log: TickLog, n: int) -> dict[str, object]:

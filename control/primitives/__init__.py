@@ -1,5 +1,6 @@
 """The A1's motion primitives (Definition 1) over x = (q, v) (37,), OMPL-free."""
 
+from control.model import Robot
 from control.primitives.base import A1Primitive
 from control.primitives.land import LandPrimitive
 from control.primitives.lie import LiePrimitive
@@ -15,9 +16,10 @@ PRIMITIVES: dict[str, type[A1Primitive]] = {
 }
 
 
-def a1_primitives(ground_z_m: float = 0.0) -> list[A1Primitive]:
-    """One instance of each A1 primitive over flat ground at ``ground_z_m`` (m)."""
-    return [cls(ground_z_m) for cls in PRIMITIVES.values()]
+def a1_primitives(ground_z_m: float = 0.0, robot: Robot | None = None) -> list[A1Primitive]:
+    """One instance of each primitive for ``robot`` (the A1 by default) over flat ground at
+    ``ground_z_m`` (m), with its identified S and convergence."""
+    return [cls(ground_z_m, robot) for cls in PRIMITIVES.values()]
 
 
 __all__ = [

@@ -37,6 +37,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from control.kinematics import quat_to_rpy
 from control.model import Robot, default_robot
 from control.primitives import PRIMITIVES
 
@@ -87,10 +88,8 @@ def tilt_rad(q: np.ndarray) -> float:
 
 def roll_pitch_rad(q: np.ndarray) -> tuple[float, float]:
     """Roll and pitch (rad) of q's quaternion (x, y, z, w)."""
-    x, y, z, w = q[3], q[4], q[5], q[6]
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    return roll, pitch
+    roll, pitch, _ = quat_to_rpy(q[3], q[4], q[5], q[6])
+    return float(roll), float(pitch)
 
 
 class RecoveryStateMachine:
