@@ -34,7 +34,7 @@ from control.model import Robot, default_robot
 from control.primitives import PRIMITIVES, a1_primitives
 from loco.ground import GroundEstimate
 from loco.planning_worker import PlanReply, PlanRequest
-from mp_ompl.errors import OutOfRangeError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.path import Step
 
 #: Index of each primitive in the per-tick log (-1: joint damping, no primitive).
@@ -77,6 +77,8 @@ class ExecutiveConfig:
         plan_time_limit_s: the search's time limit per request.
         refine: post-processing of every feasible path ("nlp", "gradient", "none").
         damping_nms: joint damping of the damping fallback (N·m·s/rad).
+        planner: the search: ``mpg`` (ours, Algorithm 1) or OMPL's ``rrt``, ``kpiece``,
+            ``est`` on the same SimpleSetup.
     """
 
     dt_s: float = 0.001
@@ -91,8 +93,13 @@ class ExecutiveConfig:
     plan_time_limit_s: float = 0.2
     refine: str = "nlp"
     damping_nms: float = 2.0
+    planner: str = "mpg"
 
     def __post_init__(self) -> None:
+        from mp_ompl.ompl import PLANNERS
+
+        if self.planner not in PLANNERS:
+            raise UnknownNameError("planner", self.planner, PLANNERS)
         for name in ("dt_s", "replan_period_s", "no_path_retry_s", "plan_time_limit_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -456,6 +463,7 @@ class Executive:
             (self.seed * 1_000_003 + rid) % (2**31),
             cfg.plan_time_limit_s,
             cfg.refine,
+            planner=cfg.planner,
         )
         self.requests += 1
         self.replan_requested = True

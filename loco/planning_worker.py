@@ -56,6 +56,8 @@ class PlanRequest(NamedTuple):
         refine: post-processing: "nlp", "gradient" or "none" (pruning always runs).
         max_iterations: if > 0, the search stops after this many iterations instead
             (deterministic: lockstep mode), with 25 × time_limit_s of wall time as a cap.
+        planner: ``mpg`` (ours) or one of OMPL's ``rrt``, ``kpiece``, ``est`` on the same
+            SimpleSetup (``mp_ompl.ompl.PLANNERS``).
     """
 
     request_id: int
@@ -67,6 +69,7 @@ class PlanRequest(NamedTuple):
     time_limit_s: float
     refine: str
     max_iterations: int = 0
+    planner: str = "mpg"
 
 
 class PlanReply(NamedTuple):
@@ -147,7 +150,7 @@ def _plan_with_stop(graph, x: np.ndarray, request: PlanRequest, preempt=None):
 
     setup = PlanningSetup(graph)
     x0 = setup.set_start(x)
-    planner = setup.make_planner("mpg", seed=request.seed)
+    planner = setup.make_planner(request.planner, seed=request.seed)
     setup.simple_setup.setPlanner(planner)
     polls = [0]
     if request.max_iterations > 0:

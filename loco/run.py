@@ -230,8 +230,12 @@ def _check_args(name: str, seed: int, duration_s: float | None, mode: str, exp: 
     return duration
 
 
+#: Methods of :func:`run_experiment`: the executive (``mpg``) and the baselines.
+METHODS = ("mpg", "fsm", "single")
+
+
 def run_experiment(
-    name: str,
+    name: str | Experiment,
     seed: int = 0,
     duration_s: float | None = None,
     mode: str = "lockstep",
@@ -242,6 +246,7 @@ def run_experiment(
     faults: FaultInjection | None = None,
     progress: bool | None = None,
     pace: bool = False,
+    method: str = "mpg",
 ) -> ExperimentResult:
     """Run experiment ``name`` with ``seed`` for ``duration_s`` (s; None: its default) with
     the planner ``mode`` ("async": worker process; "lockstep": in-process after
@@ -253,16 +258,21 @@ def run_experiment(
     factor, not the tick times). ``pace``: hold the loop to real time (sleeping when
     ahead), so that an async planner's latency meets the robot as it would on hardware;
     otherwise the loop runs as fast as it can. ``progress``: a tqdm bar (default: on a
-    terminal, for runs longer than 3 s).
+    terminal, for runs longer than 3 s). ``name`` may also be an :class:`Experiment` (the
+    campaigns build theirs per trial). ``method``: ``mpg`` (the executive; its search is
+    ``config.planner``), or a baseline on the same controllers, ``fsm`` (the recovery
+    state machine) or ``single`` (the commanded primitive alone); the baselines never plan.
 
     Raises:
-        UnknownNameError: unknown experiment or mode.
+        UnknownNameError: unknown experiment, mode or method.
         OutOfRangeError: seed or duration out of range.
     """
     from sim import A1Sim, PhysicsDivergedError
 
-    exp = get_experiment(name)
-    duration = _check_args(name, seed, duration_s, mode, exp)
+    exp = name if isinstance(name, Experiment) else get_experiment(name)
+    if method not in METHODS:
+        raise UnknownNameError("method", method, METHODS)
+    duration = _check_args(exp.name, seed, duration_s, mode, exp)
     faults = faults or FaultInjection()
     config = config or ExecutiveConfig()
     rng = np.random.default_rng(int(seed))
@@ -270,7 +280,10 @@ def run_experiment(
     start = exp.start(sim, rng)
     disturbances = exp.disturbances(rng)
     sim.reset(initial_state=start, disturbances=disturbances)
-    planner = make_planner(mode, dt_s=sim.dt_s, latency_s=latency_s, faults=faults.planner)
+    if method == "mpg":
+        planner = make_planner(mode, dt_s=sim.dt_s, latency_s=latency_s, faults=faults.planner)
+    else:
+        planner = _NoPlanner()
     planner.start()
     n = round(duration / sim.dt_s)
     log = TickLog(
@@ -279,13 +292,20 @@ def run_experiment(
         np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool),
         _disturbance_norms(disturbances, n, sim.dt_s), np.zeros(n, dtype=bool),
     )  # fmt: skip
-    ex = Executive(
-        Command(*exp.command),
-        planner,
-        ground_z_m=spawn_ground_height_m(sim),
-        seed=int(seed),
-        config=config,
-    )
+    if method == "mpg":
+        ex = Executive(
+            Command(*exp.command),
+            planner,
+            ground_z_m=spawn_ground_height_m(sim),
+            seed=int(seed),
+            config=config,
+        )
+    else:
+        from loco.baselines.policy import BaselinePolicy
+
+        ex = BaselinePolicy(
+            method, Command(*exp.command), ground_z_m=spawn_ground_height_m(sim), config=config
+        )
     kills = sorted(round(t / sim.dt_s) for t in faults.kill_worker_at_s)
     nan_lo = nan_hi = -1
     if faults.nan_state_s is not None:
@@ -298,7 +318,7 @@ def run_experiment(
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=n, desc=f"{name} seed {seed}", unit="tick", mininterval=0.5)
+        bar = tqdm(total=n, desc=f"{exp.name} seed {seed}", unit="tick", mininterval=0.5)
     renderer = writer = None
     if out_dir is not None:
         renderer, writer = _open_video(sim, Path(out_dir), ex)
@@ -363,6 +383,19 @@ def run_experiment(
 
         write_outputs(result, Path(out_dir))
     return result
+
+
+class _NoPlanner:
+    """The planner slot of a baseline: nothing to start, poll or close."""
+
+    pid = None
+    restarts = 0
+
+    def start(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
 
 
 def _summarise(

@@ -86,10 +86,10 @@ CAMPAIGNS: dict[str, Campaign] = {
     c.name: c
     for c in (
         Campaign("kick-stand", "stand", STAND_XI, "flat", "impulse_ns", "N·s", 6.0, _kick_cells),
-        Campaign("kick-walk", "walk", WALK_XI, "flat", "impulse_ns", "N·s", 6.0, _kick_cells),
-        Campaign("leg-pull", "walk", WALK_XI, "flat", "force_n", "N", 6.0, _pull_cells),
+        Campaign("kick-walk", "walk", WALK_XI, "flat", "impulse_ns", "N·s", 8.0, _kick_cells),
+        Campaign("leg-pull", "walk", WALK_XI, "flat", "force_n", "N", 8.0, _pull_cells),
         Campaign("stones", "walk", WALK_XI, "stones", "stones", "layout", 20.0, _stones_cells),
-        Campaign("ledge", "walk", WALK_XI, "ledge", "speed_mps", "m/s", 6.0, _ledge_cells),
+        Campaign("ledge", "walk", WALK_XI, "ledge", "speed_mps", "m/s", 8.0, _ledge_cells),
     )
 }
 

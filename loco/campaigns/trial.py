@@ -1,0 +1,119 @@
+"""One campaign trial: the cell's experiment, seeded, run by one method in lockstep.
+
+:func:`campaign_trial` is a campaign-engine trial (``trial(params, seed) -> row``): the
+params name the campaign, the method, the planner and the cell; the seed draws the rest
+(kick time, gait phase, which rear foot, the stone layout, the toss heading). Lockstep
+planning (iteration-budgeted searches applied after a fixed latency) makes a trial's
+result independent of the worker it lands on and of the machine's load.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from loco.campaigns.definitions import Campaign, campaign
+from loco.executive import Command, ExecutiveConfig
+from loco.experiments.base import Experiment, no_disturbances
+from loco.experiments.ledge import TOSS_HEIGHT_M, TOSS_X_M
+
+#: Kick onset (s): standing, any time after the start; walking, after the 0.5 s ramp at a
+#: random gait phase (the trot's period is 0.3 s).
+KICK_STAND_S = (1.0, 2.0)
+KICK_WALK_S = (2.0, 3.0)
+PULL_START_S = (2.0, 3.0)
+#: Toss heading about the ledge's normal (rad): it must go over the edge.
+TOSS_HEADING_RAD = math.pi / 4
+
+
+def _kick(level_ns: float, direction_deg: float, window_s: tuple[float, float]):
+    def disturbances(rng: np.random.Generator) -> tuple:
+        from sim import TrunkKick
+
+        d = math.radians(direction_deg)
+        impulse = level_ns * np.array([math.cos(d), math.sin(d), 0.0])
+        return (TrunkKick(impulse_ns=impulse, start_s=float(rng.uniform(*window_s))),)
+
+    return disturbances
+
+
+def _pull(force_n: float, pull_s: float):
+    def disturbances(rng: np.random.Generator) -> tuple:
+        from sim import LegPull
+
+        leg = "RL" if rng.random() < 0.5 else "RR"
+        start = float(rng.uniform(*PULL_START_S))
+        force = np.array([-force_n, 0.0, 0.0])  # backward
+        return (LegPull(leg=leg, force_n=force, start_s=start, duration_s=pull_s),)
+
+    return disturbances
+
+
+def _toss(speed_mps: float):
+    def start(sim, rng: np.random.Generator):
+        heading = float(rng.uniform(-TOSS_HEADING_RAD, TOSS_HEADING_RAD))
+        return sim.named_state(
+            "airborne",
+            height_m=TOSS_HEIGHT_M,
+            base_xy_m=(TOSS_X_M, 0.0),
+            rpy_rad=(0.0, 0.0, heading),
+            velocity_world_mps=(speed_mps * math.cos(heading), speed_mps * math.sin(heading), 0.0),
+        )
+
+    return start
+
+
+def _standing(sim, rng: np.random.Generator):
+    del rng
+    return sim.named_state("standing")
+
+
+def cell_experiment(spec: Campaign, cell: Mapping[str, object]) -> Experiment:
+    """The experiment of one cell of ``spec``."""
+    start, disturbances = _standing, no_disturbances
+    if spec.name in ("kick-stand", "kick-walk"):
+        window = KICK_STAND_S if spec.name == "kick-stand" else KICK_WALK_S
+        disturbances = _kick(float(cell["impulse_ns"]), float(cell["direction_deg"]), window)
+    elif spec.name == "leg-pull":
+        disturbances = _pull(float(cell["force_n"]), float(cell["pull_s"]))
+    elif spec.name == "ledge":
+        start = _toss(float(cell["speed_mps"]))
+    return Experiment(
+        name=spec.name,
+        arena=spec.arena,
+        command=Command(spec.command, spec.command_xi),
+        duration_s=spec.duration_s,
+        start=start,
+        disturbances=disturbances,
+        description=f"campaign {spec.name}",
+    )
+
+
+def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]:
+    """Run one trial; its row: success, fell, falls, recover_s (nan if never), distance_m,
+    replans, plan_ms (median, nan without plans), primitives (those used, in order),
+    switches."""
+    from loco.run import run_experiment
+
+    spec = campaign(str(params["campaign"]))
+    exp = cell_experiment(spec, params)
+    config = ExecutiveConfig(planner=str(params["planner"]))
+    result = run_experiment(
+        exp, int(seed) % 2**31, mode="lockstep", config=config,
+        method=str(params["method"]), progress=False,
+    )  # fmt: skip
+    used = list(dict.fromkeys(e["primitive"] for e in result.timeline))
+    plan = result.plan_ms["median"]
+    return {
+        "success": bool(result.success),
+        "fell": bool(result.fell),
+        "falls": int(result.falls),
+        "recover_s": math.nan if result.recover_s is None else float(result.recover_s),
+        "distance_m": float(result.distance_m),
+        "replans": int(result.replans),
+        "plan_ms": math.nan if plan is None else float(plan),
+        "primitives": "+".join(used),
+        "switches": len(result.timeline),
+    }
