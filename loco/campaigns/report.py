@@ -15,10 +15,10 @@ from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
-from mp_ompl.identify.binomial import wilson_bounds
 
 from loco.campaigns.definitions import CAMPAIGNS
 from mp_ompl.errors import OutOfRangeError
+from mp_ompl.identify.binomial import wilson_bounds
 
 
 class LevelRate(NamedTuple):
@@ -30,6 +30,11 @@ class LevelRate(NamedTuple):
     rate: float
     lower95: float
     upper95: float
+
+
+def wilson95(k: int, n: int) -> tuple[float, float]:
+    """The two-sided 95 % Wilson score interval of k successes in n (each side 97.5 %)."""
+    return wilson_bounds(k, n, 0.975)
 
 
 def variant(row_method: str, row_planner: str) -> str:
@@ -44,7 +49,7 @@ def by_level(table: pd.DataFrame, level: str) -> list[LevelRate]:
     for value, group in ok.groupby(level, sort=True):
         n = len(group)
         k = int(group["success"].sum())
-        lo, hi = wilson_bounds(k, n, 0.95)
+        lo, hi = wilson95(k, n)
         out.append(LevelRate(float(value), n, k, k / n, lo, hi))
     return out
 
@@ -156,7 +161,7 @@ def summary_markdown(table: pd.DataFrame, campaigns: Sequence[str]) -> str:
         for (method, planner), group in sub.groupby(["method", "planner"], sort=True):
             ok = group[group["error"].isna()]
             n, k = len(ok), int(ok["success"].sum()) if len(ok) else 0
-            lo, hi = wilson_bounds(k, n, 0.95) if n else (float("nan"),) * 2
+            lo, hi = wilson95(k, n) if n else (float("nan"),) * 2
             rec = ok.loc[ok["success"].astype(bool), "recover_s"].dropna()
             med = f"{rec.median():.2f}" if len(rec) else "-"
             lines.append(

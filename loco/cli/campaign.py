@@ -70,9 +70,8 @@ def run_campaign_cli(args: argparse.Namespace) -> int:
     """Run (or resume) the campaign; prints the summary. Exit 0."""
     _check(args)
     from loco.campaigns.definitions import campaign
-    from loco.campaigns.report import by_level
+    from loco.campaigns.report import by_level, wilson95
     from mp_ompl.campaign import run_campaign
-    from mp_ompl.identify.binomial import wilson_bounds
 
     spec = campaign(args.name)
     grid = spec.grid(args.trials_per_cell)
@@ -91,7 +90,7 @@ def run_campaign_cli(args: argparse.Namespace) -> int:
     )  # fmt: skip
     ok = table[table["error"].isna()]
     n, k = len(ok), int(ok["success"].sum()) if len(ok) else 0
-    lo, hi = wilson_bounds(k, n) if n else (math.nan, math.nan)
+    lo, hi = wilson95(k, n) if n else (math.nan, math.nan)
     summary = {
         "campaign": spec.name,
         "method": args.method,
