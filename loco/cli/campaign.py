@@ -13,12 +13,10 @@ import json
 import math
 from pathlib import Path
 
+from loco.campaigns.definitions import CAMPAIGNS
 from mp_ompl.errors import MpOmplError, OutOfRangeError, UnknownNameError
 
 ERRORS: tuple[type[BaseException], ...] = (MpOmplError,)
-CAMPAIGN_NAMES = ("kick-stand", "kick-walk", "leg-pull", "stones", "ledge")
-METHOD_NAMES = ("mpg", "fsm", "single")
-PLANNER_NAMES = ("mpg", "rrt", "kpiece", "est")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -28,7 +26,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="run a robustness campaign (Monte Carlo, seeded, on Dask)",
         description=__doc__.splitlines()[0],
     )
-    p.add_argument("name", help="campaign: " + ", ".join(CAMPAIGN_NAMES))
+    p.add_argument("name", help="campaign: " + ", ".join(CAMPAIGNS))
     p.add_argument("--method", required=True, help="mpg (the executive), fsm or single")
     p.add_argument("--planner", default="mpg", help="with --method mpg: mpg, rrt, kpiece or est")
     p.add_argument("--trials-per-cell", type=int, default=10, metavar="N")
@@ -46,12 +44,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _check(args: argparse.Namespace) -> None:
-    if args.name not in CAMPAIGN_NAMES:
-        raise UnknownNameError("campaign", args.name, CAMPAIGN_NAMES)
-    if args.method not in METHOD_NAMES:
-        raise UnknownNameError("method", args.method, METHOD_NAMES)
-    if args.planner not in PLANNER_NAMES:
-        raise UnknownNameError("planner", args.planner, PLANNER_NAMES)
+    from loco.run import METHODS
+    from mp_ompl.ompl import PLANNERS
+
+    if args.name not in CAMPAIGNS:
+        raise UnknownNameError("campaign", args.name, CAMPAIGNS)
+    if args.method not in METHODS:
+        raise UnknownNameError("method", args.method, METHODS)
+    if args.planner not in PLANNERS:
+        raise UnknownNameError("planner", args.planner, PLANNERS)
     if args.method != "mpg" and args.planner != "mpg":
         raise OutOfRangeError("--planner", args.planner, "{mpg} unless --method mpg")
     if args.workers is not None and args.workers < 1:

@@ -10,20 +10,21 @@ ERRORS = (MpOmplError,)
 
 #: Exit code of a run that did not meet its success criterion (0 = success, 2 = bad input).
 EXIT_FAILED = 1
-#: Experiment names (kept here so that ``--help`` imports nothing heavy).
-NAMES: tuple[str, ...] = ("nominal", "kick-stand", "leg-pull", "stones", "ledge")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from loco.experiments import EXPERIMENTS  # the registry itself (the parser needs names)
+
+    names = tuple(EXPERIMENTS)
     parser = subparsers.add_parser(
         "experiment",
         help="run one of the paper's experiments on the simulated A1 with replanning",
-        description="Run a named experiment (" + ", ".join(NAMES) + ") closed loop: the "
+        description="Run a named experiment (" + ", ".join(names) + ") closed loop: the "
         "executive at 1 kHz, the planner asynchronous (a worker process) or in lockstep "
         "(in-process, deterministic). Prints the primitive timeline; exit code 0 when the "
         "experiment's success criterion holds, 1 otherwise, 2 for bad input.",
     )
-    parser.add_argument("name", help="experiment: " + ", ".join(NAMES))
+    parser.add_argument("name", help="experiment: " + ", ".join(names))
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument(
         "--duration", type=float, default=None, metavar="S",
