@@ -17,7 +17,7 @@ import numpy as np
 from loco.campaigns.definitions import Campaign, campaign
 from loco.executive import Command, ExecutiveConfig
 from loco.experiments.base import Experiment, no_disturbances
-from loco.experiments.ledge import TOSS_HEIGHT_M, TOSS_X_M
+from loco.experiments.ledge import toss_state
 
 #: Kick onset (s): standing, any time after the start; walking, after the 0.5 s ramp at a
 #: random gait phase (the trot's period is 0.3 s).
@@ -53,14 +53,7 @@ def _pull(force_n: float, pull_s: float):
 
 def _toss(speed_mps: float):
     def start(sim, rng: np.random.Generator):
-        heading = float(rng.uniform(-TOSS_HEADING_RAD, TOSS_HEADING_RAD))
-        return sim.named_state(
-            "airborne",
-            height_m=TOSS_HEIGHT_M,
-            base_xy_m=(TOSS_X_M, 0.0),
-            rpy_rad=(0.0, 0.0, heading),
-            velocity_world_mps=(speed_mps * math.cos(heading), speed_mps * math.sin(heading), 0.0),
-        )
+        return toss_state(sim, speed_mps, rng.uniform(-TOSS_HEADING_RAD, TOSS_HEADING_RAD))
 
     return start
 

@@ -24,9 +24,10 @@ TOSS_SPEED_RANGE_MPS = (0.2, 0.5)
 TOSS_YAW_RAD = 0.2
 
 
-def toss(sim, rng: np.random.Generator):
-    speed = float(rng.uniform(*TOSS_SPEED_RANGE_MPS))
-    yaw = float(rng.uniform(-TOSS_YAW_RAD, TOSS_YAW_RAD))
+def toss_state(sim, speed_mps: float, yaw_rad: float):
+    """In the air past the edge, feet at the platform's height, moving at ``speed_mps``
+    (m/s) along the heading ``yaw_rad`` (rad), which is also the trunk's yaw."""
+    speed, yaw = float(speed_mps), float(yaw_rad)
     return sim.named_state(
         "airborne",
         height_m=TOSS_HEIGHT_M,
@@ -34,6 +35,11 @@ def toss(sim, rng: np.random.Generator):
         rpy_rad=(0.0, 0.0, yaw),
         velocity_world_mps=(speed * np.cos(yaw), speed * np.sin(yaw), 0.0),
     )
+
+
+def toss(sim, rng: np.random.Generator):
+    speed = float(rng.uniform(*TOSS_SPEED_RANGE_MPS))
+    return toss_state(sim, speed, float(rng.uniform(-TOSS_YAW_RAD, TOSS_YAW_RAD)))
 
 
 EXPERIMENT = Experiment(
