@@ -20,6 +20,9 @@ from control.model import Robot
 from mp_ompl.identify.features import FeatureMap
 from mp_ompl.ops import NUMPY, Ops, Vector
 
+#: Features whose natural minimum is 0 (the tilt versine and the three speeds): S's lower
+#: face on them is moved to 0 when the primitives load it (see ``rest_floor``).
+REST_FLOOR_FEATURES = (0, 2, 3, 4)
 #: Smoothing of the speed norms (their unit): the feature is within δ of the true norm.
 SMOOTH_DELTA = 1e-3
 

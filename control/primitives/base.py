@@ -10,6 +10,7 @@ the controllers use the simulator's real contact flags instead.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import ClassVar
 
@@ -25,7 +26,7 @@ from control.kinematics import (
     rpy_to_quat,
 )
 from control.model import Robot
-from control.roa_features import QuadrupedRoaFeatures
+from control.roa_features import REST_FLOOR_FEATURES, QuadrupedRoaFeatures
 from mp_ompl.convergence import ExponentialConvergence
 from mp_ompl.errors import UnavailableError, UnknownNameError
 from mp_ompl.identify.result import IdentifiedRoa
@@ -154,6 +155,23 @@ def roa_data_path(robot: Robot, primitive: str) -> Path:
     return ROA_DATA_DIR / robot.description.name / f"{primitive}.json"
 
 
+def rest_floor(result: IdentifiedRoa) -> IdentifiedRoa:
+    """``result`` with S's lower faces on the tilt and the speeds moved down to 0.
+
+    The samplers never start a robot exactly upright and at rest (the slowest sampled
+    starts move at ~0.01 m/s), so the fitted box's lower faces on these features sit a
+    hair above 0 — and a planned transfer's predicted state, which ends at rest, would lie
+    outside every S. We assume what the data shows near those faces (the slowest sampled
+    starts succeed): a start slower or more upright than all sampled ones is no harder for
+    the closed loop. This extension is an assumption, not part of the certificate.
+    """
+    region = result.region
+    low = list(region.extent_low)
+    for i in REST_FLOOR_FEATURES:
+        low[i] = max(low[i], region.center[i])  # lower face = center - extent <= 0
+    return replace(result, region=replace(region, extent_low=tuple(low)))
+
+
 class A1Primitive(MotionPrimitive):
     """A motion primitive of a quadruped over x = (q, v) (nx,), with its 1 kHz controller.
 
@@ -198,7 +216,7 @@ class A1Primitive(MotionPrimitive):
             safe_roa, convergence = safe_set, ExponentialConvergence()
         else:
             features = QuadrupedRoaFeatures(robot, name, ground_z_m, name == "walk")
-            region = self.identification.state_set(features)
+            region = rest_floor(self.identification).state_set(features)
             safe_roa, convergence = Intersection(safe_set, region), identified.convergence()
         super().__init__(
             name,

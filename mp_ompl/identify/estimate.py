@@ -170,6 +170,11 @@ def fit_roa(
     is_fit_all = table["trial"].to_numpy() < n_fit
     ok = table["error"].isna().to_numpy()
     n_errors = int((~ok).sum())
+    if "x0_in_safe_set" in table.columns:
+        # S = C ∩ region: a start outside C is outside S whatever the region, so it says
+        # nothing about the region and must not stop its growth nor count in its
+        # certificate (nor in coverage: its run is never safe, its first sample leaves C).
+        ok = ok & table["x0_in_safe_set"].fillna(False).to_numpy(bool)
     rows = table[ok].reset_index(drop=True)
     is_fit = is_fit_all[ok]
     fit_rows = rows[is_fit].reset_index(drop=True)

@@ -134,7 +134,7 @@ def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]
     ``params[SYSTEM_KEY]`` names the factory; the other entries are its keyword arguments.
     Outputs: x0, xi, t0_s, features (k,), d0 (the initial deviation ||W(x0 - x*(t0))||),
     tau_s (times since t0), err (e(t)), rollout_safe, in_safe_set (every sample in C),
-    failure (text).
+    x0_in_safe_set (the start in C: only such starts can lie in S = C ∩ region), failure.
     """
     factory = params[SYSTEM_KEY]
     system = build_system(factory, {k: v for k, v in params.items() if k != SYSTEM_KEY})
@@ -160,5 +160,6 @@ def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]
         "err": err,
         "rollout_safe": bool(run.safe),
         "in_safe_set": bool(in_c),
+        "x0_in_safe_set": bool(prim.safe_set.contains(x0, xi)),
         "failure": str(run.failure),
     }
