@@ -53,14 +53,15 @@ def test_bad_names_raise_at_the_entry():
 
 
 def test_lockstep_same_seed_gives_a_bit_identical_run():
-    a = run_experiment("nominal", 3, 2.5, "lockstep", progress=False)
-    b = run_experiment("nominal", 3, 2.5, "lockstep", progress=False)
+    # the ledge toss: Land catches it, then plans take it to Walk within 2.5 s
+    a = run_experiment("ledge", 3, 2.5, "lockstep", progress=False)
+    b = run_experiment("ledge", 3, 2.5, "lockstep", progress=False)
     assert a.timeline == b.timeline
     assert len(a.timeline) >= 2  # it did switch primitives
     assert np.array_equal(a.log.q, b.log.q)
     assert np.array_equal(a.log.tau_nm, b.log.tau_nm)
     assert np.array_equal(a.log.active, b.log.active)
-    c = run_experiment("nominal", 4, 2.5, "lockstep", progress=False)
+    c = run_experiment("ledge", 4, 2.5, "lockstep", progress=False)
     assert not np.array_equal(a.log.q, c.log.q)  # the seed matters
 
 
@@ -89,7 +90,9 @@ def test_nan_in_the_measured_state_sends_damping_and_recovers():
 
 def test_async_worker_killed_is_restarted():
     faults = FaultInjection(kill_worker_at_s=(0.5,))
-    r = run_experiment(STAND, 0, 1.5, "async", faults=faults, progress=False)
+    # paced to real time: unpaced, the loop can finish its 1.5 s before a fresh worker
+    # (a new process) has answered at all on a loaded machine
+    r = run_experiment(STAND, 0, 1.5, "async", faults=faults, progress=False, pace=True)
     _finite_controlled(r, 1500)
     assert "worker_died" in _kinds(r)
     assert r.planner_restarts >= 1

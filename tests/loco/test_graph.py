@@ -34,7 +34,7 @@ def test_cost_weights_cover_position_and_joints_only():
 
 @pytest.mark.parametrize(
     ("goal", "args", "start"),
-    [("walk", {"h": 0.25, "vx": 0.2}, "lying"), ("stand", {"h": 0.25}, "airborne")],
+    [("walk", {"h": 0.25, "vx": 0.2}, "standing"), ("stand", {"h": 0.25}, "airborne")],
 )
 def test_the_graph_plans_to_its_goal(goal, args, start):
     graph = a1_graph(goal, args)

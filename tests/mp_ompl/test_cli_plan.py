@@ -52,7 +52,7 @@ def test_readable_summary(capsys):
     [
         (
             ["--problem", "maze"],
-            "problem='maze' not in {chain, unreachable, deep-4, deep-8, deep-16, deep-32}",
+            "problem='maze' not in {chain, unreachable, deep-4, deep-8, deep-16, deep-32, a1}",
         ),
         (
             ["--problem", "chain", "--planner", "prm"],

@@ -1,8 +1,11 @@
-"""The NLP of the A1's land -> walk path (from lying) evaluates no NaN derivative.
+"""The NLP of the A1's land -> walk path evaluates no NaN derivative.
 
-It used to: computing the parametric sensitivities differentiated Land's touchdown time
-sqrt(vz0² + 2 g drop) in x0 at zero sink speed (control/plans.py), and CasADi printed
-"NaN detected for output grad_gamma_p". The refiner no longer computes them.
+It used to, from lying: computing the parametric sensitivities differentiated Land's
+touchdown time sqrt(vz0² + 2 g drop) in x0 at zero sink speed (control/plans.py), and
+CasADi printed "NaN detected for output grad_gamma_p". The refiner no longer computes them
+and the square root is smoothed. The identified safe RoAs admit no path from the exact
+lying pose any more (tests/integration/test_a1_graph.py), so the path starts airborne at
+rest (zero sink speed at the start, the same term).
 """
 
 import importlib.util
@@ -25,13 +28,13 @@ def _a1_graph():
     return module.a1_graph()
 
 
-def test_land_walk_from_lying_refines_without_nan(capfd):
+def test_land_walk_refines_without_nan(capfd):
     from mp_ompl.ompl import plan
     from mp_ompl.refine import NlpRefiner, postprocess
     from sim import initial_state
 
     graph = _a1_graph()
-    s = initial_state("lying")
+    s = initial_state("airborne")
     x0 = np.concatenate([s.q, s.v])
     refiner = NlpRefiner()
     refiner.prepare(graph, [("land", "walk")])
