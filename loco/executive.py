@@ -281,7 +281,13 @@ class Executive:
         if t - self._last_request_s >= (
             cfg.no_path_retry_s if self._path is None else cfg.replan_period_s
         ):
-            self._request_new_plan(t, "no_path" if self._path is None else "periodic")
+            if self._path is not None and self.commanded_active and self._in_c:
+                # The commanded primitive runs inside its C: there is nothing to plan to.
+                # (Its states need not be in its S, a set of *starting* states, so a plan
+                # from here could lead away from a primitive that is doing its job.)
+                self._last_request_s = t
+            else:
+                self._request_new_plan(t, "no_path" if self._path is None else "periodic")
 
         if self._path is None:
             self._fallback(x, t, prims)
