@@ -62,8 +62,12 @@ def read_tables(directory: Path) -> pd.DataFrame:
     """
     from mp_ompl.campaign import read_campaign
 
-    paths = sorted(p for p in Path(directory).glob("*.parquet") if p.stem.split("-")[0])
-    frames = [read_campaign(p) for p in paths]
+    frames = []
+    for path in sorted(Path(directory).glob("*.parquet")):
+        try:
+            frames.append(read_campaign(path))  # merges an interrupted run's parts
+        except Exception:  # a table the engine did not write: read it as it is
+            frames.append(pd.read_parquet(path))
     frames = [f for f in frames if {"campaign", "method", "success"} <= set(f.columns)]
     if not frames:
         raise OutOfRangeError("DIR", str(directory), "a directory with campaign tables")

@@ -105,5 +105,5 @@ def test_the_report_writes_figures_and_tables(tmp_path):
     names = {p.name for p in paths}
     assert {"kick-stand-success.png", "kick-stand-directions.png", "report.md"} <= names
     md = (tmp_path / "report.md").read_text()
-    assert "| fsm | 8 |" in md and "| mpg/mpg | 8 |" in md
+    assert "| fsm | 4 |" in md and "| mpg/mpg | 4 |" in md  # 2 levels × 2 directions
     assert "| 4 | " in summary_markdown(pd.DataFrame(rows), ["kick-stand"])

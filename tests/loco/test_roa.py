@@ -13,6 +13,7 @@ from control.primitives import PRIMITIVES
 from loco.roa.scenarios import SAMPLERS, draw_situation
 from loco.roa.system import a1_system
 from loco.roa.trial import run_trial
+from mp_ompl.errors import OutOfRangeError
 from mp_ompl.identify.system import identification_trial, tracking_errors
 
 
@@ -64,7 +65,11 @@ def test_fresh_starts_inside_the_identified_s_succeed(name):
     inside = successes = 0
     for seed in range(10_000, 10_060):
         rng = np.random.default_rng(seed)
-        start = system.sample_start(rng)
+        try:
+            start = system.sample_start(rng)
+        except OutOfRangeError:  # a toss with the feet below ground: a trial error in
+            continue  # the campaigns too (n_trial_errors), never a start
+
         if not primitive.safe_roa.contains(start.x0, start.xi):
             system.rollout(start.x0, start.xi, start.t0_s, rng)  # consume the prepared run
             continue
