@@ -97,37 +97,34 @@ def standing_perturbed(rng: np.random.Generator, low: tuple, high: tuple) -> Sit
     )
 
 
-def kick_stand(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
-    """Stand(h = 0.25) kicked horizontally with 0–20 N·s in any direction at 0.5–1 s; the
-    switch comes 0–0.3 s after the kick (the planner's reaction lands anywhere there)."""
-    impulse = rng.uniform(0.0, 20.0) * _unit_horizontal(rng)
-    kick_s = rng.uniform(0.5, 1.0)
-    return Situation(
-        "kick-stand",
-        "flat",
-        "standing",
-        lead="stand",
-        lead_xi=(0.25, 0.0, 0.0, 0.0),
-        switch_s=kick_s + 0.01 + rng.uniform(0.0, 0.3),
-        disturbances=(("kick", tuple(impulse), kick_s),),
-        xi=_uniform_in(low, high, rng),
-    )
+def _kicked(
+    kind: str, lead: str, lead_xi: tuple, kick_window_s: tuple[float, float]
+) -> Callable[[np.random.Generator, tuple, tuple], Situation]:
+    """A sampler: ``lead`` kicked horizontally with 0–20 N·s in any direction at a time in
+    ``kick_window_s``; the switch comes 0–0.3 s after the kick (the planner's reaction
+    lands anywhere there)."""
+
+    def sample(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+        impulse = rng.uniform(0.0, 20.0) * _unit_horizontal(rng)
+        kick_s = rng.uniform(*kick_window_s)
+        return Situation(
+            kind,
+            "flat",
+            "standing",
+            lead=lead,
+            lead_xi=lead_xi,
+            switch_s=kick_s + 0.01 + rng.uniform(0.0, 0.3),
+            disturbances=(("kick", tuple(impulse), kick_s),),
+            xi=_uniform_in(low, high, rng),
+        )
+
+    return sample
 
 
-def kick_walk(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
-    """Walk(0.25, 0.2) kicked with 0–20 N·s at a random gait phase (1–2 s in)."""
-    impulse = rng.uniform(0.0, 20.0) * _unit_horizontal(rng)
-    kick_s = rng.uniform(1.0, 2.0)
-    return Situation(
-        "kick-walk",
-        "flat",
-        "standing",
-        lead="walk",
-        lead_xi=(0.25, 0.2, 0.0, 0.0),
-        switch_s=kick_s + 0.01 + rng.uniform(0.0, 0.3),
-        disturbances=(("kick", tuple(impulse), kick_s),),
-        xi=_uniform_in(low, high, rng),
-    )
+#: Stand(h = 0.25) kicked at 0.5–1 s.
+kick_stand = _kicked("kick-stand", "stand", (0.25, 0.0, 0.0, 0.0), (0.5, 1.0))
+#: Walk(0.25, 0.2) kicked at a random gait phase (1–2 s in).
+kick_walk = _kicked("kick-walk", "walk", (0.25, 0.2, 0.0, 0.0), (1.0, 2.0))
 
 
 def walking(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
