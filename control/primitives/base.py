@@ -29,6 +29,7 @@ from control.model import Robot
 from control.roa_features import REST_FLOOR_FEATURES, QuadrupedRoaFeatures
 from mp_ompl.convergence import ExponentialConvergence
 from mp_ompl.errors import UnavailableError, UnknownNameError
+from mp_ompl.identify.region import FeatureRegion, RegionUnion
 from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.ops import Ops, Scalar, Vector
 from mp_ompl.primitive import MotionPrimitive
@@ -165,11 +166,17 @@ def rest_floor(result: IdentifiedRoa) -> IdentifiedRoa:
     starts succeed): a start slower or more upright than all sampled ones is no harder for
     the closed loop. This extension is an assumption, not part of the certificate.
     """
+
+    def floored(region: FeatureRegion) -> FeatureRegion:
+        low = list(region.extent_low)
+        for i in REST_FLOOR_FEATURES:
+            low[i] = max(low[i], region.center[i])  # lower face = center - extent <= 0
+        return replace(region, extent_low=tuple(low))
+
     region = result.region
-    low = list(region.extent_low)
-    for i in REST_FLOOR_FEATURES:
-        low[i] = max(low[i], region.center[i])  # lower face = center - extent <= 0
-    return replace(result, region=replace(region, extent_low=tuple(low)))
+    if isinstance(region, RegionUnion):
+        return replace(result, region=replace(region, members=tuple(map(floored, region.members))))
+    return replace(result, region=floored(region))
 
 
 class A1Primitive(MotionPrimitive):

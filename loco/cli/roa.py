@@ -92,14 +92,14 @@ def run_estimate(args: argparse.Namespace) -> int:
     """Estimate and write; exit 0 when S meets its target, 1 otherwise."""
     from control.model import default_robot
     from control.primitives.base import roa_data_path
-    from loco.roa import A1_FIT
+    from loco.roa import a1_fit
     from mp_ompl.identify import estimate_roa
 
     kwargs = _campaign_kwargs(args)
     out = args.out or Path(f"roa-{args.primitive}")
     result, _ = estimate_roa(
         SYSTEM, {"primitive": args.primitive}, n_samples=args.samples, seed=args.seed,
-        config=A1_FIT, out_dir=out, resume=(out / f"{args.primitive}.parquet").exists(),
+        config=a1_fit(), out_dir=out, resume=(out / f"{args.primitive}.parquet").exists(),
         **kwargs,
     )  # fmt: skip
     if args.install:

@@ -5,7 +5,10 @@ pulls, lying, tosses, walking on stones); :mod:`loco.roa.trial` replays one and 
 tested primitive's run. The robot-agnostic statistics live in :mod:`mp_ompl.identify`.
 """
 
+from dataclasses import replace
+
 from mp_ompl.identify.estimate import FitConfig
+from robots import QuadrupedDescription
 
 #: How the A1's safe RoAs are fitted: ε is 1.5 × the 90th percentile of the settled error
 #: of safe runs, and the envelope (M, α) must bound 90 % of the safe runs' traces — the
@@ -16,3 +19,19 @@ from mp_ompl.identify.estimate import FitConfig
 #: decaying exponential at all. The rest are the defaults: S a box certified at
 #: P(success | x0 ∈ S) >= 0.99 with a one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
+
+
+def a1_fit(description: QuadrupedDescription | None = None) -> FitConfig:
+    """:data:`A1_FIT` with a second mode of S: the robot resting on its belly, at rest.
+
+    Lying starts (unactuated, the trunk on the ground) sit far from the upright ones in
+    feature space, with nothing sampled between; one box about the upright centre must
+    span that gap or leave them out, and at the certificate's common scale it leaves them
+    out. The resting centre is (upright, base height = the trunk box's half height, no
+    motion); its region is grown and certified like the other, and is dropped for a
+    primitive no lying start succeeded with (see ``FitConfig.extra_centers``).
+    """
+    if description is None:
+        from robots import A1 as description
+    resting = (0.0, float(description.trunk_half_extents_m()[2]), 0.0, 0.0, 0.0)
+    return replace(A1_FIT, extra_centers=(resting,))

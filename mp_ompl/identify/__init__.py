@@ -29,6 +29,7 @@ _LAZY: dict[str, str] = {
     "FunctionFeatures": "mp_ompl.identify.features",
     "IdentificationSystem": "mp_ompl.identify.system",
     "IdentifiedRoa": "mp_ompl.identify.result",
+    "RegionUnion": "mp_ompl.identify.region",
     "RunLabels": "mp_ompl.identify.estimate",
     "StartSample": "mp_ompl.identify.system",
     "Trace": "mp_ompl.identify.envelope",

@@ -14,6 +14,7 @@ Labels of a run (Definition 1, Proposition 1):
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
@@ -33,7 +34,12 @@ from mp_ompl.identify.envelope import (
     fit_envelope,
     settled_errors,
 )
-from mp_ompl.identify.region import FAMILIES, certify_scale, grow_region
+from mp_ompl.identify.region import (
+    FAMILIES,
+    RegionUnion,
+    certify_scale,
+    grow_region,
+)
 from mp_ompl.identify.result import IdentifiedRoa, code_version
 from mp_ompl.identify.system import SYSTEM_KEY, build_system, identification_trial
 
@@ -55,6 +61,10 @@ class FitConfig:
             on (1: all).
         settle_fraction: the settled error is sup e(t) over this last fraction of a run.
         center: S's nominal centre in features (None: median of successful fit starts).
+        extra_centers: centres of further modes of the starts (features, each (k,)), e.g.
+            a robot resting on the ground where most starts are upright: S is then the
+            union of one region grown about each centre (``center`` first), certified
+            together; a region that holds no successful fit start is dropped.
         feature_scale: initial extent unit per feature (None: std of the fit starts).
         growth_step, scale_step: relative steps of the S search.
         refit_envelope_in_s: refit (M, α) on the runs that start in the first S found (the
@@ -75,6 +85,7 @@ class FitConfig:
     settle_fraction: float = 0.25
     epsilon_margin: float = 2.0
     center: tuple[float, ...] | None = None
+    extra_centers: tuple[tuple[float, ...], ...] = ()
     feature_scale: tuple[float, ...] | None = None
     growth_step: float = 0.05
     scale_step: float = 0.02
@@ -91,6 +102,9 @@ class FitConfig:
             raise OutOfRangeError("interval_method", self.interval_method, "|".join(METHODS))
         if self.family not in FAMILIES:
             raise OutOfRangeError("family", self.family, "|".join(FAMILIES))
+        for c in self.extra_centers:
+            if not all(math.isfinite(v) for v in c):
+                raise OutOfRangeError("extra_centers", self.extra_centers, "finite centres")
 
 
 class RunLabels(NamedTuple):
@@ -135,6 +149,21 @@ def label_runs(
 
 def _features(table: pd.DataFrame) -> np.ndarray:
     return np.stack([np.asarray(f, dtype=float) for f in table["features"]])  # (r, k)
+
+
+def _snap_centres(phi: np.ndarray, scale: np.ndarray, centres: list) -> list:
+    """Each extra centre moved to the median of the successful fit starts (r, k) nearer to
+    it than to any other centre, in units of ``scale`` (one k-means step, the first centre
+    fixed): a mode named roughly lands on its data, and a mode without data keeps its
+    centre (its region then holds no success and is dropped)."""
+    u = phi / scale
+    d2 = np.stack([np.sum((u - ci / scale) ** 2, axis=1) for ci in centres])  # (K, r)
+    nearest = np.argmin(d2, axis=0)
+    out = [centres[0]]
+    for j in range(1, len(centres)):
+        mine = nearest == j
+        out.append(np.median(phi[mine], axis=0) if mine.any() else centres[j])
+    return out
 
 
 def fit_roa(
@@ -213,10 +242,20 @@ def fit_roa(
             raise OutOfRangeError(
                 "center / feature_scale", (c.shape, scale.shape), f"({phi.shape[1]},)"
             )
-        shape = grow_region(
-            phi[is_fit], ok_fit, c, scale, config.family, config.target, config.confidence,
-            config.interval_method, step=config.growth_step,
+        centres = [c] + [np.asarray(e, dtype=float) for e in config.extra_centers]
+        if any(e.shape != c.shape for e in centres):
+            raise OutOfRangeError("extra_centers", config.extra_centers, f"({c.size},) each")
+        centres = _snap_centres(phi[is_fit][ok_fit], scale, centres)
+        grow = dict(
+            family=config.family, target=config.target, confidence=config.confidence,
+            method=config.interval_method, step=config.growth_step,
         )  # fmt: skip
+        members = [grow_region(phi[is_fit], ok_fit, ci, scale, **grow) for ci in centres]
+        # A mode no successful start reached was never tested: it must not enter S.
+        members = members[:1] + [
+            m for m in members[1:] if np.any(m.contains(phi[is_fit][ok_fit]))
+        ]  # fmt: skip
+        shape = members[0] if len(members) == 1 else RegionUnion(tuple(members))
         s, sound, met = certify_scale(
             shape, phi[~is_fit], ok_hold, config.target, config.confidence,
             config.interval_method, step=config.scale_step,

@@ -49,15 +49,9 @@ def plot_starts(
         for label, mask, colour in groups:
             yv = phi[mask, j] if k > 1 else np.zeros(mask.sum())
             ax.scatter(phi[mask, i], yv, s=4, c=colour, label=f"{label} ({int(mask.sum())})")
-        if reg.family == "box":
-            lo, hi = reg.lower, reg.upper
-            xs = [lo[i], hi[i], hi[i], lo[i], lo[i]]
-            ys = [lo[j], lo[j], hi[j], hi[j], lo[j]] if k > 1 else [0] * 5
-        else:
-            th = np.linspace(0, 2 * np.pi, 200)
-            xs = reg.center[i] + reg.extent_high[i] * np.cos(th)
-            ys = reg.center[j] + reg.extent_high[j] * np.sin(th) if k > 1 else 0 * th
-        ax.plot(xs, ys, "k-", lw=1.5, label="S")
+        for n, member in enumerate(getattr(reg, "members", (reg,))):
+            xs, ys = _outline(member, i, j, k)
+            ax.plot(xs, ys, "k-", lw=1.5, label="S" if n == 0 else None)
         ax.set_xlabel(_axis(result, i))
         ax.set_ylabel(_axis(result, j) if k > 1 else "")
     axes[0][0].legend(fontsize=7, loc="upper right")
@@ -73,6 +67,19 @@ def plot_starts(
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def _outline(reg, i: int, j: int, k: int) -> tuple:
+    """A region's outline in the (i, j) feature plane (a box or ellipsoid)."""
+    if reg.family == "box":
+        lo, hi = reg.lower, reg.upper
+        xs = [lo[i], hi[i], hi[i], lo[i], lo[i]]
+        ys = [lo[j], lo[j], hi[j], hi[j], lo[j]] if k > 1 else [0] * 5
+        return xs, ys
+    th = np.linspace(0, 2 * np.pi, 200)
+    xs = reg.center[i] + reg.extent_high[i] * np.cos(th)
+    ys = reg.center[j] + reg.extent_high[j] * np.sin(th) if k > 1 else 0 * th
+    return xs, ys
 
 
 def _axis(result: IdentifiedRoa, i: int) -> str:

@@ -13,12 +13,18 @@ so isolated failures do not stop it but a wall of failures does. On the held-out
 the region is then scaled down, s = 1, 0.98, 0.96, ..., until the one-sided lower bound of
 its success rate is >= the target: the largest member of the fitted shape's family that
 the held-out data certifies.
+
+Starts are often multimodal — a robot resting on the ground, one standing, one in the air
+— and one box about one centre must then either span the empty space between the modes or
+leave a mode out. :class:`RegionUnion` is S as the union of several such regions, one grown
+about each mode's centre (given by the caller, who knows the modes); the held-out
+certificate is the union's, at a common scale.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -104,6 +110,79 @@ class FeatureRegion:
         return 2 * len(self.center) if self.family == "box" else 1
 
 
+@dataclass(frozen=True)
+class RegionUnion:
+    """The union of regions (S with several modes; see the module text).
+
+    Attributes:
+        members: the regions (each a :class:`FeatureRegion`, at least two).
+    """
+
+    members: tuple[FeatureRegion, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.members) < 2 or not all(isinstance(m, FeatureRegion) for m in self.members):
+            raise OutOfRangeError("union members", self.members, "two or more FeatureRegions")
+        k = {len(m.center) for m in self.members}
+        if len(k) != 1:
+            raise OutOfRangeError("union member dimensions", sorted(k), "one feature count")
+
+    @property
+    def family(self) -> str:
+        return "union"
+
+    @property
+    def lower(self) -> np.ndarray:
+        """(k,) lower corner of the members' bounding box."""
+        return np.min([m.lower for m in self.members], axis=0)
+
+    @property
+    def upper(self) -> np.ndarray:
+        """(k,) upper corner of the members' bounding box."""
+        return np.max([m.upper for m in self.members], axis=0)
+
+    def scaled(self, s: float) -> RegionUnion:
+        """Every member scaled about its own centre."""
+        return replace(self, members=tuple(m.scaled(s) for m in self.members))
+
+    def contains(self, phi: np.ndarray) -> np.ndarray:
+        """Membership (r,) bool: in any member."""
+        return np.any([m.contains(phi) for m in self.members], axis=0)
+
+    def margins(self, phi: Vector, ops: Ops = NUMPY) -> Vector:
+        """One margin, max over members of each member's smallest margin (>= 0 inside).
+
+        Piecewise smooth (a refinement NLP sees the member its iterate is in)."""
+        best = None
+        for m in self.members:
+            mm = m.margins(phi, ops)
+            inner = mm[0]
+            for i in range(1, m.n_margins):
+                inner = ops.fmin(inner, mm[i])
+            best = inner if best is None else ops.fmax(best, inner)
+        return ops.vector([best]) if ops.symbolic else np.array([float(best)])
+
+    @property
+    def n_margins(self) -> int:
+        return 1
+
+    def to_dict(self) -> dict:
+        return {"family": "union", "members": [asdict(m) for m in self.members]}
+
+
+def region_from_dict(doc: dict) -> FeatureRegion | RegionUnion:
+    """A region from its JSON form (``asdict`` of a FeatureRegion, or a union's).
+
+    Raises:
+        KeyError / TypeError: a malformed document (the caller names the file).
+    """
+    if doc["family"] == "union":
+        return RegionUnion(tuple(region_from_dict(m) for m in doc["members"]))
+    return FeatureRegion(
+        doc["family"], tuple(doc["center"]), tuple(doc["extent_low"]), tuple(doc["extent_high"])
+    )
+
+
 def grow_region(
     phi: np.ndarray,
     success: np.ndarray,
@@ -136,7 +215,8 @@ def grow_region(
     n_dirs = 2 * k if family == "box" else k
     ext = np.concatenate([start * scale] * (2 if family == "box" else 1))  # (n_dirs,)
     # Extents never pass the sampled range: nothing beyond it was tested.
-    reach = np.concatenate([center - phi.min(axis=0), phi.max(axis=0) - center])
+    # (A centre outside the samples' range, e.g. exactly at rest, gets no extent there.)
+    reach = np.maximum(np.concatenate([center - phi.min(axis=0), phi.max(axis=0) - center]), 0)
     if family == "ellipsoid":
         reach = np.maximum(reach[:k], reach[k:])
     ext = np.minimum(ext, reach)
@@ -173,7 +253,7 @@ def grow_region(
 
 
 def certify_scale(
-    region: FeatureRegion,
+    region: FeatureRegion | RegionUnion,
     phi: np.ndarray,
     success: np.ndarray,
     target: float,

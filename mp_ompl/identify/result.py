@@ -14,7 +14,7 @@ from mp_ompl.errors import OutOfRangeError, UnavailableError, UnknownNameError
 from mp_ompl.identify.binomial import BinomialEstimate
 from mp_ompl.identify.envelope import FlooredExponentialConvergence
 from mp_ompl.identify.features import CoordinateFeatures, FeatureMap
-from mp_ompl.identify.region import FeatureRegion
+from mp_ompl.identify.region import FeatureRegion, RegionUnion, region_from_dict
 from mp_ompl.sets import Ball, Box, FunctionSet, StateSet
 
 FORMAT = "mp_ompl.identify/roa"
@@ -79,7 +79,7 @@ class IdentifiedRoa:
     feature_id: str
     feature_names: tuple[str, ...]
     feature_units: tuple[str, ...]
-    region: FeatureRegion
+    region: FeatureRegion | RegionUnion
     scale: float
     m: float
     alpha_per_s: float
@@ -129,7 +129,7 @@ class IdentifiedRoa:
                 (f"{self.feature_id}{list(self.feature_names)}",),
             )
         region = self.region
-        if isinstance(features, CoordinateFeatures):
+        if isinstance(features, CoordinateFeatures) and isinstance(region, FeatureRegion):
             if region.family == "box":
                 return Box(tuple(region.lower), tuple(region.upper), features.dims)
             radii = set(region.extent_high)
@@ -147,7 +147,8 @@ class IdentifiedRoa:
         """The JSON document (format, version, then every field)."""
         doc = {"format": FORMAT, "format_version": FORMAT_VERSION}
         body = asdict(self)
-        body["region"] = asdict(self.region)
+        reg = self.region
+        body["region"] = reg.to_dict() if isinstance(reg, RegionUnion) else asdict(reg)
         for key in ("soundness", "coverage", "within_eps_at_dt_min"):
             body[key] = _est_to_dict(getattr(self, key))
         doc.update(body)
@@ -167,10 +168,7 @@ class IdentifiedRoa:
             raise UnknownNameError("data file format_version", doc.get("format_version"), ("1",))
         try:
             body = {k: v for k, v in doc.items() if k not in ("format", "format_version")}
-            r = body["region"]
-            body["region"] = FeatureRegion(
-                r["family"], tuple(r["center"]), tuple(r["extent_low"]), tuple(r["extent_high"])
-            )
+            body["region"] = region_from_dict(body["region"])
             for key in ("soundness", "coverage", "within_eps_at_dt_min"):
                 body[key] = _est_from_dict(body[key])
             body["feature_names"] = tuple(body["feature_names"])

@@ -8,7 +8,13 @@ import pytest
 
 from mp_ompl import CASADI
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
-from mp_ompl.identify.region import FeatureRegion, certify_scale, grow_region
+from mp_ompl.identify.region import (
+    FeatureRegion,
+    RegionUnion,
+    certify_scale,
+    grow_region,
+    region_from_dict,
+)
 
 RNG = np.random.default_rng(8)
 
@@ -82,3 +88,51 @@ def test_uncertifiable_target_is_reported_not_hidden():
     shape = grow_region(pf, of, np.zeros(2), np.ones(2), "box", 0.99, 0.95, "clopper-pearson")
     _, est, met = certify_scale(shape, ph, oh, 0.99, 0.95, "clopper-pearson")
     assert not met and est.lower < 0.99
+
+
+def test_union_membership_margins_and_json_round_trip():
+    a = FeatureRegion("box", (0.0, 0.0), (0.5, 0.5), (0.5, 0.5))
+    b = FeatureRegion("ellipsoid", (3.0, 0.0), (0.2, 0.2), (0.2, 0.2))
+    u = RegionUnion((a, b))
+    pts = np.array([[0.4, -0.4], [3.1, 0.1], [1.5, 0.0], [3.0, 0.3]])
+    assert u.contains(pts).tolist() == [True, True, False, False]
+    for p, inside in zip(pts, u.contains(pts), strict=True):
+        assert (u.margins(p)[0] >= 0) == inside
+    x = ca.SX.sym("phi", 2)
+    f = ca.Function("m", [x], [u.margins(x, CASADI)])
+    for p in RNG.uniform(-1, 4, size=(30, 2)):
+        np.testing.assert_allclose(float(f(p)), u.margins(p)[0], atol=1e-12)
+    assert region_from_dict(u.to_dict()) == u
+    assert u.scaled(0.5).members[1].extent_high == (0.1, 0.1)
+    np.testing.assert_allclose(u.lower, [-0.5, -0.5])
+    with pytest.raises(OutOfRangeError, match="union members"):
+        RegionUnion((a,))
+    with pytest.raises(OutOfRangeError, match="union member dimensions"):
+        RegionUnion((a, FeatureRegion("box", (0.0,), (1.0,), (1.0,))))
+
+
+def test_a_second_mode_behind_a_wall_of_failures_needs_its_own_region():
+    """Starts in two modes: a square where the closed loop succeeds inside |φ| < 0.5, and a
+    tight cluster far off (a robot resting on the ground) that always succeeds. One box
+    about the main centre cannot reach the cluster without crossing the failures; the
+    union with a region about the cluster holds both and is still certified."""
+    n = 6000
+    main = RNG.uniform(-1.0, 1.0, size=(n, 2))
+    cluster = np.array([3.0, 0.0]) + RNG.normal(scale=0.01, size=(n // 4, 2))
+    phi = np.concatenate([main, cluster])
+    ok = np.concatenate([np.all(np.abs(main) < 0.5, axis=1), np.ones(n // 4, bool)])
+    order = RNG.permutation(phi.shape[0])
+    phi, ok = phi[order], ok[order]
+    half = phi.shape[0] // 2
+    pf, of, ph, oh = phi[:half], ok[:half], phi[half:], ok[half:]
+    args = ("box", 0.99, 0.95, "clopper-pearson")
+    one = grow_region(pf, of, np.zeros(2), np.ones(2), *args)
+    assert not one.contains(np.array([[3.0, 0.0]]))[0]
+    second = grow_region(pf, of, np.median(pf[pf[:, 0] > 2], axis=0), np.ones(2), *args)
+    union = RegionUnion((one, second))
+    s, est, met = certify_scale(union, ph, oh, 0.99, 0.95, "clopper-pearson")
+    assert met and est.lower >= 0.99
+    held = union.scaled(s)
+    assert held.contains(np.array([[3.0, 0.0], [0.0, 0.0]])).all()
+    # It covers both modes' successes, where the single box covers only the main one's.
+    assert held.contains(ph[oh]).mean() > 0.9 > one.scaled(s).contains(ph[oh]).mean()

@@ -31,19 +31,17 @@ def test_plan_and_refine_on_the_a1_graph(start):
     assert reaches_goal(graph, x0, out.steps)
 
 
-def test_the_exact_lying_pose_lies_outside_every_identified_safe_roa():
-    """A limit of the shipped data, pinned so that a better fit shows up: the unactuated
-    lying pose (trunk on the ground, base 0.057 m high) is below the height every
-    identified S admits, so no transfer applies from it and the search finds nothing.
-    (The closed loop still gets up: the executive's fallback runs Land, whose controller
-    stands the robot up, and plans from there; see tests/loco/test_experiments.py.)"""
+def test_from_the_exact_lying_pose_the_search_gets_up_through_a_measured_s():
+    """The unactuated lying pose (trunk on the ground, base 0.057 m high) lies in the
+    resting mode of Land's identified S (Land got up from every sampled lying start), so
+    the search finds a path from it, and every transfer on it applies."""
     graph = a1_graph()
     s = initial_state("lying")
     x0 = np.concatenate([s.q, s.v])
-    assert not any(
-        p.safe_roa.contains(
-            x0, np.asarray(graph.goal.args) if p.name == "walk" else np.zeros(p.args.dim)
-        )
-        for p in graph.primitives
-    )
-    assert plan(graph, x0, seed=0, time_limit_s=0.3).status != "exact"
+    prims = {p.name: p for p in graph.primitives}
+    assert prims["land"].safe_roa.contains(x0, np.zeros(0))
+    assert not prims["walk"].safe_roa.contains(x0, np.asarray(graph.goal.args))
+    result = plan(graph, x0, seed=0, time_limit_s=2.0)
+    assert result.status == "exact"
+    assert result.primitives[0] in ("land", "lie") and result.primitives[-1] == "walk"
+    assert reaches_goal(graph, x0, result.steps)
