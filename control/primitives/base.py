@@ -68,10 +68,17 @@ def foot_clearances(robot: Robot, x: Vector, ground_z_m: float, ops: Ops) -> lis
     return [f[2] - geom.foot_radius_m - ground_z_m for f in feet_world(x, geom, ops)]
 
 
+#: How far past a joint's URDF range C still holds it (rad). The simulator's joint stops
+#: are soft: a robot resting against one sits a few mrad beyond it (4 mrad measured after a
+#: fall, calf and hip), which is a robot at its stop, not one in danger.
+JOINT_STOP_TOL_RAD = 0.02
+
+
 def limits_set(robot: Robot) -> Box:
-    """C_{q,q̇}: joint positions within the URDF's range, joint speeds within its limits."""
-    low = np.concatenate([robot.q_min, -robot.dq_max])
-    high = np.concatenate([robot.q_max, robot.dq_max])
+    """C_{q,q̇}: joint positions within the URDF's range (give or take
+    :data:`JOINT_STOP_TOL_RAD`), joint speeds within its limits."""
+    low = np.concatenate([robot.q_min - JOINT_STOP_TOL_RAD, -robot.dq_max])
+    high = np.concatenate([robot.q_max + JOINT_STOP_TOL_RAD, robot.dq_max])
     dims = list(range(7, robot.nq)) + list(range(robot.nq + 6, robot.nx))
     return Box(low, high, dims)
 
