@@ -99,7 +99,8 @@ def run_estimate(args: argparse.Namespace) -> int:
     out = args.out or Path(f"roa-{args.primitive}")
     result, _ = estimate_roa(
         SYSTEM, {"primitive": args.primitive}, n_samples=args.samples, seed=args.seed,
-        config=a1_fit(), out_dir=out, resume=(out / f"{args.primitive}.parquet").exists(),
+        config=a1_fit(args.primitive), out_dir=out,
+        resume=(out / f"{args.primitive}.parquet").exists(),
         **kwargs,
     )  # fmt: skip
     if args.install:

@@ -7,6 +7,7 @@ tested primitive's run. The robot-agnostic statistics live in :mod:`mp_ompl.iden
 
 from dataclasses import replace
 
+from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify.estimate import FitConfig
 from robots import QuadrupedDescription
 
@@ -21,17 +22,30 @@ from robots import QuadrupedDescription
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
 
 
-def a1_fit(description: QuadrupedDescription | None = None) -> FitConfig:
-    """:data:`A1_FIT` with a second mode of S: the robot resting on its belly, at rest.
+def a1_fit(primitive: str, description: QuadrupedDescription | None = None) -> FitConfig:
+    """How ``primitive``'s S is fitted: :data:`A1_FIT`, plus, for the primitives whose
+    samplers start them lying (:data:`loco.roa.scenarios.SAMPLERS`), a second mode of S:
+    the robot resting on its belly, at rest.
 
     Lying starts (unactuated, the trunk on the ground) sit far from the upright ones in
     feature space, with nothing sampled between; one box about the upright centre must
     span that gap or leave them out, and at the certificate's common scale it leaves them
     out. The resting centre is (upright, base height = the trunk box's half height, no
-    motion); its region is grown and certified like the other, and is dropped for a
-    primitive no lying start succeeded with (see ``FitConfig.extra_centers``).
+    motion); its region is grown about the lying starts and certified with the other (see
+    ``FitConfig.extra_centers``).
+
+    Raises:
+        UnknownNameError: ``primitive`` has no samplers.
     """
+    from loco.roa.scenarios import SAMPLERS
+
+    if primitive not in SAMPLERS:
+        raise UnknownNameError("primitive", primitive, SAMPLERS)
+    if "lying" not in SAMPLERS[primitive]:
+        return A1_FIT
     if description is None:
-        from robots import A1 as description
+        from robots import A1
+
+        description = A1
     resting = (0.0, float(description.trunk_half_extents_m()[2]), 0.0, 0.0, 0.0)
     return replace(A1_FIT, extra_centers=(resting,))

@@ -63,8 +63,8 @@ class FitConfig:
         center: S's nominal centre in features (None: median of successful fit starts).
         extra_centers: centres of further modes of the starts (features, each (k,)), e.g.
             a robot resting on the ground where most starts are upright: S is then the
-            union of one region grown about each centre (``center`` first), certified
-            together; a region that holds no successful fit start is dropped.
+            union of one region grown about each mode (``center`` first), certified
+            together; a mode no successful start is nearest to is dropped.
         feature_scale: initial extent unit per feature (None: std of the fit starts).
         growth_step, scale_step: relative steps of the S search.
         refit_envelope_in_s: refit (M, α) on the runs that start in the first S found (the
@@ -151,19 +151,24 @@ def _features(table: pd.DataFrame) -> np.ndarray:
     return np.stack([np.asarray(f, dtype=float) for f in table["features"]])  # (r, k)
 
 
-def _snap_centres(phi: np.ndarray, scale: np.ndarray, centres: list) -> list:
-    """Each extra centre moved to the median of the successful fit starts (r, k) nearer to
-    it than to any other centre, in units of ``scale`` (one k-means step, the first centre
-    fixed): a mode named roughly lands on its data, and a mode without data keeps its
-    centre (its region then holds no success and is dropped)."""
+def _mode_regions(
+    phi: np.ndarray, ok: np.ndarray, centres: list, scale: np.ndarray, grow: dict
+) -> list:
+    """The regions of S's modes on the fit split (phi (r, k), ok (r,)), the first about
+    ``centres[0]``. Each further mode takes the successful starts nearer (in units of
+    ``scale``) to its centre than to the others, and its region grows about their median
+    (one k-means step: a mode named roughly lands on its data, and a start cluster on the
+    main region's edge keeps a region of its own when the certificate scales S down). A
+    mode no successful start is nearest to was never tested and is dropped."""
+    regions = [grow_region(phi, ok, centres[0], scale, **grow)]
     u = phi / scale
     d2 = np.stack([np.sum((u - ci / scale) ** 2, axis=1) for ci in centres])  # (K, r)
     nearest = np.argmin(d2, axis=0)
-    out = [centres[0]]
     for j in range(1, len(centres)):
-        mine = nearest == j
-        out.append(np.median(phi[mine], axis=0) if mine.any() else centres[j])
-    return out
+        mine = ok & (nearest == j)
+        if mine.any():
+            regions.append(grow_region(phi, ok, np.median(phi[mine], axis=0), scale, **grow))
+    return regions
 
 
 def fit_roa(
@@ -245,16 +250,11 @@ def fit_roa(
         centres = [c] + [np.asarray(e, dtype=float) for e in config.extra_centers]
         if any(e.shape != c.shape for e in centres):
             raise OutOfRangeError("extra_centers", config.extra_centers, f"({c.size},) each")
-        centres = _snap_centres(phi[is_fit][ok_fit], scale, centres)
         grow = dict(
             family=config.family, target=config.target, confidence=config.confidence,
             method=config.interval_method, step=config.growth_step,
         )  # fmt: skip
-        members = [grow_region(phi[is_fit], ok_fit, ci, scale, **grow) for ci in centres]
-        # A mode no successful start reached was never tested: it must not enter S.
-        members = members[:1] + [
-            m for m in members[1:] if np.any(m.contains(phi[is_fit][ok_fit]))
-        ]  # fmt: skip
+        members = _mode_regions(phi[is_fit], ok_fit, centres, scale, grow)
         shape = members[0] if len(members) == 1 else RegionUnion(tuple(members))
         s, sound, met = certify_scale(
             shape, phi[~is_fit], ok_hold, config.target, config.confidence,
