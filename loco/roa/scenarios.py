@@ -185,6 +185,22 @@ def lying(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
     )
 
 
+def collapsed(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """Fallen: standing, then unactuated (the executive's damping fallback) with a
+    horizontal kick of 0–20 N·s in the first 0.2 s; the robot crumples onto its trunk,
+    legs and sides in whatever configuration the fall leaves, and the tested primitive
+    takes over 0.8–2.5 s in (still settling, or at rest)."""
+    impulse = rng.uniform(0.0, 20.0) * _unit_horizontal(rng)
+    return Situation(
+        "collapsed",
+        "flat",
+        "standing",
+        switch_s=float(rng.uniform(0.8, 2.5)),
+        disturbances=(("kick", tuple(float(c) for c in impulse), float(rng.uniform(0, 0.2))),),
+        xi=_uniform_in(low, high, rng),
+    )
+
+
 def airborne(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
     """Tossed: 0.3–0.6 m above the ground, horizontal speed ≤ 2 m/s in any direction,
     vertical −0.5–1 m/s, tilted ≤ 0.3 rad, spinning ≤ 1 rad/s; Land takes over at once."""
@@ -250,12 +266,14 @@ SAMPLERS: dict[str, dict[str, Sampler]] = {
         "lying": lying,
         "after-land": after_primitive("land", (), "airborne", "after-land", (0.5, 2.0)),
         "kick-walk": kick_walk,
+        "collapsed": collapsed,
     },
     "land": {
         "airborne": airborne,
         "kick-stand": kick_stand,
         "lying": lying,
         "standing-perturbed": standing_perturbed,
+        "collapsed": collapsed,
     },
 }
 

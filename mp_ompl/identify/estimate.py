@@ -158,7 +158,8 @@ def _mode_regions(
     ``centres[0]``. Each further mode takes the successful starts nearer (in units of
     ``scale``) to its centre than to the others, and its region grows about their median
     (one k-means step: a mode named roughly lands on its data, and a start cluster on the
-    main region's edge keeps a region of its own when the certificate scales S down). A
+    main region's edge keeps a region of its own when the certificate scales S down); it
+    grows only into sampled starts, never across the empty space between the modes. A
     mode no successful start is nearest to was never tested and is dropped."""
     regions = [grow_region(phi, ok, centres[0], scale, **grow)]
     u = phi / scale
@@ -167,7 +168,8 @@ def _mode_regions(
     for j in range(1, len(centres)):
         mine = ok & (nearest == j)
         if mine.any():
-            regions.append(grow_region(phi, ok, np.median(phi[mine], axis=0), scale, **grow))
+            centre = np.median(phi[mine], axis=0)
+            regions.append(grow_region(phi, ok, centre, scale, into_data_only=True, **grow))
     return regions
 
 

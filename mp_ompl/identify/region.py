@@ -195,6 +195,7 @@ def grow_region(
     step: float = 0.05,
     start: float = 0.05,
     max_steps: int = 2000,
+    into_data_only: bool = False,
 ) -> FeatureRegion:
     """Grow a region about ``center`` on the fit samples (see the module text).
 
@@ -202,6 +203,9 @@ def grow_region(
         phi: (r, k) features of the fit samples; success: (r,) bool.
         center: (k,); scale: (k,) > 0, the initial extents are ``start * scale``.
         family: ``"box"`` or ``"ellipsoid"``.
+        into_data_only: a direction also stops when its step takes in no new sample, so
+            the region never spans empty feature space (a mode of S about a cluster of
+            starts, with nothing sampled between it and the others).
 
     Raises:
         UnknownNameError: an unknown family.
@@ -229,14 +233,18 @@ def grow_region(
             return FeatureRegion(family, c, ext[:k], ext[k:])
         return FeatureRegion(family, c, ext, ext)
 
-    def acceptable(e: np.ndarray) -> bool:
+    def acceptable(e: np.ndarray, n_before: int) -> tuple[bool, int]:
         inside = region(e).contains(phi)
         n = int(inside.sum())
+        if into_data_only and n <= n_before:
+            return False, n
         if n == 0:
-            return True
-        return estimate(int(success[inside].sum()), n, confidence, method).upper >= target
+            return True, n
+        ok = estimate(int(success[inside].sum()), n, confidence, method).upper >= target
+        return ok, n
 
     frozen = np.zeros(n_dirs, dtype=bool)
+    n_in = int(region(ext).contains(phi).sum())
     for _ in range(max_steps):
         if frozen.all():
             break
@@ -245,10 +253,11 @@ def grow_region(
                 continue
             trial = ext.copy()
             trial[j] = min(trial[j] * (1.0 + step), reach[j])
-            if trial[j] <= ext[j] or not acceptable(trial):
+            ok, n = (False, n_in) if trial[j] <= ext[j] else acceptable(trial, n_in)
+            if not ok:
                 frozen[j] = True
             else:
-                ext = trial
+                ext, n_in = trial, n
     return region(ext)
 
 
