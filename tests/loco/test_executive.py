@@ -52,6 +52,17 @@ def test_bad_names_raise_at_the_entry():
         run_experiment("nominal", duration_s=-1.0)
 
 
+def test_executive_settings_are_checked_where_they_enter():
+    from loco.executive import ExecutiveConfig
+
+    with pytest.raises(OutOfRangeError, match=r"^hold_outside_c_s=-0\.1 not in \[0, inf\)$"):
+        ExecutiveConfig(hold_outside_c_s=-0.1)
+    with pytest.raises(OutOfRangeError, match="tube_scale=0"):
+        ExecutiveConfig(tube_scale=0.0)
+    with pytest.raises(UnknownNameError, match="planner='prm'"):
+        ExecutiveConfig(planner="prm")
+
+
 def test_lockstep_same_seed_gives_a_bit_identical_run():
     # the ledge toss: Land catches it, then plans take it to Walk within 2.5 s
     a = run_experiment("ledge", 3, 2.5, "lockstep", progress=False)

@@ -86,3 +86,16 @@ def test_fresh_starts_inside_the_identified_s_succeed(name):
     assert inside >= 5, f"only {inside} of 60 fresh starts fell in {name}'s S"
     # 0.99 claimed: among 5-12 starts, at most one failure is plausible (P < 0.006 for two)
     assert successes >= inside - 1, f"{successes}/{inside} inside S succeeded"
+
+
+def test_only_primitives_sampled_lying_get_a_resting_mode():
+    from loco.roa import A1_FIT, a1_fit
+    from mp_ompl.errors import UnknownNameError
+
+    for name in ("lie", "land"):
+        (resting,) = a1_fit(name).extra_centers
+        assert resting[1] == pytest.approx(0.057, abs=1e-3)  # the trunk box's half height
+        assert resting[0] == resting[2] == resting[3] == resting[4] == 0.0
+    assert a1_fit("stand") == a1_fit("walk") == A1_FIT
+    with pytest.raises(UnknownNameError, match="primitive='fly'"):
+        a1_fit("fly")
