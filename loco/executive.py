@@ -77,6 +77,8 @@ class ExecutiveConfig:
         plan_time_limit_s: the search's time limit per request.
         refine: post-processing of every feasible path ("nlp", "gradient", "none").
         damping_nms: joint damping of the damping fallback (N·m·s/rad).
+        switch_gain: a periodic replan's path replaces a valid current one only if it
+            costs less than (1 - switch_gain) times what remains of the current path.
         hold_outside_c_s: with no valid path, how long after leaving its C the active
             primitive keeps running before joint damping takes over (0: at once, the
             rule as stated). A kicked Stand lifts a foot out of its C for a few tenths
@@ -100,6 +102,7 @@ class ExecutiveConfig:
     refine: str = "nlp"
     damping_nms: float = 2.0
     hold_outside_c_s: float = 0.0
+    switch_gain: float = 0.1
     planner: str = "mpg"
 
     def __post_init__(self) -> None:
@@ -118,6 +121,8 @@ class ExecutiveConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise OutOfRangeError(name, value, "[0, inf)")
+        if not (math.isfinite(self.switch_gain) and 0.0 <= self.switch_gain < 1.0):
+            raise OutOfRangeError("switch_gain", self.switch_gain, "[0, 1)")
         if not (math.isfinite(self.tube_scale) and self.tube_scale > 0.0):
             raise OutOfRangeError("tube_scale", self.tube_scale, "(0, inf)")
         for name in ("tube_check_ticks", "health_check_ticks"):
@@ -128,10 +133,20 @@ class ExecutiveConfig:
 class _ActivePath:
     """The path being followed: its steps, the current index and the step's start."""
 
-    __slots__ = ("d0", "k", "request_id", "stage", "step_start_s", "steps", "x_step0")
+    __slots__ = (
+        "d0", "k", "request_id", "stage", "step_costs", "step_start_s", "steps", "x_step0",
+    )  # fmt: skip
 
-    def __init__(self, steps: tuple[Step, ...], request_id: int, stage: str, nx: int) -> None:
+    def __init__(
+        self,
+        steps: tuple[Step, ...],
+        request_id: int,
+        stage: str,
+        nx: int,
+        step_costs: tuple[float, ...] = (),
+    ) -> None:
         self.steps = steps
+        self.step_costs = step_costs
         self.request_id = request_id
         self.stage = stage
         self.k = 0
@@ -191,6 +206,7 @@ class Executive:
         self._next_id = 1
         self._last_request_s = -math.inf
         self._last_by_trigger: dict[str, float] = {}
+        self._triggers: dict[int, str] = {}
         self._out_of_c_ticks = 0
         self._left_c_s = -math.inf
         self._in_c = False
@@ -198,7 +214,8 @@ class Executive:
         self._waiting_next = False
         self.replan_requested = False  # set on ticks that sent a request (for the log)
         self.requests = 0
-        self._request_new_plan(0.0, "start", urgent=True)
+        # The first request goes out on the first tick, with the first measured state.
+        self._started = False
 
     # -- public --------------------------------------------------------------------------
 
@@ -217,7 +234,8 @@ class Executive:
         """Change the command; a new plan is requested at once."""
         self.command = Command(command[0], tuple(float(a) for a in command[1]))
         self._log(t_s, "command", primitive=self.command.primitive, args=list(self.command.args))
-        self._request_new_plan(t_s, "command", urgent=True)
+        if self._started:  # before the first tick, the start request carries the command
+            self._request_new_plan(t_s, "command", urgent=True)
 
     def tick(
         self,
@@ -256,6 +274,9 @@ class Executive:
         x[self._nq :] = v
         self._v_good[:] = v
         prims = self._primitives(self.ground.update(contacts, foot_pos_world))
+        if not self._started:
+            self._started = True
+            self._request_new_plan(t, "start", urgent=True)
 
         if self.tick_count % cfg.health_check_ticks == 0:
             self.planner.check_health(t)
@@ -355,6 +376,9 @@ class Executive:
         if self._path is not None and reply.request_id < self._path.request_id:
             self._log(t, "result_ignored", request_id=reply.request_id, reason="older")
             return
+        if self._keeps_current(reply):
+            self._log(t, "result_ignored", request_id=reply.request_id, reason="not cheaper")
+            return
         first = reply.steps[0]
         p = prims[first.primitive]
         xi = np.asarray(first.args)
@@ -373,10 +397,28 @@ class Executive:
         if dt_min > first.dt_s:
             steps = (first._replace(dt_s=dt_min), *steps[1:])
             self._log(t, "first_step_stretched", request_id=reply.request_id, dt_s=dt_min)
-        path = _ActivePath(steps, reply.request_id, reply.stage, self.robot.nx)
+        path = _ActivePath(steps, reply.request_id, reply.stage, self.robot.nx, reply.step_costs)
         self._path = path
         self._waiting_next = False
         self._start_step(0, x, t, prims, reason=f"plan {reply.request_id} {reply.stage}")
+
+    def _keeps_current(self, reply: PlanReply) -> bool:
+        """Whether a periodic replan's path loses to the valid path being followed.
+
+        A periodic request asks whether there is a better way, not because the current
+        path failed; its search returns the first feasible path, which from states that
+        several primitives' S hold is as likely Land as Lie. Swapping it in unless it
+        costs less than what remains of the current path (the current step in full) made
+        the robot dither between them (Land, Lie, Land, ... for 5 s after a 2 N·s kick).
+        """
+        cur = self._path
+        if cur is None or reply.request_id == cur.request_id:
+            return False  # no path, or the refined form of the one being followed
+        if self._triggers.get(reply.request_id) != "periodic":
+            return False  # the current path failed (tube, next S, C) or the command changed
+        if not (reply.step_costs and cur.step_costs):
+            return False
+        return reply.cost >= (1.0 - self.config.switch_gain) * sum(cur.step_costs[cur.k :])
 
     def _start_step(self, k: int, x: np.ndarray, t: float, prims, reason: str) -> None:
         path = self._path
@@ -487,6 +529,7 @@ class Executive:
         )
         self.requests += 1
         self.replan_requested = True
+        self._triggers[rid] = trigger
         self._log(t, "replan_request", request_id=rid, trigger=trigger, **info)
         try:
             self.planner.submit(request, self.tick_count)

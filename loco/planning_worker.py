@@ -29,6 +29,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from itertools import pairwise
 from typing import NamedTuple
 
 import numpy as np
@@ -84,6 +85,7 @@ class PlanReply(NamedTuple):
         compute_s: wall time spent on this stage (s).
         x: the request's state (37,); t_s: its time (s).
         error: one line (stage "error"), else "".
+        step_costs: J of each step along the path's predicted states (Σ = cost).
     """
 
     request_id: int
@@ -95,6 +97,7 @@ class PlanReply(NamedTuple):
     x: np.ndarray
     t_s: float
     error: str = ""
+    step_costs: tuple[float, ...] = ()
 
     @property
     def primitives(self) -> tuple[str, ...]:
@@ -139,6 +142,11 @@ class _GraphCache:
 _PTC_PERIOD_ITERATIONS = 8
 #: Wall-time cap of an iteration-budgeted search, in multiples of its time limit.
 _ITERATION_WALL_CAP = 25.0
+
+
+def _step_costs(graph, states: np.ndarray) -> tuple[float, ...]:
+    """J(x_{i-1}, x_i) of each step of a rollout's states (n_steps + 1, n)."""
+    return tuple(float(graph.cost(a, b)) for a, b in pairwise(states))
 
 
 def _plan_with_stop(graph, x: np.ndarray, request: PlanRequest, preempt=None):
@@ -206,6 +214,7 @@ def compute_replies(
             time.perf_counter() - t0,
             x,
             request.t_s,
+            step_costs=_step_costs(graph, result.states) if exact else (),
         )
         if not exact or (preempt is not None and preempt()):
             return
@@ -221,6 +230,7 @@ def compute_replies(
                 time.perf_counter() - t1,
                 x,
                 request.t_s,
+                step_costs=_step_costs(graph, out.states),
             )
     except Exception as exc:  # the loop must survive any planner failure
         detail = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]

@@ -100,11 +100,13 @@ def test_nan_in_the_measured_state_sends_damping_and_recovers():
 
 
 def test_async_worker_killed_is_restarted():
+    # The ledge toss: Land catches the robot and the loop keeps asking for plans (Walk is
+    # commanded) while the worker is dead and after it is restarted.
     faults = FaultInjection(kill_worker_at_s=(0.5,))
-    # paced to real time: unpaced, the loop can finish its 1.5 s before a fresh worker
-    # (a new process) has answered at all on a loaded machine
-    r = run_experiment(STAND, 0, 1.5, "async", faults=faults, progress=False, pace=True)
-    _finite_controlled(r, 1500)
+    # paced to real time: unpaced, the loop can finish before a fresh worker (a new
+    # process) has answered at all on a loaded machine
+    r = run_experiment("ledge", 0, 3.0, "async", faults=faults, progress=False, pace=True)
+    _finite_controlled(r, 3000)
     assert "worker_died" in _kinds(r)
     assert r.planner_restarts >= 1
     later = [
@@ -112,7 +114,7 @@ def test_async_worker_killed_is_restarted():
         if e["type"] == "result" and e["t_s"] > 0.5 and e["status"] == "exact"
     ]  # fmt: skip
     assert later, "the restarted worker answered"
-    assert r.timeline[-1]["primitive"] == "stand"
+    assert r.timeline[-1]["primitive"] == "walk"
     assert not r.fell
 
 
@@ -126,3 +128,14 @@ def test_async_planner_delayed_2s_is_treated_as_hung():
     assert r.timeline[-1]["primitive"] == "stand"
     assert not r.fell
     assert math.isfinite(r.tick_ms["p99"])
+
+
+def test_the_first_plan_starts_from_the_first_measured_state():
+    """The start request carries the state measured on the first tick (it once carried
+    zeros, so the first search always failed and the robot spent a second in Land)."""
+    r = run_experiment(STAND, 0, 1.0, "lockstep", progress=False)
+    first = next(e for e in r.events if e["type"] == "result")
+    assert first["status"] == "exact" and first["primitives"] == ["stand"]
+    stand = next(e for e in r.timeline if e["primitive"] == "stand")
+    assert stand["t_s"] <= 0.05  # one lockstep latency (20 ms) after the first tick
+    assert [e["primitive"] for e in r.timeline][-1] == "stand" and len(r.timeline) <= 2

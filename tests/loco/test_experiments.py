@@ -3,11 +3,10 @@
 The issue asks for >= 8 of 10 seeds per experiment. Ten seeds of all five cost ~10 min of
 CI on 2 cores, so these tests run fewer seeds and ask for the same share (the full ten
 are in benchmarks/bench_executive.py). Measured there (lockstep, seeds 0-9, with the
-identified S of control/data/roa): ledge 10/10, kick-stand 6/10, nominal 3/10, stones 3/10,
-leg-pull 0/10. (With the earlier hand-set S: nominal 10/10, ledge 10/10, kick-stand 6/10,
-stones 6/10, leg-pull 1/10.) The failing ones are marked xfail(strict) with the reason; the
-seeds they run are known to include failures, so a fix shows up as an XPASS failure that
-asks for the mark to go.
+identified S of control/data/roa): nominal 10/10, ledge 10/10, kick-stand 6/10, leg-pull
+5/10, stones 4/10. The failing ones are marked xfail(strict) with the reason; the seeds they
+run are known to include failures, so a fix shows up as an XPASS failure that asks for the
+mark to go.
 """
 
 from functools import cache
@@ -32,12 +31,6 @@ def _rate(name, seeds):
     return results, sum(r.success for r in results)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured 3/10 in lockstep with the identified S (seeds 0, 2, 9): the lying pose "
-    "(base 0.057 m) is below every identified S, so no plan applies; the seeds whose start "
-    "noise puts it inside Land's S get up through Land -> Walk, the others stay in damping",
-)
 def test_nominal_lying_to_walk():
     results, ok = _rate("nominal", range(5))
     assert ok >= SHARE * 5, [r.timeline for r in results]
@@ -56,10 +49,10 @@ def test_ledge_toss_lands_and_walks():
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured with the identified S: Stand absorbs the 6 and the 11 N·s kicks without "
-    "a transition in 10/10 seeds; the 17 N·s kick goes damping -> Land -> Stand (or through "
-    "Walk) in 6/10 and ends fallen in 4/10: two kinds of response, the kick sizes need a "
-    "new scan",
+    reason="measured 10 seeds in lockstep: Stand absorbs the 6 and 11 N·s kicks without a "
+    "transition; the 17 N·s kick is absorbed too (6/10) or takes Stand out of its C with no S "
+    "holding the state, so damping -> Land, which cannot stop the roll (4/10, upside down): "
+    "no recovery through another primitive appears, the kick sizes need a new scan",
 )
 def test_kick_stand_three_kicks_three_kinds_of_response():
     results, _ = _rate("kick-stand", range(4))
@@ -77,33 +70,40 @@ def test_kick_stand_three_kicks_three_kinds_of_response():
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured 6/10 in lockstep with the identified S: after the 17 N·s kick 4 of "
-    "10 seeds fall (damping, no plan applies) and stay down",
+    reason="measured 6/10 in lockstep: after the 17 N·s kick 4 of 10 seeds roll over "
+    "(damping, then Land) and stay upside down; no primitive rights the robot",
 )
 def test_kick_stand_success_rate():
     _, ok = _rate("kick-stand", range(4))  # seeds 2 and 3 fail
     assert ok >= SHARE * 4
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured 0/10 with the identified S: the pulled leg takes Walk out of its C "
-    "and the state is outside Land's S, so the fallback is joint damping and the robot "
-    "collapses in 10/10 seeds",
-)
 def test_leg_pull_recovers_through_another_primitive():
-    r = _run("leg-pull", 0)
-    (pull,) = r.responses
-    assert set(pull["primitives"]) & {"land", "lie", "stand"}
-    assert r.success
+    """The pull takes Walk out of its C: damping lets the robot come down, Land's S (its
+    fallen starts) holds it once it rests, and Land gets it up to walk again."""
+    for r in (_run("leg-pull", 0), _run("leg-pull", 1)):
+        (pull,) = r.responses
+        assert "land" in pull["primitives"]
+        assert r.success and r.timeline[-1]["primitive"] == "walk"
 
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured 3/10 with the identified S: Walk (flat-ground controller) leaves its "
-    "C on the stones; recoveries through damping -> Land -> Walk work in some seeds, "
-    "others end fallen",
+    reason="measured 5/10 in lockstep: in the others the robot comes to rest in a pose no "
+    "S holds (on its side, or legs trapped under the trunk) and stays in damping or Land",
+)
+def test_leg_pull_success_rate():
+    _, ok = _rate("leg-pull", range(5))  # seeds 2 and 4 fail
+    assert ok >= SHARE * 5
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured 4/10 in lockstep: a stance foot on a stone lies above the flat ground "
+    "estimate, Walk leaves its C (feet within 1 cm of the plane), damping and then Land "
+    "(identified on flat ground only) roll the robot over; Walk alone walks the same "
+    "layouts 10/10 (campaign stones, method single)",
 )
 def test_stones_success_rate():
-    _, ok = _rate("stones", range(2))  # both fail
+    _, ok = _rate("stones", range(2))  # seed 0 fails
     assert ok >= SHARE * 2
