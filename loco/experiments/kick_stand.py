@@ -1,11 +1,13 @@
 """kick-stand: command Stand(h = 0.25 m); three horizontal trunk kicks of increasing size
 (seeded directions) at t = 2, 6 and 10 s; 15 s in all.
 
-Sizes 6, 11 and 17 N·s, chosen by measurement (single kicks from standing, 4 seeded
-directions each, lockstep): up to 8 N·s Stand absorbs the kick without a transition;
-at 10-14 N·s the executive mostly goes through Lie back to Stand (Land → Stand in one
-direction of four); at 16-18 N·s the response is usually different, through Land (Land →
-Stand or Land → Lie → Stand), and one direction of four falls for good.
+Sizes 6, 11 and 17 N·s, chosen by measurement (the kick-stand campaign: 12 directions
+per size, one trial each, lockstep). Up to 10 N·s Stand absorbs every kick without a
+transition; at 12-14 N·s most are absorbed and a few go through Walk or Lie back to Stand;
+from 16 N·s Stand's C is left with no S holding the state, so damping, then Land, then
+Stand (or Lie, Stand) in about half, and the rest roll over for good. With these sizes the
+first two kicks are absorbed and the third gives one of the other responses, seed by seed;
+a size whose response is a planned transition every time does not exist in the data.
 
 Success: at the end Stand(0.25, 0, 0, 0) is active (>= 1 s) and converged: over the last
 1 s no fall, the mean height is within 0.03 m of 0.25 m and the mean tilt below 0.1 rad

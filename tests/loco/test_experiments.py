@@ -3,8 +3,8 @@
 The issue asks for >= 8 of 10 seeds per experiment. Ten seeds of all five cost ~10 min of
 CI on 2 cores, so these tests run fewer seeds and ask for the same share (the full ten
 are in benchmarks/bench_executive.py). Measured there (lockstep, seeds 0-9, with the
-identified S of control/data/roa): nominal 10/10, ledge 10/10, kick-stand 6/10, leg-pull
-5/10, stones 4/10. The failing ones are marked xfail(strict) with the reason; the seeds they
+identified S of control/data/roa): nominal 10/10, ledge 10/10, leg-pull 8/10, kick-stand
+6/10, stones 3/10. The failing ones are marked xfail(strict) with the reason; the seeds they
 run are known to include failures, so a fix shows up as an XPASS failure that asks for the
 mark to go.
 """
@@ -50,9 +50,10 @@ def test_ledge_toss_lands_and_walks():
 @pytest.mark.xfail(
     strict=True,
     reason="measured 10 seeds in lockstep: Stand absorbs the 6 and 11 N·s kicks without a "
-    "transition; the 17 N·s kick is absorbed too (6/10) or takes Stand out of its C with no S "
-    "holding the state, so damping -> Land, which cannot stop the roll (4/10, upside down): "
-    "no recovery through another primitive appears, the kick sizes need a new scan",
+    "transition in 10/10; the 17 N·s kick is absorbed (2/10), or takes Stand out of its C "
+    "with no S holding the state: damping, then Land, then Stand (4/10) or upside down "
+    "(4/10). The moderate kick never goes through another primitive: the sizes need a new "
+    "scan",
 )
 def test_kick_stand_three_kicks_three_kinds_of_response():
     results, _ = _rate("kick-stand", range(4))
@@ -71,7 +72,8 @@ def test_kick_stand_three_kicks_three_kinds_of_response():
 @pytest.mark.xfail(
     strict=True,
     reason="measured 6/10 in lockstep: after the 17 N·s kick 4 of 10 seeds roll over "
-    "(damping, then Land) and stay upside down; no primitive rights the robot",
+    "(damping, then Land) and stay upside down (seeds 2 and 3 here); no primitive rights "
+    "the robot",
 )
 def test_kick_stand_success_rate():
     _, ok = _rate("kick-stand", range(4))  # seeds 2 and 3 fail
@@ -87,19 +89,14 @@ def test_leg_pull_recovers_through_another_primitive():
         assert r.success and r.timeline[-1]["primitive"] == "walk"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured 5/10 in lockstep: in the others the robot comes to rest in a pose no "
-    "S holds (on its side, or legs trapped under the trunk) and stays in damping or Land",
-)
 def test_leg_pull_success_rate():
-    _, ok = _rate("leg-pull", range(5))  # seeds 2 and 4 fail
+    _, ok = _rate("leg-pull", range(5))  # 8/10 over seeds 0-9 (5 and 9 stay down)
     assert ok >= SHARE * 5
 
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured 4/10 in lockstep: a stance foot on a stone lies above the flat ground "
+    reason="measured 3/10 in lockstep: a stance foot on a stone lies above the flat ground "
     "estimate, Walk leaves its C (feet within 1 cm of the plane), damping and then Land "
     "(identified on flat ground only) roll the robot over; Walk alone walks the same "
     "layouts 10/10 (campaign stones, method single)",
