@@ -79,12 +79,6 @@ class ExecutiveConfig:
         damping_nms: joint damping of the damping fallback (N·m·s/rad).
         switch_gain: a periodic replan's path replaces a valid current one only if it
             costs less than (1 - switch_gain) times what remains of the current path.
-        hold_outside_c_s: with no valid path, how long after leaving its C the active
-            primitive keeps running before joint damping takes over (0: at once, the
-            rule as stated). A kicked Stand lifts a foot out of its C for a few tenths
-            of a second and, left running, usually catches itself; damping at once lets
-            it fall. After a real fall, damping lets it come to rest, where Land's S
-            (its resting mode) takes it.
         planner: the search: ``mpg`` (ours, Algorithm 1) or OMPL's ``rrt``, ``kpiece``,
             ``est`` on the same SimpleSetup.
     """
@@ -101,7 +95,6 @@ class ExecutiveConfig:
     plan_time_limit_s: float = 0.2
     refine: str = "nlp"
     damping_nms: float = 2.0
-    hold_outside_c_s: float = 0.0
     switch_gain: float = 0.1
     planner: str = "mpg"
 
@@ -116,7 +109,6 @@ class ExecutiveConfig:
                 raise OutOfRangeError(name, value, "(0, inf) s")
         for name in (
             "min_replan_interval_s", "c_debounce_s", "tube_floor", "damping_nms",
-            "hold_outside_c_s",
         ):  # fmt: skip
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
@@ -208,7 +200,6 @@ class Executive:
         self._last_by_trigger: dict[str, float] = {}
         self._triggers: dict[int, str] = {}
         self._out_of_c_ticks = 0
-        self._left_c_s = -math.inf
         self._in_c = False
         self._nonfinite = False
         self._waiting_next = False
@@ -299,7 +290,6 @@ class Executive:
                 self._out_of_c_ticks += 1
                 if self._in_c and self._out_of_c_ticks * cfg.dt_s >= cfg.c_debounce_s:
                     self._in_c = False
-                    self._left_c_s = t
                     self._log(t, "left_C", primitive=self.active)
                     if self._path is not None:
                         self._path = None
@@ -501,8 +491,6 @@ class Executive:
             return
         if prims["land"].safe_roa.contains(x, np.zeros(0)):
             self._switch("land", (), x, t, reason="fallback: no path, Land's S holds")
-        elif self.active != DAMPING and t - self._left_c_s < self.config.hold_outside_c_s:
-            return  # a transient out of C: the active primitive may still catch it
         elif self.active != DAMPING:
             self._enter_damping(t, "fallback: no path, outside C and Land's S")
 

@@ -112,11 +112,11 @@ class BaselinePolicy:
         foot_pos_world: np.ndarray,
         t_s: float,
     ) -> np.ndarray:
-        """Joint torques (12,) (N·m); a non-finite state sends joint damping."""
+        """Joint torques (12,) (N·m); a non-finite state gets zero torque (there is no
+        finite velocity to damp)."""
         self.ground.update(contacts, foot_pos_world)
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
-            out = np.zeros(self.robot.nj)
-            return out
+            return np.zeros(self.robot.nj)
         if not self._started:
             self._start(q, v, t_s)
         if self._controller is not None:

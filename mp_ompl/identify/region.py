@@ -103,7 +103,7 @@ class FeatureRegion:
             return ops.vector(items) if ops.symbolic else np.array(items, dtype=float)
         terms = [((phi[i] - self.center[i]) / self.extent_high[i]) ** 2 for i in range(k)]
         value = 0.5 * (1.0 - sum(terms))
-        return ops.vector([value]) if ops.symbolic else np.array([float(value)])
+        return ops.vector([value]) if ops.symbolic else np.array([value], dtype=float)
 
     @property
     def n_margins(self) -> int:
@@ -160,7 +160,8 @@ class RegionUnion:
             for i in range(1, m.n_margins):
                 inner = ops.fmin(inner, mm[i])
             best = inner if best is None else ops.fmax(best, inner)
-        return ops.vector([best]) if ops.symbolic else np.array([float(best)])
+        # (np.array, not float(): under the batch backend ``best`` is a (B,) column.)
+        return ops.vector([best]) if ops.symbolic else np.array([best], dtype=float)
 
     @property
     def n_margins(self) -> int:

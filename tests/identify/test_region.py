@@ -102,6 +102,13 @@ def test_union_membership_margins_and_json_round_trip():
     f = ca.Function("m", [x], [u.margins(x, CASADI)])
     for p in RNG.uniform(-1, 4, size=(30, 2)):
         np.testing.assert_allclose(float(f(p)), u.margins(p)[0], atol=1e-12)
+    # The planner evaluates margins on columns of candidates (the batch backend): one pass.
+    from mp_ompl.sets.batch import BATCH
+
+    cols = RNG.uniform(-1, 4, size=(2, 25))
+    np.testing.assert_allclose(
+        u.margins(cols, BATCH)[0], [u.margins(c)[0] for c in cols.T], atol=1e-12
+    )
     assert region_from_dict(u.to_dict()) == u
     assert u.scaled(0.5).members[1].extent_high == (0.1, 0.1)
     np.testing.assert_allclose(u.lower, [-0.5, -0.5])

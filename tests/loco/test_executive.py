@@ -55,8 +55,10 @@ def test_bad_names_raise_at_the_entry():
 def test_executive_settings_are_checked_where_they_enter():
     from loco.executive import ExecutiveConfig
 
-    with pytest.raises(OutOfRangeError, match=r"^hold_outside_c_s=-0\.1 not in \[0, inf\)$"):
-        ExecutiveConfig(hold_outside_c_s=-0.1)
+    with pytest.raises(OutOfRangeError, match=r"^switch_gain=1\.0 not in \[0, 1\)$"):
+        ExecutiveConfig(switch_gain=1.0)
+    with pytest.raises(OutOfRangeError, match=r"^damping_nms=-0\.1 not in \[0, inf\)$"):
+        ExecutiveConfig(damping_nms=-0.1)
     with pytest.raises(OutOfRangeError, match="tube_scale=0"):
         ExecutiveConfig(tube_scale=0.0)
     with pytest.raises(UnknownNameError, match="planner='prm'"):
