@@ -9,13 +9,18 @@ Each tick (:meth:`Executive.tick`) the executive
    measured state lies in S of step k+1; if Δt has elapsed but it does not, it keeps step
    k's primitive and asks for a new plan;
 4. asks for a new plan when the command changes, when the state leaves the active
-   primitive's safe set C (for ``c_debounce_s``), when it leaves the tracking tube
+   primitive's safe set C (for ``c_debounce_s``; contact conditions against the highest
+   recent foothold, :attr:`loco.ground.GroundEstimate.foothold_top_m`, so that uneven
+   ground is not read as a lifted foot), when it leaves the tracking tube
    ``||W (x - x*(t))|| <= tube_scale (M e^{-α τ} d0 + ε) + tube_floor`` around the
    step's prediction, and every ``replan_period_s``. Leaving S is *not* a trigger: S is a
    set of starting states;
 5. with no valid path: keeps the active primitive while the state is in its C; else Land
    if Land's S holds the state; else joint damping;
-6. runs the active primitive's controller (an exception or a non-finite torque sends
+6. while Stand runs, steps in place with Walk when the capture point leaves the feet
+   (:mod:`loco.step_reflex`, ``step_reflex_m``): the one move outside the certificate,
+   logged as ``step_reflex``;
+7. runs the active primitive's controller (an exception or a non-finite torque sends
    damping, logged). No exception leaves :meth:`tick`.
 
 Where S, C, ε, M and α come from does not matter here: they are read from the primitives
@@ -32,6 +37,7 @@ import numpy as np
 
 from control.model import Robot, default_robot
 from control.primitives import PRIMITIVES, a1_primitives
+from loco import step_reflex
 from loco.ground import GroundEstimate
 from loco.planning_worker import PlanReply, PlanRequest
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
@@ -45,6 +51,8 @@ DAMPING = "damping"
 #: Arguments equal within this count as the same (they pass through OMPL's normalised
 #: controls, which round them by ~1e-15).
 ARGS_TOL = 1e-9
+#: The stepping reflex is checked every this many ticks (5 ms).
+REFLEX_CHECK_TICKS = 5
 
 
 def same_args(a, b) -> bool:
@@ -81,6 +89,8 @@ class ExecutiveConfig:
             costs less than (1 - switch_gain) times what remains of the current path.
         planner: the search: ``mpg`` (ours, Algorithm 1) or OMPL's ``rrt``, ``kpiece``,
             ``est`` on the same SimpleSetup.
+        step_reflex_m: while Stand runs, a capture point this far outside the feet (m)
+            switches to Walk in place (:mod:`loco.step_reflex`; uncertified); None: off.
     """
 
     dt_s: float = 0.001
@@ -97,6 +107,7 @@ class ExecutiveConfig:
     damping_nms: float = 2.0
     switch_gain: float = 0.1
     planner: str = "mpg"
+    step_reflex_m: float | None = 0.03
 
     def __post_init__(self) -> None:
         from mp_ompl.ompl import PLANNERS
@@ -113,6 +124,12 @@ class ExecutiveConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise OutOfRangeError(name, value, "[0, inf)")
+        if self.step_reflex_m is not None and not (
+            isinstance(self.step_reflex_m, (int, float))
+            and math.isfinite(self.step_reflex_m)
+            and self.step_reflex_m >= 0.0
+        ):
+            raise OutOfRangeError("step_reflex_m", self.step_reflex_m, "[0, inf) m or None")
         if not (math.isfinite(self.switch_gain) and 0.0 <= self.switch_gain < 1.0):
             raise OutOfRangeError("switch_gain", self.switch_gain, "[0, 1)")
         if not (math.isfinite(self.tube_scale) and self.tube_scale > 0.0):
@@ -203,6 +220,7 @@ class Executive:
         self._in_c = False
         self._nonfinite = False
         self._waiting_next = False
+        self._reflex = False  # Walk in place was started by the stepping reflex
         self.replan_requested = False  # set on ticks that sent a request (for the log)
         self.requests = 0
         # The first request goes out on the first tick, with the first measured state.
@@ -282,7 +300,12 @@ class Executive:
             reply = self.planner.poll(self.tick_count)
 
         if self.active != DAMPING:
-            p = prims[self.active]
+            # C's contact condition is checked against the highest recent foothold, not the
+            # highest foot in contact now: on uneven ground a stance foot that slid off a
+            # stone hangs a few cm above the feet still down for up to ~90 ms, and Walk
+            # alone copes (pair clearance > 1 cm for >= 30 ms 0-5 times per 20 s on the
+            # stones, every run successful); on flat ground the two are the same.
+            p = self._primitives(self.ground.foothold_top_m)[self.active]
             if p.safe_set.contains(x, np.asarray(self.active_xi)):
                 self._out_of_c_ticks = 0
                 self._in_c = True
@@ -296,6 +319,8 @@ class Executive:
                         self._log(t, "path_dropped", reason="left_C")
                     self._request_new_plan(t, "left_C", urgent=True)
 
+        if cfg.step_reflex_m is not None and self.tick_count % REFLEX_CHECK_TICKS == 0:
+            self._step_reflex(x, foot_pos_world, t, prims)
         if self._path is not None:
             self._follow(x, t, prims)
         if self._path is not None and self.tick_count % cfg.tube_check_ticks == 0:
@@ -436,6 +461,7 @@ class Executive:
         self.active = name
         self.active_xi = xi
         self.active_since_s = t
+        self._reflex = False
         self._out_of_c_ticks = 0
         self._in_c = True
 
@@ -483,6 +509,38 @@ class Executive:
         )  # fmt: skip
         if dev > bound:
             self._request_new_plan(t, "tube", deviation=dev, bound=bound)
+
+    def _step_reflex(self, x: np.ndarray, foot_pos_world: np.ndarray, t: float, prims) -> None:
+        """Stand → Walk(h, 0, 0, 0) when the capture point leaves the feet; back to the
+        command once Walk has stepped for a trot period, the capture point is inside and
+        the command's S holds (see :mod:`loco.step_reflex`)."""
+        nq = self._nq
+        q, v = x[:nq], x[nq:]
+        if self.active == "stand" and step_reflex.tilt_rad(q) < step_reflex.MAX_TILT_RAD:
+            margin = step_reflex.capture_point_margin_m(q, v, foot_pos_world, self.ground.z_m)
+            if margin >= -self.config.step_reflex_m:
+                return
+            self._log(t, "step_reflex", margin_m=margin)
+            if self._path is not None:
+                self._path = None
+                self._log(t, "path_dropped", reason="step_reflex")
+            # The commanded height if the command has one (Stand's and Walk's ξ[0]), else
+            # the middle of Walk's range.
+            walk = prims["walk"].args
+            lo, hi = walk.low[0], walk.high[0]
+            h = self.command.args[0] if self.command.primitive in ("stand", "walk") else None
+            h = float(np.clip(h, lo, hi)) if h is not None else 0.5 * (lo + hi)
+            reason = f"step reflex: capture point {-margin:.3f} m outside the feet"
+            self._switch("walk", (h, 0.0, 0.0, 0.0), x, t, reason)
+            self._reflex = True
+            self._request_new_plan(t, "step_reflex", urgent=True)
+        elif self._reflex and self.active == "walk" and self._path is None:
+            if t - self.active_since_s < step_reflex.MIN_STEP_S:
+                return
+            margin = step_reflex.capture_point_margin_m(q, v, foot_pos_world, self.ground.z_m)
+            cmd = self.command
+            if margin > 0.0 and prims[cmd.primitive].safe_roa.contains(x, np.asarray(cmd.args)):
+                self._switch(cmd.primitive, cmd.args, x, t, "step reflex done: command's S holds")
 
     def _fallback(self, x: np.ndarray, t: float, prims) -> None:
         if self.active != DAMPING and self._in_c:

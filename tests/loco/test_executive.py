@@ -63,6 +63,9 @@ def test_executive_settings_are_checked_where_they_enter():
         ExecutiveConfig(tube_scale=0.0)
     with pytest.raises(UnknownNameError, match="planner='prm'"):
         ExecutiveConfig(planner="prm")
+    with pytest.raises(OutOfRangeError, match=r"^step_reflex_m=-0\.01 not in \[0, inf\) m"):
+        ExecutiveConfig(step_reflex_m=-0.01)
+    assert ExecutiveConfig(step_reflex_m=None).step_reflex_m is None  # the reflex off
 
 
 def test_lockstep_same_seed_gives_a_bit_identical_run():

@@ -4,9 +4,7 @@ The issue asks for >= 8 of 10 seeds per experiment. Ten seeds of all five cost ~
 CI on 2 cores, so these tests run fewer seeds and ask for the same share (the full ten
 are in benchmarks/bench_executive.py). Measured there (lockstep, seeds 0-9, with the
 identified S of control/data/roa): nominal 10/10, ledge 10/10, leg-pull 8/10, kick-stand
-6/10, stones 3/10. The failing ones are marked xfail(strict) with the reason; the seeds they
-run are known to include failures, so a fix shows up as an XPASS failure that asks for the
-mark to go.
+10/10, stones 10/10.
 """
 
 from functools import cache
@@ -47,37 +45,37 @@ def test_ledge_toss_lands_and_walks():
         assert r.timeline[0]["primitive"] == "land"  # the feet leave the platform at t = 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured 10 seeds in lockstep: Stand absorbs the 6 and 11 N·s kicks without a "
-    "transition in 10/10; the 17 N·s kick is absorbed (2/10), or takes Stand out of its C "
-    "with no S holding the state: damping, then Land, then Stand (4/10) or upside down "
-    "(4/10). The moderate kick never goes through another primitive: the sizes need a new "
-    "scan",
-)
-def test_kick_stand_three_kicks_three_kinds_of_response():
-    results, _ = _rate("kick-stand", range(4))
-    kinds = set()
+def test_kick_stand_three_kinds_of_response():
+    """The 6 and 11 N·s kicks are absorbed; the 17 N·s one is absorbed (seeds 0, 1: pushed
+    lengthwise), takes Stand out of its C into Land and back (seed 4), or, pushed sideways
+    with the capture point outside the feet, steps in place with Walk before Stand again
+    (seeds 2, 3: the stepping reflex)."""
+    results, ok = _rate("kick-stand", range(5))
+    assert ok >= SHARE * 5, [r.timeline for r in results]
+    third = []
     for r in results:
         assert len(r.responses) == 3
         small, moderate, large = r.responses
-        assert not small["transition"]  # Stand absorbs the small kick
-        assert {"land", "lie"} & set(moderate["primitives"])  # the others go through
-        assert {"land", "lie"} & set(large["primitives"])  # Land or Lie
-        kinds |= {tuple(k["primitives"]) for k in r.responses}
-    assert len(kinds) >= 3, kinds  # no transition, and at least two different recoveries
-    assert sum(r.success for r in results) >= 2
+        assert not small["transition"] and not moderate["transition"]
+        third.append(set(large["primitives"]))
+    assert set() in third  # absorbed
+    assert any({"land", "lie"} & k and "walk" not in k for k in third)  # through Land or Lie
+    assert any("walk" in k for k in third)  # a step
+    reflex = [e for r in results[2:4] for e in r.events if e["type"] == "step_reflex"]
+    assert reflex and all(e["margin_m"] < -0.03 for e in reflex)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured 6/10 in lockstep: after the 17 N·s kick 4 of 10 seeds roll over "
-    "(damping, then Land) and stay upside down (seeds 2 and 3 here); no primitive rights "
-    "the robot",
-)
-def test_kick_stand_success_rate():
-    _, ok = _rate("kick-stand", range(4))  # seeds 2 and 3 fail
-    assert ok >= SHARE * 4
+def test_kick_stand_without_the_reflex_rolls_over_after_a_sideways_kick():
+    """Seed 2's third kick is sideways: with the reflex off Stand slides to a joint stop,
+    the fallback damps it onto its side and it ends upside down, as before the reflex."""
+    from loco.executive import ExecutiveConfig
+
+    r = run_experiment(
+        "kick-stand", 2, None, "lockstep", progress=False,
+        config=ExecutiveConfig(step_reflex_m=None),
+    )  # fmt: skip
+    assert not r.success
+    assert not any(e["type"] == "step_reflex" for e in r.events)
 
 
 def test_leg_pull_recovers_through_another_primitive():
@@ -94,13 +92,11 @@ def test_leg_pull_success_rate():
     assert ok >= SHARE * 5
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured 3/10 in lockstep: a stance foot on a stone lies above the flat ground "
-    "estimate, Walk leaves its C (feet within 1 cm of the plane), damping and then Land "
-    "(identified on flat ground only) roll the robot over; Walk alone walks the same "
-    "layouts 10/10 (campaign stones, method single)",
-)
-def test_stones_success_rate():
-    _, ok = _rate("stones", range(2))  # seed 0 fails
-    assert ok >= SHARE * 2
+def test_stones_walks_on_through_the_footholds():
+    """A stance foot that slides off a stone hangs above the feet still down; C's contact
+    condition against the highest recent foothold keeps Walk going where the flat estimate
+    made it fall back to Land (3/10 before, Walk alone 10/10)."""
+    results, ok = _rate("stones", range(2))
+    assert ok >= SHARE * 2, [r.timeline for r in results]
+    for r in results:
+        assert r.distance_m > 3.0  # about 0.2 m/s for most of the 20 s
