@@ -51,6 +51,8 @@ DAMPING = "damping"
 #: Arguments equal within this count as the same (they pass through OMPL's normalised
 #: controls, which round them by ~1e-15).
 ARGS_TOL = 1e-9
+#: Tube checks predicted ahead in one batched setpoint call.
+TUBE_HORIZON_CHECKS = 100
 #: The stepping reflex is checked every this many ticks (5 ms).
 REFLEX_CHECK_TICKS = 5
 
@@ -143,7 +145,8 @@ class _ActivePath:
     """The path being followed: its steps, the current index and the step's start."""
 
     __slots__ = (
-        "d0", "k", "request_id", "stage", "step_costs", "step_start_s", "steps", "x_step0",
+        "d0", "k", "pred", "pred_prim", "pred_tick0", "request_id", "stage", "start_tick",
+        "step_costs", "step_start_s", "steps", "x_step0",
     )  # fmt: skip
 
     def __init__(
@@ -162,6 +165,12 @@ class _ActivePath:
         self.step_start_s = 0.0
         self.x_step0 = np.zeros(nx)
         self.d0 = 0.0
+        self.start_tick = 0
+        # The step's predictions at the next TUBE_HORIZON_CHECKS tube checks (rows), from
+        # tick offset pred_tick0 on, by primitive pred_prim (None: not computed yet).
+        self.pred: np.ndarray | None = None
+        self.pred_prim: object | None = None
+        self.pred_tick0 = 0
 
 
 class Executive:
@@ -440,6 +449,8 @@ class Executive:
         step = path.steps[k]
         path.k = k
         path.step_start_s = t
+        path.start_tick = self.tick_count
+        path.pred = None
         path.x_step0[:] = x
         p = prims[step.primitive]
         xi = np.asarray(step.args)
@@ -498,7 +509,7 @@ class Executive:
         step = path.steps[path.k]
         p = prims[step.primitive]
         tau = t - path.step_start_s
-        pred = p.setpoint(path.x_step0, np.asarray(step.args), step.t0_s + tau)
+        pred = self._prediction(path, p, np.asarray(step.args), step.t0_s)
         e = x - pred
         e *= p.deviation_weights
         dev = math.sqrt(float(e @ e))
@@ -509,6 +520,26 @@ class Executive:
         )  # fmt: skip
         if dev > bound:
             self._request_new_plan(t, "tube", deviation=dev, bound=bound)
+
+    def _prediction(self, path: _ActivePath, p, xi: np.ndarray, t0_s: float) -> np.ndarray:
+        """x*(x_step0, ξ, t0 + τ) (nx,) at this tick, τ = ticks since the step began × dt.
+
+        One batched setpoint call gives the next TUBE_HORIZON_CHECKS tube checks' rows: a
+        setpoint can cost ~1 ms (Stand's: inverse kinematics on rolling feet), too much for
+        every tenth tick (it was the tick's p99), and 100 rows cost ~3 ms once a second."""
+        cfg = self.config
+        d = self.tick_count - path.start_tick
+        i, r = divmod(d - path.pred_tick0, cfg.tube_check_ticks)
+        if path.pred is None or path.pred_prim is not p or r or not 0 <= i < len(path.pred):
+            ticks = d + cfg.tube_check_ticks * np.arange(TUBE_HORIZON_CHECKS)
+            n = ticks.size
+            path.pred = p.setpoint_batch(
+                np.broadcast_to(path.x_step0, (n, path.x_step0.size)),
+                np.broadcast_to(xi, (n, xi.size)),
+                t0_s + ticks * cfg.dt_s,
+            )
+            path.pred_prim, path.pred_tick0, i = p, d, 0
+        return path.pred[i]
 
     def _step_reflex(self, x: np.ndarray, foot_pos_world: np.ndarray, t: float, prims) -> None:
         """Stand → Walk(h, 0, 0, 0) when the capture point leaves the feet; back to the
