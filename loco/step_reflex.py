@@ -18,6 +18,8 @@ import math
 
 import numpy as np
 
+from control.kinematics import quat_to_matrix, quat_to_rpy
+
 GRAVITY_MPS2 = 9.81
 #: Walk must run this long (about one trot period) before the reflex hands back (s).
 MIN_STEP_S = 0.3
@@ -37,12 +39,10 @@ def capture_point_margin_m(
     """Distance (m) of the capture point inside the feet's bounding box in the heading frame
     (negative: outside). q (19,) with quaternion xyzw, v (18,) with the base's linear
     velocity in the body frame, foot_pos_world (4, 3)."""
-    x, y, z, w = q[3], q[4], q[5], q[6]
-    # World linear velocity R v_body, rows of R written out (no matrix allocation).
-    vb0, vb1, vb2 = v[0], v[1], v[2]
-    vw0 = (1 - 2 * (y * y + z * z)) * vb0 + 2 * (x * y - z * w) * vb1 + 2 * (x * z + y * w) * vb2
-    vw1 = 2 * (x * y + z * w) * vb0 + (1 - 2 * (x * x + z * z)) * vb1 + 2 * (y * z - x * w) * vb2
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    R = quat_to_matrix(q[3], q[4], q[5], q[6])
+    vw0 = R[0][0] * v[0] + R[0][1] * v[1] + R[0][2] * v[2]  # world velocity, x and y
+    vw1 = R[1][0] * v[0] + R[1][1] * v[1] + R[1][2] * v[2]
+    yaw = float(quat_to_rpy(q[3], q[4], q[5], q[6])[2])
     c, s = math.cos(yaw), math.sin(yaw)
     omega0 = math.sqrt(max(q[2] - ground_z_m, 0.05) / GRAVITY_MPS2)
     cp_f = omega0 * (c * vw0 + s * vw1)  # heading frame, relative to the base (m)
