@@ -16,7 +16,9 @@ Each tick (:meth:`Executive.tick`) the executive
    step's prediction, and every ``replan_period_s``. Leaving S is *not* a trigger: S is a
    set of starting states;
 5. with no valid path: keeps the active primitive while the state is in its C; else Land
-   if Land's S holds the state; else joint damping;
+   if Land's S holds the state; else, if a primitive was running and the trunk is upright
+   (``fallback_land_tilt_rad``), Land outside its S (uncertified, logged); else joint
+   damping;
 6. while Stand runs, steps in place with Walk when the capture point leaves the feet
    (:mod:`loco.step_reflex`, ``step_reflex_m``): the one move outside the certificate,
    logged as ``step_reflex``;
@@ -93,6 +95,10 @@ class ExecutiveConfig:
             ``est`` on the same SimpleSetup.
         step_reflex_m: while Stand runs, a capture point this far outside the feet (m)
             switches to Walk in place (:mod:`loco.step_reflex`; uncertified); None: off.
+        fallback_land_tilt_rad: with no path, outside C and outside Land's S, a running
+            primitive hands over to Land (uncertified) while the tilt is below this (rad),
+            else to joint damping; None: always damping. (Land rolls a robot resting
+            tilted on the ground over, so it is not offered beyond a small tilt.)
     """
 
     dt_s: float = 0.001
@@ -110,6 +116,7 @@ class ExecutiveConfig:
     switch_gain: float = 0.1
     planner: str = "mpg"
     step_reflex_m: float | None = 0.03
+    fallback_land_tilt_rad: float | None = math.radians(20.0)
 
     def __post_init__(self) -> None:
         from mp_ompl.ompl import PLANNERS
@@ -126,6 +133,11 @@ class ExecutiveConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise OutOfRangeError(name, value, "[0, inf)")
+        limit = self.fallback_land_tilt_rad
+        if limit is not None and not (
+            isinstance(limit, (int, float)) and math.isfinite(limit) and 0.0 <= limit <= math.pi
+        ):
+            raise OutOfRangeError("fallback_land_tilt_rad", limit, "[0, pi] rad or None")
         if self.step_reflex_m is not None and not (
             isinstance(self.step_reflex_m, (int, float))
             and math.isfinite(self.step_reflex_m)
@@ -580,8 +592,17 @@ class Executive:
             return
         if prims["land"].safe_roa.contains(x, np.zeros(0)):
             self._switch("land", (), x, t, reason="fallback: no path, Land's S holds")
+        elif self.active != DAMPING and self._upright_for_land(x):
+            # Uncertified: no S holds the state, but an upright robot whose primitive just
+            # lost its footing is caught better by Land (feet under the hips, compliant)
+            # than dropped by damping, which also fails Land's C moments later.
+            self._switch("land", (), x, t, reason="fallback: no path, upright: Land outside S")
         elif self.active != DAMPING:
             self._enter_damping(t, "fallback: no path, outside C and Land's S")
+
+    def _upright_for_land(self, x: np.ndarray) -> bool:
+        limit = self.config.fallback_land_tilt_rad
+        return limit is not None and step_reflex.tilt_rad(x[: self._nq]) < limit
 
     def _request_new_plan(self, t: float, trigger: str, urgent: bool = False, **info) -> None:
         cfg = self.config

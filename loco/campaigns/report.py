@@ -54,6 +54,99 @@ def by_level(table: pd.DataFrame, level: str) -> list[LevelRate]:
     return out
 
 
+class CellComparison(NamedTuple):
+    """One cell of a campaign, ours against a baseline: each side's successes of trials and
+    95 % Wilson interval; ``verdict`` is ``better`` or ``worse`` when the intervals are
+    disjoint, else ``tie``."""
+
+    cell: tuple[float, ...]
+    ours: LevelRate
+    baseline: LevelRate
+    verdict: str
+
+
+def cell_columns(campaign: str) -> list[str]:
+    """The columns that name a cell of ``campaign`` (its level first)."""
+    spec = CAMPAIGNS[campaign]
+    keys = list(spec.cells()[0])
+    return [spec.level] + [k for k in keys if k != spec.level]
+
+
+def compare_cells(
+    table: pd.DataFrame, campaign: str, ours: str, baseline: str = "fsm"
+) -> list[CellComparison]:
+    """Per cell of ``campaign``, variant ``ours`` (e.g. ``mpg/mpg``) against ``baseline``.
+
+    Only cells both ran are compared; trials that raised are left out.
+    """
+    cols = cell_columns(campaign)
+    sub = table[(table["campaign"] == campaign) & table["error"].isna()]
+    labels = [variant(m, p) for m, p in zip(sub["method"], sub["planner"], strict=True)]
+    sub = sub.assign(_variant=labels)
+
+    def rates(label: str) -> dict[tuple[float, ...], LevelRate]:
+        out = {}
+        for key, group in sub[sub["_variant"] == label].groupby(cols, sort=True):
+            key = tuple(float(k) for k in (key if isinstance(key, tuple) else (key,)))
+            n, k = len(group), int(group["success"].sum())
+            lo, hi = wilson95(k, n)
+            out[key] = LevelRate(key[0], n, k, k / n, lo, hi)
+        return out
+
+    a, b = rates(ours), rates(baseline)
+    result = []
+    for key in sorted(set(a) & set(b)):
+        ra, rb = a[key], b[key]
+        verdict = (
+            "better" if ra.lower95 > rb.upper95 else "worse" if ra.upper95 < rb.lower95 else "tie"
+        )
+        result.append(CellComparison(key, ra, rb, verdict))
+    return result
+
+
+def _cell_text(c: CellComparison, cols: Sequence[str]) -> str:
+    cell = ", ".join(f"{k} {v:g}" for k, v in zip(cols, c.cell, strict=True))
+    ours, base = c.ours, c.baseline
+    return f"{cell}: {ours.successes}/{ours.trials} against {base.successes}/{base.trials}"
+
+
+def comparison_markdown(table: pd.DataFrame, campaign: str, baseline: str = "fsm") -> list[str]:
+    """The per-cell verdicts of every executive variant against ``baseline``: counts, the
+    cells where ours is worse, and the cells where the baseline is below 50 % and ours is
+    not clearly better."""
+    sub = table[table["campaign"] == campaign]
+    ours = sorted(
+        {variant(m, p) for m, p in zip(sub["method"], sub["planner"], strict=True)
+         if m == "mpg"}
+    )  # fmt: skip
+    if baseline not in set(sub["method"]) or not ours:
+        return []
+    cols = cell_columns(campaign)
+    lines = [f"Per cell ({', '.join(cols)}) against {baseline}, 95 % Wilson intervals:", ""]
+    lines += ["| variant | cells | better | tie | worse | baseline < 50 % | of those better |"]
+    lines += ["|---|---|---|---|---|---|---|"]
+    notes = []
+    for label in ours:
+        comp = compare_cells(table, campaign, label, baseline)
+        if not comp:
+            continue
+        count = {v: sum(c.verdict == v for c in comp) for v in ("better", "tie", "worse")}
+        low = [c for c in comp if c.baseline.rate < 0.5]
+        lines.append(
+            f"| {label} | {len(comp)} | {count['better']} | {count['tie']} | {count['worse']} "
+            f"| {len(low)} | {sum(c.verdict == 'better' for c in low)} |"
+        )
+        worse = [_cell_text(c, cols) for c in comp if c.verdict == "worse"]
+        missed = [_cell_text(c, cols) for c in low if c.verdict != "better"]
+        if worse:
+            notes.append(f"- {label} worse: " + "; ".join(worse))
+        if missed:
+            notes.append(
+                f"- {label} not clearly better where {baseline} < 50 %: " + "; ".join(missed)
+            )
+    return lines + [""] + notes + ([""] if notes else [])
+
+
 def read_tables(directory: Path) -> pd.DataFrame:
     """Every campaign table in ``directory``, concatenated.
 
@@ -189,6 +282,7 @@ def summary_markdown(table: pd.DataFrame, campaigns: Sequence[str]) -> str:
             cells = [rows[level].get(v, "-") for v in variants]
             lines.append(f"| {level:g} | " + " | ".join(cells) + " |")
         lines.append("")
+        lines += comparison_markdown(table, name)
     return "\n".join(lines)
 
 

@@ -8,7 +8,13 @@ import pandas as pd
 import pytest
 
 from loco.campaigns.definitions import CAMPAIGNS, campaign
-from loco.campaigns.report import by_level, summary_markdown, write_report
+from loco.campaigns.report import (
+    by_level,
+    compare_cells,
+    comparison_markdown,
+    summary_markdown,
+    write_report,
+)
 from loco.campaigns.trial import campaign_trial
 from mp_ompl.campaign import run_campaign
 from mp_ompl.cli import main
@@ -45,6 +51,31 @@ def test_success_per_level_carries_the_wilson_interval():
     # Newcombe (1998), Table I: 10/10 -> [0.7225, 1]; 3/10 -> [0.1078, 0.6032] (95 %)
     assert (round(rates[0].lower95, 4), rates[0].upper95) == (0.7225, 1.0)
     assert (round(rates[1].lower95, 4), round(rates[1].upper95, 4)) == (0.1078, 0.6032)
+
+
+def test_cells_are_compared_by_disjoint_wilson_intervals():
+    # (impulse, direction): mpg successes, fsm successes, of 10 each
+    cells = {(4.0, 0.0): (10, 2), (4.0, 90.0): (5, 6), (8.0, 0.0): (0, 10), (8.0, 90.0): (9, 4)}
+    rows = [
+        {"campaign": "kick-stand", "method": method, "planner": "mpg", "impulse_ns": level,
+         "direction_deg": d, "success": j < k, "error": None}
+        for (level, d), (k_mpg, k_fsm) in cells.items()
+        for method, k in (("mpg", k_mpg), ("fsm", k_fsm))
+        for j in range(10)
+    ]  # fmt: skip
+    table = pd.DataFrame(rows)
+    comp = {c.cell: c for c in compare_cells(table, "kick-stand", "mpg/mpg")}
+    # 10/10 -> [0.7225, 1] against 2/10 -> [0.0567, 0.5098]: disjoint
+    assert comp[(4.0, 0.0)].verdict == "better"
+    assert comp[(4.0, 90.0)].verdict == "tie"
+    assert comp[(8.0, 0.0)].verdict == "worse"
+    # 9/10 -> [0.5958, 0.9821] against 4/10 -> [0.1682, 0.6873]: they overlap
+    assert comp[(8.0, 90.0)].verdict == "tie"
+    assert round(comp[(8.0, 90.0)].ours.lower95, 4) == 0.5958
+    md = "\n".join(comparison_markdown(table, "kick-stand"))
+    assert "| mpg/mpg | 4 | 1 | 2 | 1 | 2 | 1 |" in md
+    assert "worse: impulse_ns 8, direction_deg 0: 0/10 against 10/10" in md
+    assert "not clearly better where fsm < 50 %: impulse_ns 8, direction_deg 90: 9/10" in md
 
 
 @pytest.mark.parametrize(

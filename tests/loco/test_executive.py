@@ -66,6 +66,11 @@ def test_executive_settings_are_checked_where_they_enter():
     with pytest.raises(OutOfRangeError, match=r"^step_reflex_m=-0\.01 not in \[0, inf\) m"):
         ExecutiveConfig(step_reflex_m=-0.01)
     assert ExecutiveConfig(step_reflex_m=None).step_reflex_m is None  # the reflex off
+    with pytest.raises(
+        OutOfRangeError, match=r"^fallback_land_tilt_rad=4\.0 not in \[0, pi\] rad or None"
+    ):
+        ExecutiveConfig(fallback_land_tilt_rad=4.0)
+    assert ExecutiveConfig(fallback_land_tilt_rad=None).fallback_land_tilt_rad is None
 
 
 def test_lockstep_same_seed_gives_a_bit_identical_run():

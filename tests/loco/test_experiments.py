@@ -4,7 +4,7 @@ The issue asks for >= 8 of 10 seeds per experiment. Ten seeds of all five cost ~
 CI on 2 cores, so these tests run fewer seeds and ask for the same share (the full ten
 are in benchmarks/bench_executive.py). Measured there (lockstep, seeds 0-9, with the
 identified S of control/data/roa): nominal 10/10, ledge 10/10, leg-pull 8/10, kick-stand
-10/10, stones 10/10.
+9/10, stones 10/10.
 """
 
 from functools import cache
@@ -79,8 +79,8 @@ def test_kick_stand_without_the_reflex_rolls_over_after_a_sideways_kick():
 
 
 def test_leg_pull_recovers_through_another_primitive():
-    """The pull takes Walk out of its C: damping lets the robot come down, Land's S (its
-    fallen starts) holds it once it rests, and Land gets it up to walk again."""
+    """The pull takes Walk out of its C; Land catches the robot (in its S, or outside it
+    while the trunk is upright) and a plan takes it back to Walk."""
     for r in (_run("leg-pull", 0), _run("leg-pull", 1)):
         (pull,) = r.responses
         assert "land" in pull["primitives"]
@@ -100,3 +100,25 @@ def test_stones_walks_on_through_the_footholds():
     assert ok >= SHARE * 2, [r.timeline for r in results]
     for r in results:
         assert r.distance_m > 3.0  # about 0.2 m/s for most of the 20 s
+
+
+def test_a_short_pull_is_caught_by_land_instead_of_dropped_by_damping():
+    """60 N for 0.5 s on a rear foot (campaign leg-pull, trials 40-42 at 10 per cell):
+    the lifted foot takes Walk out of its C where no S holds the state. Joint damping drops
+    the robot and Land, once its S holds, leaves its C (0 of 3); Land at once, outside its
+    S while the trunk is upright, catches it and a plan takes it back to Walk."""
+    from loco.campaigns.definitions import campaign
+    from loco.campaigns.trial import cell_experiment
+    from loco.executive import ExecutiveConfig
+    from mp_ompl.campaign import trial_seed
+
+    spec = campaign("leg-pull")
+    exp = cell_experiment(spec, {"force_n": 60.0, "pull_s": 0.5})
+    seeds = [trial_seed(0, i) % 2**31 for i in (40, 41, 42)]
+    land = [run_experiment(exp, s, mode="lockstep", progress=False) for s in seeds]
+    assert sum(r.success for r in land) >= 2, [r.timeline for r in land]
+    damping = ExecutiveConfig(fallback_land_tilt_rad=None)
+    dropped = [
+        run_experiment(exp, s, mode="lockstep", config=damping, progress=False) for s in seeds
+    ]
+    assert sum(r.success for r in dropped) <= 1, [r.timeline for r in dropped]
