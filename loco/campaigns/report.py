@@ -45,13 +45,13 @@ def variant(row_method: str, row_planner: str) -> str:
 def by_level(table: pd.DataFrame, level: str) -> list[LevelRate]:
     """Success rate per value of ``level`` (trials that raised are left out)."""
     ok = table[table["error"].isna()]
-    out = []
-    for value, group in ok.groupby(level, sort=True):
-        n = len(group)
-        k = int(group["success"].sum())
-        lo, hi = wilson95(k, n)
-        out.append(LevelRate(float(value), n, k, k / n, lo, hi))
-    return out
+    return [_rate(float(value), group) for value, group in ok.groupby(level, sort=True)]
+
+
+def _rate(level: float, group: pd.DataFrame) -> LevelRate:
+    n, k = len(group), int(group["success"].sum())
+    lo, hi = wilson95(k, n)
+    return LevelRate(level, n, k, k / n, lo, hi)
 
 
 class CellComparison(NamedTuple):
@@ -88,9 +88,7 @@ def compare_cells(
         out = {}
         for key, group in sub[sub["_variant"] == label].groupby(cols, sort=True):
             key = tuple(float(k) for k in (key if isinstance(key, tuple) else (key,)))
-            n, k = len(group), int(group["success"].sum())
-            lo, hi = wilson95(k, n)
-            out[key] = LevelRate(key[0], n, k, k / n, lo, hi)
+            out[key] = _rate(key[0], group)
         return out
 
     a, b = rates(ours), rates(baseline)
