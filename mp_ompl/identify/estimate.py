@@ -53,7 +53,21 @@ class FitConfig:
         confidence: of every bound (one-sided).
         interval_method: ``"clopper-pearson"`` or ``"wilson"``.
         family: ``"box"`` or ``"ellipsoid"``.
-        holdout_fraction: the last fraction of trials, used only to certify and report.
+        holdout_fraction: the last fraction of trials (by index), used only to certify and
+            report: soundness, coverage and within-ε-at-Δt_min are measured there.
+        select_fraction: the fraction before it, used only to choose S's scale (the
+            largest scale whose lower bound there is >= target). Choosing the scale and
+            certifying it on the same samples makes the certificate optimistic (the scale
+            is picked where the failures happen to fall outside); 0 does that anyway (the
+            behaviour of data files without ``n_select``). The first
+            1 - holdout_fraction - select_fraction fit ε, the envelope and S's shape. The
+            selection split must be about as large as the held-out one: when it holds too
+            few starts in S to reach the target at all, the scale with its highest lower
+            bound is taken, which is the largest before its first failure.
+        select_target: the lower bound the selection split must reach (None: halfway
+            between target and 1, so 0.995 for 0.99). Aiming at the target itself picks
+            the largest scale that passes by luck, whose true rate then sits at the
+            target, and the certificate fails about half the time.
         epsilon_quantile, epsilon_margin: ε is the margin times this order statistic of
             the settled errors of safe runs (see
             :func:`~mp_ompl.identify.envelope.fit_convergence`).
@@ -79,7 +93,9 @@ class FitConfig:
     confidence: float = 0.95
     interval_method: str = "clopper-pearson"
     family: str = "box"
-    holdout_fraction: float = 0.5
+    holdout_fraction: float = 1.0 / 3.0
+    select_fraction: float = 1.0 / 3.0
+    select_target: float | None = None
     epsilon_quantile: float = 0.999
     envelope_quantile: float = 1.0
     settle_fraction: float = 0.25
@@ -98,6 +114,13 @@ class FitConfig:
             v = getattr(self, name)
             if not (lo < v < hi):
                 raise OutOfRangeError(name, v, f"({lo:g}, {hi:g})")
+        if self.select_target is not None and not (0.0 < self.select_target < 1.0):
+            raise OutOfRangeError("select_target", self.select_target, "(0, 1) or None")
+        if not (0.0 <= self.select_fraction < 1.0 - self.holdout_fraction):
+            raise OutOfRangeError(
+                "select_fraction", self.select_fraction,
+                f"[0, 1 - holdout_fraction) = [0, {1.0 - self.holdout_fraction:g})",
+            )  # fmt: skip
         if self.interval_method not in METHODS:
             raise OutOfRangeError("interval_method", self.interval_method, "|".join(METHODS))
         if self.family not in FAMILIES:
@@ -187,9 +210,10 @@ def fit_roa(
 ) -> IdentifiedRoa:
     """Fit ε, (M, α) and S from an identification campaign table.
 
-    The first (1 - holdout_fraction) of the trials (by index) fit ε, the envelope and S's
-    shape; the rest only certify S's scale and give soundness, coverage and
-    within-ε-at-Δt_min.
+    Three splits by trial index: the first (1 - select_fraction - holdout_fraction) fit ε,
+    the envelope and S's shape; the next select_fraction choose S's scale; the last
+    holdout_fraction only certify that scale and give soundness, coverage and
+    within-ε-at-Δt_min, so the certificate is a bound on samples nothing was chosen on.
 
     Raises:
         OutOfRangeError: a table without the identification columns, or too few trials.
@@ -200,10 +224,16 @@ def fit_roa(
     if missing:
         raise OutOfRangeError("campaign table columns", missing, "identification_trial's outputs")
     n_samples = len(table)
-    n_fit = round((1.0 - config.holdout_fraction) * n_samples)
-    if n_fit < 2 or n_samples - n_fit < 2:
-        raise OutOfRangeError("n_samples", n_samples, "enough for a fit and a held-out split")
-    is_fit_all = table["trial"].to_numpy() < n_fit
+    n_holdout = round(config.holdout_fraction * n_samples)
+    n_select = round(config.select_fraction * n_samples)
+    n_fit = n_samples - n_holdout - n_select
+    if n_fit < 2 or n_holdout < 2 or (config.select_fraction > 0 and n_select < 2):
+        raise OutOfRangeError(
+            "n_samples", n_samples, "enough for fit, selection and held-out splits of >= 2"
+        )
+    trial = table["trial"].to_numpy()
+    # 0 fit, 1 select (scale), 2 held out (certificate)
+    split_all = np.where(trial < n_fit, 0, np.where(trial < n_fit + n_select, 1, 2))
     ok = table["error"].isna().to_numpy()
     n_errors = int((~ok).sum())
     if "x0_in_safe_set" in table.columns:
@@ -212,7 +242,8 @@ def fit_roa(
         # certificate (nor in coverage: its run is never safe, its first sample leaves C).
         ok = ok & table["x0_in_safe_set"].fillna(False).to_numpy(bool)
     rows = table[ok].reset_index(drop=True)
-    is_fit = is_fit_all[ok]
+    split = split_all[ok]
+    is_fit, is_sel, is_hold = split == 0, split == 1, split == 2
     fit_rows = rows[is_fit].reset_index(drop=True)
 
     # ε: what safe runs settle to.
@@ -237,9 +268,13 @@ def fit_roa(
         scale = phi[is_fit].std(axis=0)
         scale = np.where(scale > 0, scale, 1.0)
 
+    select_target = config.select_target
+    if select_target is None:
+        select_target = 0.5 * (1.0 + config.target) if n_select else config.target
+
     def fit_s(env):
         labels = label_runs(rows, env.m, env.alpha_per_s, eps, floor)
-        ok_fit, ok_hold = labels.success[is_fit], labels.success[~is_fit]
+        ok_fit, ok_hold = labels.success[is_fit], labels.success[is_hold]
         c = center
         if c is None:
             if not ok_fit.any():
@@ -258,13 +293,21 @@ def fit_roa(
         )  # fmt: skip
         members = _mode_regions(phi[is_fit], ok_fit, centres, scale, grow)
         shape = members[0] if len(members) == 1 else RegionUnion(tuple(members))
-        s, sound, met = certify_scale(
-            shape, phi[~is_fit], ok_hold, config.target, config.confidence,
+        chooser = is_sel if n_select else is_hold
+        s, chosen, _ = certify_scale(
+            shape, phi[chooser], labels.success[chooser], select_target, config.confidence,
             config.interval_method, step=config.scale_step,
         )  # fmt: skip
-        return labels, shape.scaled(s), s, sound, met
+        region = shape.scaled(s)
+        sound = estimate(
+            int((region.contains(phi[is_hold]) & ok_hold).sum()),
+            int(region.contains(phi[is_hold]).sum()),
+            config.confidence,
+            config.interval_method,
+        )
+        return labels, region, s, sound, sound.lower >= config.target, chosen
 
-    labels, region, s, sound, met = fit_s(env)
+    labels, region, s, sound, met, chosen = fit_s(env)
     if config.refit_envelope_in_s:
         # The transfer applies only from S: refit the envelope on the settled fit runs that
         # start in it (ε unchanged), relabel, regrow and recertify; keep the second round
@@ -281,9 +324,9 @@ def fit_roa(
             second = fit_s(env2)
             if second[4] or not met:
                 env = env2
-                labels, region, s, sound, met = second
-    ok_hold = labels.success[~is_fit]
-    phi_hold = phi[~is_fit]
+                labels, region, s, sound, met, chosen = second
+    ok_hold = labels.success[is_hold]
+    phi_hold = phi[is_hold]
     in_hold = region.contains(phi_hold)
     cover = estimate(
         int((in_hold & ok_hold).sum()),
@@ -291,7 +334,7 @@ def fit_roa(
         config.confidence,
         config.interval_method,
     )
-    at_hold = labels.within_eps_at_dt_min[~is_fit]
+    at_hold = labels.within_eps_at_dt_min[is_hold]
     within = estimate(
         int((at_hold & in_hold).sum()),
         int(in_hold.sum()),
@@ -301,6 +344,8 @@ def fit_roa(
     settings = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(config).items()}
     settings["envelope_runs"] = env.n_runs
     settings["envelope_missed"] = env.n_missed
+    # what chose the scale (the selection split, or the held-out one when select_fraction = 0)
+    settings["scale_selection"] = chosen.as_dict()
     return IdentifiedRoa(
         primitive=primitive, feature_id=feature_id, feature_names=tuple(feature_names),
         feature_units=tuple(feature_units), region=region, scale=s, m=env.m,
@@ -308,9 +353,9 @@ def fit_roa(
         target=config.target, confidence=config.confidence,
         interval_method=config.interval_method, soundness=sound, coverage=cover,
         within_eps_at_dt_min=within, meets_target=met, n_samples=n_samples, n_fit=n_fit,
-        n_holdout=n_samples - n_fit, n_trial_errors=n_errors, campaign_seed=int(campaign_seed),
+        n_holdout=n_holdout, n_trial_errors=n_errors, campaign_seed=int(campaign_seed),
         system=system, system_params=dict(system_params or {}), settings=settings,
-        code_version=code_version(),
+        code_version=code_version(), n_select=n_select,
     )  # fmt: skip
 
 

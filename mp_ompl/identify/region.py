@@ -6,19 +6,20 @@ Two families, both about a nominal centre c:
   symmetric);
 * ``ellipsoid``: Σ ((φ_i - c_i) / r_i)² <= 1 (k semi-axes, axis-aligned).
 
-Fitting has two stages on disjoint samples. On the fit split the extents grow
+Fitting has three stages on disjoint samples. On the fit split the extents grow
 round-robin by a factor (1 + step), each growth kept while the region's empirical success
 rate is not confidently below the target (its one-sided upper bound stays >= target),
-so isolated failures do not stop it but a wall of failures does. On the held-out split
+so isolated failures do not stop it but a wall of failures does. On the selection split
 the region is then scaled down, s = 1, 0.98, 0.96, ..., until the one-sided lower bound of
-its success rate is >= the target: the largest member of the fitted shape's family that
-the held-out data certifies.
+its success rate is >= a selection target (:func:`certify_scale`). The held-out split
+only measures the chosen region: its bound is the certificate, on samples that chose
+nothing (see :class:`~mp_ompl.identify.estimate.FitConfig`).
 
 Starts are often multimodal — a robot resting on the ground, one standing, one in the air
 — and one box about one centre must then either span the empty space between the modes or
 leave a mode out. :class:`RegionUnion` is S as the union of several such regions, one grown
-about each mode's centre (given by the caller, who knows the modes); the held-out
-certificate is the union's, at a common scale.
+about each mode's centre (given by the caller, who knows the modes); the scale and the
+certificate are the union's, at a common scale.
 """
 
 from __future__ import annotations
@@ -271,11 +272,11 @@ def certify_scale(
     method: str,
     step: float = 0.02,
 ) -> tuple[float, BinomialEstimate, bool]:
-    """The largest s in {1, 1 - step, ...} whose held-out success bound is >= target.
+    """The largest s in {1, 1 - step, ...} whose success bound on (phi, success) is >= target.
 
     Returns:
-        (s, the held-out estimate inside s·region, whether the target was met); when no s
-        meets it, the s with the highest lower bound.
+        (s, the estimate inside s·region, whether the target was met); when no s meets it,
+        the s with the highest lower bound.
     """
     best: tuple[float, BinomialEstimate] | None = None
     for s in np.arange(1.0, 0.0, -step):

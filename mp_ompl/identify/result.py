@@ -69,6 +69,9 @@ class IdentifiedRoa:
         meets_target: soundness.lower >= target.
         n_samples, n_fit, n_holdout, n_trial_errors: sample counts (trials that raised are
             counted, not placed in feature space).
+        n_select: trials that chose S's scale, between the fit and held-out ones; 0 in
+            files made before the third split, whose scale was chosen on the held-out
+            samples that also certify it.
         campaign_seed: trial i ran with ``trial_seed(campaign_seed, i)``, i < n_samples.
         system: the system factory; system_params: its parameters.
         settings: the fit settings (quantiles, fractions, growth step).
@@ -102,6 +105,7 @@ class IdentifiedRoa:
     system_params: dict[str, Any] = field(default_factory=dict)
     settings: dict[str, Any] = field(default_factory=dict)
     code_version: str = ""
+    n_select: int = 0
 
     # -- what the planner uses --------------------------------------------------------
 

@@ -12,7 +12,7 @@ from mp_ompl.identify import FitConfig, IdentifiedRoa, RegionUnion, fit_roa
 TAU_S = np.linspace(0.0, 3.0, 61)
 
 
-def _table(seed: int = 3, n: int = 4000) -> pd.DataFrame:
+def _table(seed: int = 3, n: int = 6000) -> pd.DataFrame:
     """Starts in two modes, as a campaign table: a square of upright starts that succeed
     inside |φ| < 0.5 and fall outside it, and a tight cluster at (3, 0) — a robot resting on
     the ground — from which every run succeeds. Safe runs decay as 0.2 e^{-2τ} + noise."""

@@ -90,6 +90,13 @@ def test_bad_settings_and_tables():
         FitConfig(interval_method="exact")
     with pytest.raises(OutOfRangeError, match="family='sphere'"):
         FitConfig(family="sphere")
+    with pytest.raises(
+        OutOfRangeError,
+        match=r"^select_fraction=0\.6 not in \[0, 1 - holdout_fraction\) = \[0, 0\.5\)$",
+    ):
+        FitConfig(holdout_fraction=0.5, select_fraction=0.6)
+    with pytest.raises(OutOfRangeError, match=r"^select_target=1\.0 not in \(0, 1\) or None$"):
+        FitConfig(select_target=1.0)
     import pandas as pd
 
     with pytest.raises(OutOfRangeError, match="campaign table columns"):

@@ -26,7 +26,7 @@ from mp_ompl.identify.toy import FACTORY, ToyPrimitive, flow
 from mp_ompl.sets import Box
 
 SEED = 0
-N = 2000  # half fit, half held out: ~550 held-out starts land in S
+N = 3000  # a third each to fit, to choose the scale and to certify: ~550 certify starts in S
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +50,24 @@ def test_recovers_the_basin(cubic):
     assert np.all(lo > -1.0) and np.all(hi < 1.0)
     assert np.all(lo < -0.9) and np.all(hi > 0.9)
     assert result.meets_target and result.soundness.lower >= 0.99
-    assert result.n_samples == N and result.n_fit == N // 2 and result.n_trial_errors == 0
+    assert result.n_samples == N and result.n_fit == N // 3 and result.n_trial_errors == 0
+
+
+def test_the_scale_is_chosen_on_one_third_and_certified_on_another(cubic):
+    """Trials 0..999 fit, 1000..1999 choose the scale, 2000..2999 certify it: the counts
+    in the data file are recomputed here from the table, split by trial index."""
+    result, table, _ = cubic
+    phi = np.stack(table["features"].to_numpy())  # (N, 2)
+    inside = result.region.contains(phi)
+    trial = table["trial"].to_numpy()
+    n_third = N // 3
+    assert (result.n_fit, result.n_select, result.n_holdout) == (n_third, n_third, n_third)
+    certify = inside & (trial >= 2 * n_third)
+    select = inside & (trial >= n_third) & (trial < 2 * n_third)
+    assert result.soundness.trials == int(certify.sum()) > 500
+    assert result.settings["scale_selection"]["trials"] == int(select.sum())
+    # the selection aims at 0.995 (halfway to 1) so that the certificate at 0.99 holds
+    assert result.settings["scale_selection"]["lower95"] >= 0.99
 
 
 def test_soundness_interval_covers_the_fresh_rate(cubic, cubic_fresh):
