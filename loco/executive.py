@@ -99,6 +99,13 @@ class ExecutiveConfig:
             primitive hands over to Land (uncertified) while the tilt is below this (rad),
             else to joint damping; None: always damping. (Land rolls a robot resting
             tilted on the ground over, so it is not offered beyond a small tilt.)
+        fallback_lie_speed_mps, fallback_lie_after_s: with no path, an upright robot (tilt
+            below ``fallback_land_tilt_rad``) outside Land's S whose planar base speed
+            stays above this (m/s) for ``fallback_lie_after_s`` (s) without slowing is
+            being dragged: it lies down (uncertified), whatever runs, even inside that
+            primitive's C. Belly friction
+            ends the drag, and the robot gets up by a plan once a Lie S holds it; kept
+            upright instead, it trips and rolls over when the pull lets go. None: never.
     """
 
     dt_s: float = 0.001
@@ -117,6 +124,8 @@ class ExecutiveConfig:
     planner: str = "mpg"
     step_reflex_m: float | None = 0.03
     fallback_land_tilt_rad: float | None = math.radians(20.0)
+    fallback_lie_speed_mps: float | None = 1.0
+    fallback_lie_after_s: float = 0.2
 
     def __post_init__(self) -> None:
         from mp_ompl.ompl import PLANNERS
@@ -138,6 +147,13 @@ class ExecutiveConfig:
             isinstance(limit, (int, float)) and math.isfinite(limit) and 0.0 <= limit <= math.pi
         ):
             raise OutOfRangeError("fallback_land_tilt_rad", limit, "[0, pi] rad or None")
+        lie = self.fallback_lie_speed_mps
+        if lie is not None and not (
+            isinstance(lie, (int, float)) and math.isfinite(lie) and lie > 0.0
+        ):
+            raise OutOfRangeError("fallback_lie_speed_mps", lie, "(0, inf) m/s or None")
+        if not (math.isfinite(self.fallback_lie_after_s) and self.fallback_lie_after_s >= 0.0):
+            raise OutOfRangeError("fallback_lie_after_s", self.fallback_lie_after_s, "[0, inf) s")
         if self.step_reflex_m is not None and not (
             isinstance(self.step_reflex_m, (int, float))
             and math.isfinite(self.step_reflex_m)
@@ -239,6 +255,8 @@ class Executive:
         self._triggers: dict[int, str] = {}
         self._out_of_c_ticks = 0
         self._in_c = False
+        # (t_s, speed_mps) at the start of the current no-path spell above the drag speed
+        self._fast_since: tuple[float, float] | None = None
         self._nonfinite = False
         self._waiting_next = False
         self._reflex = False  # Walk in place was started by the stepping reflex
@@ -360,6 +378,8 @@ class Executive:
 
         if self._path is None:
             self._fallback(x, t, prims)
+        else:
+            self._fast_since = None
         return self._control(q, v, contacts, t)
 
     def _control(self, q, v, contacts, t: float) -> np.ndarray:
@@ -586,6 +606,9 @@ class Executive:
                 self._switch(cmd.primitive, cmd.args, x, t, "step reflex done: command's S holds")
 
     def _fallback(self, x: np.ndarray, t: float, prims) -> None:
+        if self._dragged(x, t) and not prims["land"].safe_roa.contains(x, np.zeros(0)):
+            self._switch("lie", (), x, t, reason="fallback: no path, dragged: Lie outside S")
+            return
         if self.active != DAMPING and self._in_c:
             return  # keep the active primitive while the state is in its C
         if self.active == "land":
@@ -599,6 +622,27 @@ class Executive:
             self._switch("land", (), x, t, reason="fallback: no path, upright: Land outside S")
         elif self.active != DAMPING:
             self._enter_damping(t, "fallback: no path, outside C and Land's S")
+
+    def _dragged(self, x: np.ndarray, t: float) -> bool:
+        """Whether an upright robot is being dragged: with no path, its planar base speed
+        has stayed above ``fallback_lie_speed_mps`` for ``fallback_lie_after_s`` and is no
+        lower than when that spell began (a kick's or a landing's speed decays, a pull's
+        does not)."""
+        cfg = self.config
+        lim = cfg.fallback_lie_speed_mps
+        speed_mps = math.hypot(x[self._nq], x[self._nq + 1])
+        if (
+            lim is None
+            or self.active in ("lie", DAMPING)
+            or speed_mps <= lim
+            or not self._upright_for_land(x)
+        ):
+            self._fast_since = None
+            return False
+        if self._fast_since is None:
+            self._fast_since = (t, speed_mps)
+        t0, speed0 = self._fast_since
+        return t - t0 >= cfg.fallback_lie_after_s and speed_mps >= speed0
 
     def _upright_for_land(self, x: np.ndarray) -> bool:
         limit = self.config.fallback_land_tilt_rad

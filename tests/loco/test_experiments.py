@@ -122,3 +122,26 @@ def test_a_short_pull_is_caught_by_land_instead_of_dropped_by_damping():
         run_experiment(exp, s, mode="lockstep", config=damping, progress=False) for s in seeds
     ]
     assert sum(r.success for r in dropped) <= 1, [r.timeline for r in dropped]
+
+
+def test_a_long_drag_is_ended_by_lying_down_instead_of_held_upright_by_land():
+    """120 N for 2 s on a rear foot (campaign leg-pull, trials 190-192 at 10 per cell)
+    drags the robot backwards at 2-3 m/s. Land keeps it upright through the drag, and when
+    the pull lets go it trips and rolls onto its back, where no primitive gets up (0 of 3).
+    Lying down once the drag has lasted 0.2 s stops it on the belly, and plans take the
+    robot back up to Walk after the release."""
+    from loco.campaigns.definitions import campaign
+    from loco.campaigns.trial import cell_experiment
+    from loco.executive import ExecutiveConfig
+    from mp_ompl.campaign import trial_seed
+
+    exp = cell_experiment(campaign("leg-pull"), {"force_n": 120.0, "pull_s": 2.0})
+    seeds = [trial_seed(0, i) % 2**31 for i in (190, 191, 192)]
+    lie = [run_experiment(exp, s, mode="lockstep", progress=False) for s in seeds]
+    assert sum(r.success for r in lie) >= 2, [r.timeline for r in lie]
+    assert all("lie" in {e["primitive"] for e in r.timeline} for r in lie)
+    upright = ExecutiveConfig(fallback_lie_speed_mps=None)
+    rolled = [
+        run_experiment(exp, s, mode="lockstep", config=upright, progress=False) for s in seeds
+    ]
+    assert sum(r.success for r in rolled) <= 1, [r.timeline for r in rolled]
