@@ -103,9 +103,9 @@ class ExecutiveConfig:
             below ``fallback_land_tilt_rad``) outside Land's S whose planar base speed
             stays above this (m/s) for ``fallback_lie_after_s`` (s) without slowing is
             being dragged: it lies down (uncertified), whatever runs, even inside that
-            primitive's C. Belly friction
-            ends the drag, and the robot gets up by a plan once a Lie S holds it; kept
-            upright instead, it trips and rolls over when the pull lets go. None: never.
+            primitive's C. Belly friction ends the drag, and a plan gets the robot up once
+            an S holds it; kept upright instead, it trips and rolls over when the pull
+            lets go. None: never.
     """
 
     dt_s: float = 0.001

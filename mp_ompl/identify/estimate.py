@@ -56,7 +56,7 @@ class FitConfig:
         holdout_fraction: the last fraction of trials (by index), used only to certify and
             report: soundness, coverage and within-ε-at-Δt_min are measured there.
         select_fraction: the fraction before it, used only to choose S's scale (the
-            largest scale whose lower bound there is >= target). Choosing the scale and
+            largest scale whose lower bound there is >= ``select_target``). Choosing the scale and
             certifying it on the same samples makes the certificate optimistic (the scale
             is picked where the failures happen to fall outside); 0 does that anyway (the
             behaviour of data files without ``n_select``). The first
@@ -66,8 +66,9 @@ class FitConfig:
             bound is taken, which is the largest before its first failure.
         select_target: the lower bound the selection split must reach (None: halfway
             between target and 1, so 0.995 for 0.99). Aiming at the target itself picks
-            the largest scale that passes by luck, whose true rate then sits at the
-            target, and the certificate fails about half the time.
+            the largest scale that passes, partly by luck, whose true rate then sits near
+            the target, and the held-out certificate can fail (on the cubic toy with the
+            Wilson ellipsoid: 451/452 selected, 464/468 held out, lower 0.981).
         epsilon_quantile, epsilon_margin: ε is the margin times this order statistic of
             the settled errors of safe runs (see
             :func:`~mp_ompl.identify.envelope.fit_convergence`).
@@ -299,12 +300,11 @@ def fit_roa(
             config.interval_method, step=config.scale_step,
         )  # fmt: skip
         region = shape.scaled(s)
+        inside = region.contains(phi[is_hold])
         sound = estimate(
-            int((region.contains(phi[is_hold]) & ok_hold).sum()),
-            int(region.contains(phi[is_hold]).sum()),
-            config.confidence,
+            int((inside & ok_hold).sum()), int(inside.sum()), config.confidence,
             config.interval_method,
-        )
+        )  # fmt: skip
         return labels, region, s, sound, sound.lower >= config.target, chosen
 
     labels, region, s, sound, met, chosen = fit_s(env)
