@@ -36,6 +36,8 @@ def discover_subcommands() -> tuple[str, ...]:
 SUBCOMMAND_MODULES: tuple[str, ...] = discover_subcommands()
 
 EXIT_USAGE = 2
+#: Exit code after Ctrl-C (128 + SIGINT, as shells report it).
+EXIT_INTERRUPTED = 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -58,7 +60,8 @@ def build_parser() -> tuple[argparse.ArgumentParser, tuple[type[BaseException], 
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the process exit code (0 success, 1 failure, 2 bad input)."""
+    """Run the CLI; returns the process exit code (0 success, 1 failure, 2 bad input,
+    130 interrupted)."""
     parser, user_errors = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -66,6 +69,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except user_errors as exc:
         print(f"mp-ompl {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except KeyboardInterrupt:
+        # Ctrl-C: one line, not a traceback. A campaign has flushed its finished trials
+        # on the way out, and the same command resumes from them.
+        print(f"mp-ompl {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         # The reader went away (``mp-ompl ... | head``): not an error of ours. Point
         # stdout at /dev/null so the interpreter's final flush doesn't raise again.

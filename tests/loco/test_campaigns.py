@@ -138,3 +138,35 @@ def test_the_report_writes_figures_and_tables(tmp_path):
     md = (tmp_path / "report.md").read_text()
     assert "| fsm | 4 |" in md and "| mpg/mpg | 4 |" in md  # 2 levels × 2 directions
     assert "| 4 | " in summary_markdown(pd.DataFrame(rows), ["kick-stand"])
+
+
+@pytest.mark.slow
+def test_ctrl_c_is_one_line_and_the_same_command_resumes(capsys, tmp_path, monkeypatch):
+    """Ctrl-C in ``mp-ompl campaign`` exits 130 with one line; the trials finished before it
+    are on disk as parts (no final table yet), and the same command runs only the rest."""
+    import mp_ompl.campaign.engine as engine
+
+    real, ran = engine.run_trial, []
+
+    def interrupted(trial, index, seed, params, timeout_s):
+        if len(ran) == 2:
+            raise KeyboardInterrupt
+        ran.append(index)
+        return real(trial, index, seed, params, timeout_s)
+
+    argv = ["campaign", "ledge", "--method", "single", "--trials-per-cell", "1",
+            "--workers", "1", "--out", str(tmp_path)]  # fmt: skip
+    monkeypatch.setattr(engine, "run_trial", interrupted)
+    assert main(argv) == 130
+    assert capsys.readouterr().err == "mp-ompl campaign: interrupted\n"
+    table = tmp_path / "ledge-single.parquet"
+    assert not table.exists() and len(list(tmp_path.glob("*.parts/part-*.parquet"))) == 1
+
+    def counting(trial, index, seed, params, timeout_s):
+        ran.append(index)
+        return real(trial, index, seed, params, timeout_s)
+
+    monkeypatch.setattr(engine, "run_trial", counting)
+    assert main(argv) == 0
+    assert ran == [0, 1, 2, 3, 4, 5, 6]  # 0 and 1 before Ctrl-C, the rest on resume
+    assert pd.read_parquet(table)["trial"].tolist() == list(range(7))
