@@ -142,24 +142,18 @@ class ExecutiveConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise OutOfRangeError(name, value, "[0, inf)")
-        limit = self.fallback_land_tilt_rad
-        if limit is not None and not (
-            isinstance(limit, (int, float)) and math.isfinite(limit) and 0.0 <= limit <= math.pi
+        for name, ok, allowed in (
+            ("fallback_land_tilt_rad", lambda v: 0.0 <= v <= math.pi, "[0, pi] rad or None"),
+            ("fallback_lie_speed_mps", lambda v: v > 0.0, "(0, inf) m/s or None"),
+            ("step_reflex_m", lambda v: v >= 0.0, "[0, inf) m or None"),
         ):
-            raise OutOfRangeError("fallback_land_tilt_rad", limit, "[0, pi] rad or None")
-        lie = self.fallback_lie_speed_mps
-        if lie is not None and not (
-            isinstance(lie, (int, float)) and math.isfinite(lie) and lie > 0.0
-        ):
-            raise OutOfRangeError("fallback_lie_speed_mps", lie, "(0, inf) m/s or None")
+            value = getattr(self, name)
+            if value is not None and not (
+                isinstance(value, (int, float)) and math.isfinite(value) and ok(value)
+            ):
+                raise OutOfRangeError(name, value, allowed)
         if not (math.isfinite(self.fallback_lie_after_s) and self.fallback_lie_after_s >= 0.0):
             raise OutOfRangeError("fallback_lie_after_s", self.fallback_lie_after_s, "[0, inf) s")
-        if self.step_reflex_m is not None and not (
-            isinstance(self.step_reflex_m, (int, float))
-            and math.isfinite(self.step_reflex_m)
-            and self.step_reflex_m >= 0.0
-        ):
-            raise OutOfRangeError("step_reflex_m", self.step_reflex_m, "[0, inf) m or None")
         if not (math.isfinite(self.switch_gain) and 0.0 <= self.switch_gain < 1.0):
             raise OutOfRangeError("switch_gain", self.switch_gain, "[0, 1)")
         if not (math.isfinite(self.tube_scale) and self.tube_scale > 0.0):

@@ -72,7 +72,7 @@ def run_campaign_cli(args: argparse.Namespace) -> int:
     _check(args)
     from loco.campaigns.definitions import campaign
     from loco.campaigns.report import by_level, wilson95
-    from mp_ompl.campaign import has_records, run_campaign
+    from mp_ompl.campaign import run_campaign
 
     spec = campaign(args.name)
     grid = spec.grid(args.trials_per_cell)
@@ -86,7 +86,7 @@ def run_campaign_cli(args: argparse.Namespace) -> int:
     table = run_campaign(
         _trial(), params, seed=args.seed,
         backend=backend, n_workers=args.workers, scheduler_address=args.scheduler,
-        out_path=path, resume=has_records(path), timeout_s=600.0,
+        out_path=path, resume=True, timeout_s=600.0,
         description=f"{spec.name} {args.method}",
     )  # fmt: skip
     ok = table[table["error"].isna()]

@@ -93,7 +93,6 @@ def run_estimate(args: argparse.Namespace) -> int:
     from control.model import default_robot
     from control.primitives.base import roa_data_path
     from loco.roa import a1_fit
-    from mp_ompl.campaign import has_records
     from mp_ompl.identify import estimate_roa
 
     kwargs = _campaign_kwargs(args)
@@ -101,7 +100,7 @@ def run_estimate(args: argparse.Namespace) -> int:
     result, _ = estimate_roa(
         SYSTEM, {"primitive": args.primitive}, n_samples=args.samples, seed=args.seed,
         config=a1_fit(args.primitive), out_dir=out,
-        resume=has_records(out / f"{args.primitive}.parquet"),
+        resume=True,  # the engine skips what the table or its parts already hold
         **kwargs,
     )  # fmt: skip
     if args.install:

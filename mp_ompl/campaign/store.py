@@ -73,13 +73,6 @@ def write_part(
     return path
 
 
-def has_records(out_path: str | os.PathLike[str]) -> bool:
-    """Whether ``out_path`` holds any finished trial: its final table, or the parts of a
-    run that died before writing it (what a CLI resumes from)."""
-    p = Path(out_path)
-    return p.exists() or any(parts_dir(p).glob("part-*.parquet"))
-
-
 def read_tables(out_path: Path) -> list[pa.Table]:
     """The final table of ``out_path`` (if any) and every part left next to it.
 

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mp_ompl.campaign import has_records, read_campaign, run_campaign, trial_seed, trial_seeds
+from mp_ompl.campaign import read_campaign, run_campaign, trial_seed, trial_seeds
 from mp_ompl.campaign.store import parts_dir
 from mp_ompl.errors import DuplicateNameError, MpOmplError, OutOfRangeError, UnknownNameError
 
@@ -137,9 +137,7 @@ def test_resume_after_interruption_gives_the_same_table(serial_reference, tmp_pa
         run_campaign(noisy_trial, _params(12), seed=21, out_path=out, flush_every=3, progress=False)
     partial = read_campaign(out)  # the flushed parts plus the buffer flushed on the way out
     assert partial["trial"].tolist() == list(range(7))
-    # Only parts exist (the final file is written at the end): the CLIs resume from them.
-    assert not out.exists() and has_records(out)
-    assert not has_records(tmp_path / "never-ran.parquet")
+    assert not out.exists()  # only parts: the final file is written at the end
     monkeypatch.setattr(engine, "run_trial", real)
 
     ran = []
