@@ -17,9 +17,16 @@ from robots import QuadrupedDescription
 #: never settles (feet that slid under a kick, a trot that keeps drifting from a command)
 #: is then labelled a failure, which S must exclude to be certified, instead of loosening
 #: ε or the envelope for every run; with the envelope over all runs, Walk's traces admit no
-#: decaying exponential at all. The rest are the defaults: S a box certified at
-#: P(success | x0 ∈ S) >= 0.99 with a one-sided 95 % Clopper–Pearson bound on held-out runs.
-A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
+#: decaying exponential at all. S is a box found by peeling (``search="peel"``): the A1's
+#: failures sit in a corner of feature space — Stand falls when a kicked robot is fast *and*
+#: its legs are still swinging, while a walking robot with the same joint speed and a
+#: standing one with the same speed recover — which a box grown about the rest state can
+#: only leave out by shrinking in every direction (Stand, the first 817 starts of seed 1:
+#: held-out coverage 0.89 peeled against 0.42 grown, soundness 185/188 against 87/90;
+#: chosen before trials 2000-2999, which certify the shipped file, were run). The rest are the defaults: S
+#: certified at P(success | x0 ∈ S) >= 0.99 with a one-sided 95 % Clopper–Pearson bound on
+#: held-out runs.
+A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9, search="peel")
 
 
 def a1_fit(primitive: str, description: QuadrupedDescription | None = None) -> FitConfig:

@@ -38,10 +38,15 @@ from mp_ompl.identify.region import (
     FAMILIES,
     RegionUnion,
     certify_scale,
+    choose_region,
     grow_region,
+    peel_boxes,
 )
 from mp_ompl.identify.result import IdentifiedRoa, code_version
 from mp_ompl.identify.system import SYSTEM_KEY, build_system, identification_trial
+
+#: How S's shape is searched on the fit split (see :class:`FitConfig`).
+SEARCHES = ("grow", "peel")
 
 
 @dataclass(frozen=True)
@@ -53,6 +58,15 @@ class FitConfig:
         confidence: of every bound (one-sided).
         interval_method: ``"clopper-pearson"`` or ``"wilson"``.
         family: ``"box"`` or ``"ellipsoid"``.
+        search: ``"grow"``: extents grow about the centre on the fit split, then the
+            selection split scales the region down; ``"peel"`` (boxes only): PRIM's
+            peeling path from the fit samples' bounding box down
+            (:func:`~mp_ompl.identify.region.peel_boxes`), and the selection split picks
+            the largest box on it that reaches ``select_target``. Peeling cuts off failures
+            that sit in a corner of feature space, which growth can only exclude by
+            scaling every direction down (on an L-shaped basin, measured in
+            ``tests/identify/test_region.py``: coverage 0.83-0.85 against 0.49-0.57).
+        peel_fraction: the share of a box's fit samples each peel cuts off.
         holdout_fraction: the last fraction of trials (by index), used only to certify and
             report: soundness, coverage and within-ε-at-Δt_min are measured there.
         select_fraction: the fraction before it, used only to choose S's scale (the
@@ -94,6 +108,8 @@ class FitConfig:
     confidence: float = 0.95
     interval_method: str = "clopper-pearson"
     family: str = "box"
+    search: str = "grow"
+    peel_fraction: float = 0.05
     holdout_fraction: float = 1.0 / 3.0
     select_fraction: float = 1.0 / 3.0
     select_target: float | None = None
@@ -126,6 +142,12 @@ class FitConfig:
             raise OutOfRangeError("interval_method", self.interval_method, "|".join(METHODS))
         if self.family not in FAMILIES:
             raise OutOfRangeError("family", self.family, "|".join(FAMILIES))
+        if self.search not in SEARCHES:
+            raise OutOfRangeError("search", self.search, "|".join(SEARCHES))
+        if self.search == "peel" and self.family != "box":
+            raise OutOfRangeError("family", self.family, "box (search='peel' peels boxes)")
+        if not 0.0 < self.peel_fraction < 0.5:
+            raise OutOfRangeError("peel_fraction", self.peel_fraction, "(0, 0.5)")
         for c in self.extra_centers:
             if not all(math.isfinite(v) for v in c):
                 raise OutOfRangeError("extra_centers", self.extra_centers, "finite centres")
@@ -195,6 +217,52 @@ def _mode_regions(
             centre = np.median(phi[mine], axis=0)
             regions.append(grow_region(phi, ok, centre, scale, into_data_only=True, **grow))
     return regions
+
+
+def _peeled_region(
+    phi: np.ndarray,
+    success: np.ndarray,
+    is_fit: np.ndarray,
+    chooser: np.ndarray,
+    centres: list,
+    scale: np.ndarray,
+    config: FitConfig,
+    target: float,
+) -> tuple:
+    """S by peeling (``FitConfig.search = "peel"``; phi (r, k), the masks (r,)): per mode,
+    the peeling path of the fit starts nearest its centre (in units of ``scale``) and the
+    largest box on it whose bound on the choosing starts nearest it reaches ``target``.
+    A mode no successful fit start is nearest to is dropped, as when growing.
+
+    Returns:
+        (S's region, its estimate on the choosing split).
+    """
+    u = phi / scale
+    d2 = np.stack([np.sum((u - c / scale) ** 2, axis=1) for c in centres])  # (K, r)
+    nearest = np.argmin(d2, axis=0)
+    members = []
+    for j, centre in enumerate(centres):
+        mine = nearest == j
+        fit_j = is_fit & mine
+        if not (success & fit_j).any():
+            continue
+        if j > 0:  # as when growing: a named mode lands on its data
+            centre = np.median(phi[fit_j & success], axis=0)
+        path = peel_boxes(phi[fit_j], success[fit_j], centre, config.peel_fraction)
+        pick = chooser & mine
+        i, _, _ = choose_region(
+            path, phi[pick], success[pick], target, config.confidence, config.interval_method
+        )
+        members.append(path[i])
+    if not members:
+        raise SolverError("identify", "no successful fit start near any centre of S")
+    region = members[0] if len(members) == 1 else RegionUnion(tuple(members))
+    inside = region.contains(phi[chooser])
+    ok = success[chooser]
+    chosen = estimate(
+        int((inside & ok).sum()), int(inside.sum()), config.confidence, config.interval_method
+    )
+    return region, chosen
 
 
 def fit_roa(
@@ -292,14 +360,20 @@ def fit_roa(
             family=config.family, target=config.target, confidence=config.confidence,
             method=config.interval_method, step=config.growth_step,
         )  # fmt: skip
-        members = _mode_regions(phi[is_fit], ok_fit, centres, scale, grow)
-        shape = members[0] if len(members) == 1 else RegionUnion(tuple(members))
         chooser = is_sel if n_select else is_hold
-        s, chosen, _ = certify_scale(
-            shape, phi[chooser], labels.success[chooser], select_target, config.confidence,
-            config.interval_method, step=config.scale_step,
-        )  # fmt: skip
-        region = shape.scaled(s)
+        if config.search == "peel":
+            s = 1.0
+            region, chosen = _peeled_region(
+                phi, labels.success, is_fit, chooser, centres, scale, config, select_target
+            )
+        else:
+            members = _mode_regions(phi[is_fit], ok_fit, centres, scale, grow)
+            shape = members[0] if len(members) == 1 else RegionUnion(tuple(members))
+            s, chosen, _ = certify_scale(
+                shape, phi[chooser], labels.success[chooser], select_target,
+                config.confidence, config.interval_method, step=config.scale_step,
+            )  # fmt: skip
+            region = shape.scaled(s)
         inside = region.contains(phi[is_hold])
         sound = estimate(
             int((inside & ok_hold).sum()), int(inside.sum()), config.confidence,

@@ -15,6 +15,13 @@ its success rate is >= a selection target (:func:`certify_scale`). The held-out 
 only measures the chosen region: its bound is the certificate, on samples that chose
 nothing (see :class:`~mp_ompl.identify.estimate.FitConfig`).
 
+Boxes can instead be peeled (:func:`peel_boxes`, PRIM): from the fit samples' bounding box,
+cut a few per cent off the face whose cut raises the success rate most, until no failure
+is left; the selection split then picks the largest box on that path that reaches the
+selection target (:func:`choose_region`). Growth about a centre stops a direction at the
+first wall of failures and can then only scale every direction down together; peeling
+cuts a corner of failures off along the face that costs least.
+
 Starts are often multimodal — a robot resting on the ground, one standing, one in the air
 — and one box about one centre must then either span the empty space between the modes or
 leave a mode out. :class:`RegionUnion` is S as the union of several such regions, one grown
@@ -263,6 +270,37 @@ def grow_region(
     return region(ext)
 
 
+def choose_region(
+    candidates: list,
+    phi: np.ndarray,
+    success: np.ndarray,
+    target: float,
+    confidence: float,
+    method: str,
+) -> tuple[int, BinomialEstimate, bool]:
+    """The first of ``candidates`` (largest first) whose success bound on (phi (r, k),
+    success (r,)) is >= target.
+
+    Returns:
+        (its index, the estimate inside it, whether the target was met); when none meets
+        it, the candidate with the highest lower bound.
+
+    Raises:
+        OutOfRangeError: no candidates.
+    """
+    best: tuple[int, BinomialEstimate] | None = None
+    for i, region in enumerate(candidates):
+        inside = region.contains(phi)
+        est = estimate(int(success[inside].sum()), int(inside.sum()), confidence, method)
+        if est.lower >= target:
+            return i, est, True
+        if best is None or est.lower > best[1].lower:
+            best = (i, est)
+    if best is None:
+        raise OutOfRangeError("candidate regions", candidates, "at least one")
+    return best[0], best[1], False
+
+
 def certify_scale(
     region: FeatureRegion | RegionUnion,
     phi: np.ndarray,
@@ -278,14 +316,70 @@ def certify_scale(
         (s, the estimate inside s·region, whether the target was met); when no s meets it,
         the s with the highest lower bound.
     """
-    best: tuple[float, BinomialEstimate] | None = None
-    for s in np.arange(1.0, 0.0, -step):
-        inside = region.scaled(float(s)).contains(phi)
-        est = estimate(int(success[inside].sum()), int(inside.sum()), confidence, method)
-        if est.lower >= target:
-            return float(s), est, True
-        if best is None or est.lower > best[1].lower:
-            best = (float(s), est)
-    if best is None:
+    scales = [float(s) for s in np.arange(1.0, 0.0, -step)]
+    if not scales:
         raise OutOfRangeError("scale step", step, "(0, 1)")
-    return best[0], best[1], False
+    i, est, met = choose_region(
+        [region.scaled(s) for s in scales], phi, success, target, confidence, method
+    )
+    return scales[i], est, met
+
+
+def peel_boxes(
+    phi: np.ndarray,
+    success: np.ndarray,
+    center: np.ndarray,
+    fraction: float = 0.05,
+    min_support: int = 10,
+) -> list[FeatureRegion]:
+    """The peeling path of boxes on the fit samples, largest first (PRIM's top-down
+    peeling: Friedman and Fisher, "Bump hunting in high-dimensional data", 1999).
+
+    The first box is the samples' bounding box. Each next one cuts ``fraction`` of the
+    current box's samples off the one face (2k candidates) whose cut leaves the highest
+    success rate (ties: the cut that keeps more samples). The path ends when the box
+    holds no failure or fewer than ``min_support`` samples. Failures that sit in a corner
+    of feature space (fast *and* violent, where slow-and-violent and fast-and-calm
+    succeed) are cut off by the face that costs least coverage, where growing about a
+    centre freezes a direction at the corner's first failure and then scales every
+    direction down with it. The faces never pass the sampled range. ``center`` (k,) is
+    kept as each box's nominal centre, moved inside the box when a cut passes it.
+
+    Raises:
+        OutOfRangeError: a fraction not in (0, 0.5), or no samples.
+    """
+    if not 0.0 < fraction < 0.5:
+        raise OutOfRangeError("peel fraction", fraction, "(0, 0.5)")
+    if len(phi) == 0:
+        raise OutOfRangeError("fit samples", 0, ">= 1")
+    k = phi.shape[1]
+    lo, hi = phi.min(axis=0), phi.max(axis=0)  # (k,) each
+
+    def box(lo: np.ndarray, hi: np.ndarray) -> FeatureRegion:
+        c = np.clip(center, lo, hi)
+        # one ulp out, so that c - (c - lo) rounding above lo cannot drop the face's sample
+        ext_lo, ext_hi = np.nextafter(c - lo, np.inf), np.nextafter(hi - c, np.inf)
+        return FeatureRegion("box", tuple(map(float, c)), tuple(map(float, ext_lo)),
+                             tuple(map(float, ext_hi)))  # fmt: skip
+
+    inside = np.ones(len(phi), dtype=bool)
+    path = [box(lo, hi)]
+    while int(inside.sum()) >= min_support and not success[inside].all():
+        n = int(inside.sum())
+        best = None
+        for j in range(k):
+            col = phi[:, j]
+            for upper in (False, True):
+                cut = np.quantile(col[inside], 1.0 - fraction if upper else fraction)
+                keep = inside & ((col < cut) if upper else (col > cut))
+                n_keep = int(keep.sum())
+                if 0 < n_keep < n:
+                    key = (float(success[keep].mean()), n_keep)
+                    if best is None or key > best[0]:
+                        best = (key, keep)
+        if best is None:  # every face is one tied value: nothing left to cut
+            break
+        inside = best[1]
+        lo, hi = phi[inside].min(axis=0), phi[inside].max(axis=0)
+        path.append(box(lo, hi))
+    return path

@@ -42,13 +42,16 @@ def _fit(table: pd.DataFrame, config: FitConfig) -> IdentifiedRoa:
     )  # fmt: skip
 
 
-def test_a_resting_mode_enters_s_only_with_its_own_centre():
+@pytest.mark.parametrize("search", ["grow", "peel"])
+def test_a_resting_mode_enters_s_only_with_its_own_centre(search):
     table = _table()
-    one = _fit(table, FitConfig())
+    one = _fit(table, FitConfig(search=search))
     # the centre named roughly (the data sit at (3, 0)): its region grows about the data
-    two = _fit(table, FitConfig(extra_centers=((2.7, 0.2),)))
+    two = _fit(table, FitConfig(extra_centers=((2.7, 0.2),), search=search))
     cluster = np.array([[3.0, 0.0], [3.01, -0.01]])
-    assert not one.region.contains(cluster).any()
+    # Without the named mode, growing about the upright centre leaves the cluster out;
+    # peeling, which maximises the rate and not the coverage, ends in the cluster alone.
+    assert one.region.contains(cluster).all() == (search == "peel")
     assert isinstance(two.region, RegionUnion) and two.region.contains(cluster).all()
     assert two.region.contains(np.array([[0.0, 0.0]]))[0]
     assert not two.region.contains(np.array([[0.8, 0.0], [1.5, 0.0]])).any()  # no bridge

@@ -12,7 +12,9 @@ from mp_ompl.identify.region import (
     FeatureRegion,
     RegionUnion,
     certify_scale,
+    choose_region,
     grow_region,
+    peel_boxes,
     region_from_dict,
 )
 
@@ -143,3 +145,48 @@ def test_a_second_mode_behind_a_wall_of_failures_needs_its_own_region():
     assert held.contains(np.array([[3.0, 0.0], [0.0, 0.0]])).all()
     # It covers both modes' successes, where the single box covers only the main one's.
     assert held.contains(ph[oh]).mean() > 0.9 > one.scaled(s).contains(ph[oh]).mean()
+
+
+def _l_shaped(rng, n):
+    """Starts like a robot's: 40 % at rest near the origin, the rest uniform in the unit
+    square; success unless fast *and* violent (x >= 0.3 and y >= 0.2), an L-shaped basin."""
+    rest = rng.uniform(size=n) < 0.4
+    spread = rng.uniform(0.0, 1.0, size=(n, 2))
+    p = np.where(rest[:, None], np.abs(rng.normal(0.0, 0.02, size=(n, 2))), spread)
+    return p, (p[:, 0] < 0.3) | (p[:, 1] < 0.2)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_peeling_cuts_off_a_corner_of_failures_that_growth_scales_everything_for(seed):
+    rng = np.random.default_rng(seed)
+    (pf, of), (ps, os_), (ph, oh) = (_l_shaped(rng, 1000) for _ in range(3))
+    centre = np.median(pf[of], axis=0)
+
+    path = peel_boxes(pf, of, centre)
+    sizes = [int(b.contains(pf).sum()) for b in path]
+    assert sizes[0] == len(pf) and sizes == sorted(sizes, reverse=True)
+    assert of[path[-1].contains(pf)].all()  # the path ends where no fit failure is left
+    # 0.995 needs ~600 starts without failure; with fewer, the highest bound is taken
+    i, est, _ = choose_region(path, ps, os_, 0.995, 0.95, "clopper-pearson")
+    assert est.lower >= 0.99
+    peeled = path[i].contains(ph)
+    held = certify_scale(path[i], ph, oh, 0.99, 0.95, "clopper-pearson", step=1.0)
+    assert held[2] and oh[peeled].all()
+
+    grown = grow_region(pf, of, centre, pf.std(axis=0), "box", 0.99, 0.95, "clopper-pearson")
+    s, _, _ = certify_scale(grown, ps, os_, 0.995, 0.95, "clopper-pearson")
+    grown_in = grown.scaled(s).contains(ph)
+    # both sound; peeling keeps one arm of the L (3/4 or more of the successes), growth a
+    # square in its elbow (measured: 0.83-0.85 against 0.49-0.57 over these seeds)
+    cover_peel, cover_grow = (float((m & oh).sum() / oh.sum()) for m in (peeled, grown_in))
+    assert cover_peel >= 0.7 and cover_peel >= cover_grow + 0.2
+
+
+def test_peeling_rejects_bad_settings():
+    pf, of = _l_shaped(np.random.default_rng(0), 50)
+    with pytest.raises(OutOfRangeError, match=r"^peel fraction=0\.5 not in \(0, 0\.5\)$"):
+        peel_boxes(pf, of, np.zeros(2), fraction=0.5)
+    with pytest.raises(OutOfRangeError, match="fit samples=0"):
+        peel_boxes(pf[:0], of[:0], np.zeros(2))
+    with pytest.raises(OutOfRangeError, match="candidate regions"):
+        choose_region([], pf, of, 0.99, 0.95, "wilson")

@@ -90,6 +90,14 @@ def test_bad_settings_and_tables():
         FitConfig(interval_method="exact")
     with pytest.raises(OutOfRangeError, match="family='sphere'"):
         FitConfig(family="sphere")
+    with pytest.raises(OutOfRangeError, match=r"^search='rake' not in grow\|peel$"):
+        FitConfig(search="rake")
+    with pytest.raises(
+        OutOfRangeError, match=r"^family='ellipsoid' not in box \(search='peel' peels boxes\)$"
+    ):
+        FitConfig(search="peel", family="ellipsoid")
+    with pytest.raises(OutOfRangeError, match=r"^peel_fraction=0\.0 not in \(0, 0\.5\)$"):
+        FitConfig(peel_fraction=0.0)
     with pytest.raises(
         OutOfRangeError,
         match=r"^select_fraction=0\.6 not in \[0, 1 - holdout_fraction\) = \[0, 0\.5\)$",

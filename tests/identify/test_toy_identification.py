@@ -177,6 +177,24 @@ def test_ellipsoid_family_and_wilson(cubic):
     assert result.soundness.method == "wilson" and result.meets_target
 
 
+def test_peeling_recovers_the_basin_too(cubic):
+    """The cubic toy's basin is a box: peeling from the starts' bounding box (±1.3)
+    finds its faces as growing about the centre does, at scale 1."""
+    result, table, _ = cubic
+    from mp_ompl.identify import fit_roa
+
+    peeled = fit_roa(
+        table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
+        feature_units=("", ""), campaign_seed=SEED, config=FitConfig(search="peel"),
+    )  # fmt: skip
+    lo, hi = peeled.region.lower, peeled.region.upper
+    assert np.all(lo > -1.0) and np.all(hi < 1.0)
+    assert np.all(lo < -0.9) and np.all(hi > 0.9)
+    assert peeled.meets_target and peeled.scale == 1.0
+    assert peeled.settings["search"] == "peel"
+    assert peeled.coverage.rate >= result.coverage.rate - 0.05
+
+
 def test_refitting_the_envelope_in_s_shrinks_m_and_keeps_the_target(cubic):
     result, table, _ = cubic
     from mp_ompl.identify import fit_roa
