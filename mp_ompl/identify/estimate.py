@@ -70,7 +70,8 @@ class FitConfig:
         holdout_fraction: the last fraction of trials (by index), used only to certify and
             report: soundness, coverage and within-ε-at-Δt_min are measured there.
         select_fraction: the fraction before it, used only to choose S's scale (the
-            largest scale whose lower bound there is >= ``select_target``). Choosing the scale and
+            largest scale whose lower bound there is >= ``select_target``; peeling: the
+            largest box on the path). Choosing the scale and
             certifying it on the same samples makes the certificate optimistic (the scale
             is picked where the failures happen to fall outside); 0 does that anyway (the
             behaviour of data files without ``n_select``). The first
@@ -280,7 +281,8 @@ def fit_roa(
     """Fit ε, (M, α) and S from an identification campaign table.
 
     Three splits by trial index: the first (1 - select_fraction - holdout_fraction) fit ε,
-    the envelope and S's shape; the next select_fraction choose S's scale; the last
+    the envelope and S's shape; the next select_fraction choose S's scale (peeling: the
+    box on the peeling path); the last
     holdout_fraction only certify that scale and give soundness, coverage and
     within-ε-at-Δt_min, so the certificate is a bound on samples nothing was chosen on.
 
