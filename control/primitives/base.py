@@ -29,7 +29,6 @@ from control.model import Robot
 from control.roa_features import REST_FLOOR_FEATURES, QuadrupedRoaFeatures
 from mp_ompl.convergence import ExponentialConvergence
 from mp_ompl.errors import UnavailableError, UnknownNameError
-from mp_ompl.identify.region import FeatureRegion, RegionUnion
 from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.ops import Ops, Scalar, Vector
 from mp_ompl.primitive import MotionPrimitive
@@ -167,23 +166,14 @@ def rest_floor(result: IdentifiedRoa) -> IdentifiedRoa:
     """``result`` with S's lower faces on the tilt and the speeds moved down to 0.
 
     The samplers never start a robot exactly upright and at rest (the slowest sampled
-    starts move at ~0.01 m/s), so the fitted box's lower faces on these features sit a
-    hair above 0 — and a planned transfer's predicted state, which ends at rest, would lie
-    outside every S. We assume what the data shows near those faces (the slowest sampled
-    starts succeed): a start slower or more upright than all sampled ones is no harder for
-    the closed loop. This extension is an assumption, not part of the certificate.
+    starts move at ~0.01 m/s), so even a box whose lower faces on these features sit at the
+    lowest sampled value (``FitConfig.floor_features``, as the A1 fits) stays a hair above
+    0 — and a planned transfer's predicted state, which ends at rest, would lie outside
+    every S. We assume what the data shows near those faces (the slowest sampled starts
+    succeed): a start slower or more upright than all sampled ones is no harder for the
+    closed loop. This extension is an assumption, not part of the certificate.
     """
-
-    def floored(region: FeatureRegion) -> FeatureRegion:
-        low = list(region.extent_low)
-        for i in REST_FLOOR_FEATURES:
-            low[i] = max(low[i], region.center[i])  # lower face = center - extent <= 0
-        return replace(region, extent_low=tuple(low))
-
-    region = result.region
-    if isinstance(region, RegionUnion):
-        return replace(result, region=replace(region, members=tuple(map(floored, region.members))))
-    return replace(result, region=floored(region))
+    return replace(result, region=result.region.floored(dict.fromkeys(REST_FLOOR_FEATURES, 0.0)))
 
 
 class A1Primitive(MotionPrimitive):

@@ -7,6 +7,7 @@ tested primitive's run. The robot-agnostic statistics live in :mod:`mp_ompl.iden
 
 from dataclasses import replace
 
+from control.roa_features import REST_FLOOR_FEATURES
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify.estimate import FitConfig
 from robots import QuadrupedDescription
@@ -17,16 +18,23 @@ from robots import QuadrupedDescription
 #: never settles (feet that slid under a kick, a trot that keeps drifting from a command)
 #: is then labelled a failure, which S must exclude to be certified, instead of loosening
 #: ε or the envelope for every run; with the envelope over all runs, Walk's traces admit no
-#: decaying exponential at all. S is a box found by peeling (``search="peel"``): the A1's
-#: failures sit in a corner of feature space — Stand falls when a kicked robot is fast *and*
-#: its legs are still swinging, while a walking robot with the same joint speed and a
-#: standing one with the same speed recover — which a box grown about the rest state can
-#: only leave out by shrinking in every direction (Stand, the first 817 starts of seed 1:
-#: held-out coverage 0.89 peeled against 0.42 grown, soundness 185/188 against 87/90;
-#: chosen before trials 2000-2999, which certify the shipped file, were run). The rest are the defaults: S
+#: decaying exponential at all.
+#:
+#: S is a box found by peeling (``search="peel"``): the A1's failures sit in a corner of
+#: feature space — Stand falls when a kicked robot is fast *and* its legs are still
+#: swinging, while a walking robot with the same joint speed and a standing one with the
+#: same speed recover — which a box grown about the rest state can only leave out by
+#: shrinking in every direction (Stand, the first 817 starts of seed 1: held-out coverage
+#: 0.89 peeled against 0.42 grown, soundness 185/188 against 87/90). The lower faces on
+#: the tilt and the speeds are S's floor (``floor_features``): peeling them would only drop
+#: the samplers' exactly-upright, at-rest starts, which the primitives put back into S when
+#: they load it (``control.primitives.base.rest_floor``). The rest are the defaults: S
 #: certified at P(success | x0 ∈ S) >= 0.99 with a one-sided 95 % Clopper–Pearson bound on
 #: held-out runs.
-A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9, search="peel")
+A1_FIT = FitConfig(
+    epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9, search="peel",
+    floor_features=REST_FLOOR_FEATURES,
+)  # fmt: skip
 
 
 def a1_fit(primitive: str, description: QuadrupedDescription | None = None) -> FitConfig:

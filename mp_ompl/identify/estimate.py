@@ -37,7 +37,6 @@ from mp_ompl.identify.envelope import (
 from mp_ompl.identify.region import (
     FAMILIES,
     RegionUnion,
-    certify_scale,
     choose_region,
     grow_region,
     peel_boxes,
@@ -67,6 +66,13 @@ class FitConfig:
             scaling every direction down (on an L-shaped basin, measured in
             ``tests/identify/test_region.py``: coverage 0.83-0.85 against 0.49-0.57).
         peel_fraction: the share of a box's fit samples each peel cuts off.
+        floor_features: features whose lower face is S's floor (boxes only): never
+            searched, it stays at the lowest fit start's value whatever the search and
+            the scale, and the certificate is measured with it there. For a robot's tilt
+            and speeds, where the floor is the rest: a start more upright and slower than
+            a successful one is no harder, while cutting that face only drops the
+            sampler's exactly-at-rest starts (an artefact of how they are drawn) together
+            with the failures they happen to hold.
         holdout_fraction: the last fraction of trials (by index), used only to certify and
             report: soundness, coverage and within-ε-at-Δt_min are measured there.
         select_fraction: the fraction before it, used only to choose S's scale (the
@@ -111,6 +117,7 @@ class FitConfig:
     family: str = "box"
     search: str = "grow"
     peel_fraction: float = 0.05
+    floor_features: tuple[int, ...] = ()
     holdout_fraction: float = 1.0 / 3.0
     select_fraction: float = 1.0 / 3.0
     select_target: float | None = None
@@ -149,6 +156,10 @@ class FitConfig:
             raise OutOfRangeError("family", self.family, "box (search='peel' peels boxes)")
         if not 0.0 < self.peel_fraction < 0.5:
             raise OutOfRangeError("peel_fraction", self.peel_fraction, "(0, 0.5)")
+        if any(not isinstance(i, int) or i < 0 for i in self.floor_features):
+            raise OutOfRangeError("floor_features", self.floor_features, "feature indices >= 0")
+        if self.floor_features and self.family != "box":
+            raise OutOfRangeError("family", self.family, "box (floor_features floor boxes)")
         for c in self.extra_centers:
             if not all(math.isfinite(v) for v in c):
                 raise OutOfRangeError("extra_centers", self.extra_centers, "finite centres")
@@ -229,6 +240,7 @@ def _peeled_region(
     scale: np.ndarray,
     config: FitConfig,
     target: float,
+    floors: dict,
 ) -> tuple:
     """S by peeling (``FitConfig.search = "peel"``; phi (r, k), the masks (r,)): per mode,
     the peeling path of the fit starts nearest its centre (in units of ``scale``) and the
@@ -249,7 +261,7 @@ def _peeled_region(
             continue
         if j > 0:  # as when growing: a named mode lands on its data
             centre = np.median(phi[fit_j & success], axis=0)
-        path = peel_boxes(phi[fit_j], success[fit_j], centre, config.peel_fraction)
+        path = peel_boxes(phi[fit_j], success[fit_j], centre, config.peel_fraction, floors=floors)
         pick = chooser & mine
         i, _, _ = choose_region(
             path, phi[pick], success[pick], target, config.confidence, config.interval_method
@@ -332,6 +344,11 @@ def fit_roa(
     floor = eps
 
     phi = _features(rows)
+    if any(i >= phi.shape[1] for i in config.floor_features):
+        raise OutOfRangeError(
+            "floor_features", config.floor_features, f"indices < {phi.shape[1]} features"
+        )
+    floors = {i: float(phi[is_fit][:, i].min()) for i in config.floor_features}
     center = None if config.center is None else np.asarray(config.center, dtype=float)
     if config.feature_scale is not None:
         scale = np.asarray(config.feature_scale, dtype=float)
@@ -366,16 +383,19 @@ def fit_roa(
         if config.search == "peel":
             s = 1.0
             region, chosen = _peeled_region(
-                phi, labels.success, is_fit, chooser, centres, scale, config, select_target
-            )
+                phi, labels.success, is_fit, chooser, centres, scale, config, select_target,
+                floors,
+            )  # fmt: skip
         else:
             members = _mode_regions(phi[is_fit], ok_fit, centres, scale, grow)
             shape = members[0] if len(members) == 1 else RegionUnion(tuple(members))
-            s, chosen, _ = certify_scale(
-                shape, phi[chooser], labels.success[chooser], select_target,
-                config.confidence, config.interval_method, step=config.scale_step,
+            scales = [float(v) for v in np.arange(1.0, 0.0, -config.scale_step)]
+            i, chosen, _ = choose_region(
+                [shape.scaled(v).floored(floors) for v in scales], phi[chooser],
+                labels.success[chooser], select_target, config.confidence,
+                config.interval_method,
             )  # fmt: skip
-            region = shape.scaled(s)
+            s, region = scales[i], shape.scaled(scales[i]).floored(floors)
         inside = region.contains(phi[is_hold])
         sound = estimate(
             int((inside & ok_hold).sum()), int(inside.sum()), config.confidence,

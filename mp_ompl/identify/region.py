@@ -32,6 +32,7 @@ certificate are the union's, at a common scale.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -88,6 +89,22 @@ class FeatureRegion:
             extent_low=tuple(float(s * v) for v in self.extent_low),
             extent_high=tuple(float(s * v) for v in self.extent_high),
         )
+
+    def floored(self, floors: Mapping[int, float]) -> FeatureRegion:
+        """The box with the lower face of each feature i in ``floors`` moved down to
+        ``floors[i]`` (where it is above it).
+
+        Raises:
+            OutOfRangeError: an ellipsoid (its extents are symmetric).
+        """
+        if not floors:
+            return self
+        if self.family != "box":
+            raise OutOfRangeError("floored region family", self.family, "box")
+        low = list(self.extent_low)
+        for i, v in floors.items():
+            low[i] = max(low[i], self.center[i] - float(v))
+        return replace(self, extent_low=tuple(low))
 
     def contains(self, phi: np.ndarray) -> np.ndarray:
         """Membership (r,) bool of feature points (r, k)."""
@@ -152,6 +169,10 @@ class RegionUnion:
     def scaled(self, s: float) -> RegionUnion:
         """Every member scaled about its own centre."""
         return replace(self, members=tuple(m.scaled(s) for m in self.members))
+
+    def floored(self, floors: Mapping[int, float]) -> RegionUnion:
+        """Every member floored (:meth:`FeatureRegion.floored`)."""
+        return replace(self, members=tuple(m.floored(floors) for m in self.members))
 
     def contains(self, phi: np.ndarray) -> np.ndarray:
         """Membership (r,) bool: in any member."""
@@ -331,19 +352,25 @@ def peel_boxes(
     center: np.ndarray,
     fraction: float = 0.05,
     min_support: int = 10,
+    floors: Mapping[int, float] | None = None,
 ) -> list[FeatureRegion]:
     """The peeling path of boxes on the fit samples, largest first (PRIM's top-down
     peeling: Friedman and Fisher, "Bump hunting in high-dimensional data", 1999).
 
     The first box is the samples' bounding box. Each next one cuts ``fraction`` of the
-    current box's samples off the one face (2k candidates) whose cut leaves the highest
-    success rate (ties: the cut that keeps more samples). The path ends when the box
+    current box's samples off the one face (2k candidates) whose cut raises the success
+    rate most per sample it cuts off (ties: the cut that keeps more samples). Friedman and
+    Fisher rank cuts by the rate they leave; per sample cut is their variant for faces at
+    a tied value, where a "5 %" cut can take a fifth of the samples (a sampler that
+    draws many starts at one pose). The path ends when the box
     holds no failure or fewer than ``min_support`` samples. Failures that sit in a corner
     of feature space (fast *and* violent, where slow-and-violent and fast-and-calm
     succeed) are cut off by the face that costs least coverage, where growing about a
     centre freezes a direction at the corner's first failure and then scales every
     direction down with it. The faces never pass the sampled range. ``center`` (k,) is
     kept as each box's nominal centre, moved inside the box when a cut passes it.
+    ``floors`` {feature: value}: lower faces that are never cut and sit at that value on
+    every box (S's floor, e.g. a robot at rest: see ``FitConfig.floor_features``).
 
     Raises:
         OutOfRangeError: a fraction not in (0, 0.5), or no samples.
@@ -353,9 +380,13 @@ def peel_boxes(
     if len(phi) == 0:
         raise OutOfRangeError("fit samples", 0, ">= 1")
     k = phi.shape[1]
+    floors = dict(floors or {})
     lo, hi = phi.min(axis=0), phi.max(axis=0)  # (k,) each
 
     def box(lo: np.ndarray, hi: np.ndarray) -> FeatureRegion:
+        lo = lo.copy()
+        for i, v in floors.items():
+            lo[i] = min(lo[i], v)
         c = np.clip(center, lo, hi)
         # one ulp out, so that c - (c - lo) rounding above lo cannot drop the face's sample
         ext_lo, ext_hi = np.nextafter(c - lo, np.inf), np.nextafter(hi - c, np.inf)
@@ -366,15 +397,18 @@ def peel_boxes(
     path = [box(lo, hi)]
     while int(inside.sum()) >= min_support and not success[inside].all():
         n = int(inside.sum())
+        rate = float(success[inside].mean())
         best = None
         for j in range(k):
             col = phi[:, j]
-            for upper in (False, True):
+            for upper in (False, True) if j not in floors else (True,):
                 cut = np.quantile(col[inside], 1.0 - fraction if upper else fraction)
                 keep = inside & ((col < cut) if upper else (col > cut))
                 n_keep = int(keep.sum())
                 if 0 < n_keep < n:
-                    key = (float(success[keep].mean()), n_keep)
+                    # gain in rate per start cut off: a face at a tied value (many starts
+                    # drawn at one pose) would otherwise cut far more than ``fraction``
+                    key = ((float(success[keep].mean()) - rate) / (n - n_keep), n_keep)
                     if best is None or key > best[0]:
                         best = (key, keep)
         if best is None:  # every face is one tied value: nothing left to cut

@@ -190,3 +190,21 @@ def test_peeling_rejects_bad_settings():
         peel_boxes(pf[:0], of[:0], np.zeros(2))
     with pytest.raises(OutOfRangeError, match="candidate regions"):
         choose_region([], pf, of, 0.99, 0.95, "wilson")
+
+
+def test_a_floor_keeps_its_lower_faces_at_the_rest_and_the_path_never_cuts_them():
+    rng = np.random.default_rng(4)
+    pf, of = _l_shaped(rng, 1000)
+    path = peel_boxes(pf, of, np.median(pf[of], axis=0), floors={0: 0.0, 1: 0.0})
+    assert len(path) > 3
+    for b in path:
+        np.testing.assert_allclose(b.lower, [0.0, 0.0], atol=1e-15)
+    box = FeatureRegion("box", (0.5, 0.5), (0.1, 0.2), (0.3, 0.3))
+    np.testing.assert_allclose(box.floored({1: 0.0}).lower, [0.4, 0.0])
+    np.testing.assert_allclose(box.floored({0: 0.45}).lower, [0.4, 0.3])  # never up
+    union = RegionUnion((box, box.scaled(0.5)))
+    np.testing.assert_allclose(union.floored({0: 0.0}).lower, [0.0, 0.3])
+    disc = FeatureRegion("ellipsoid", (0.0, 0.0), (1.0, 1.0), (1.0, 1.0))
+    assert disc.floored({}) is disc
+    with pytest.raises(OutOfRangeError, match="floored region family='ellipsoid' not in box"):
+        disc.floored({0: 0.0})

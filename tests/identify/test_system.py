@@ -98,6 +98,10 @@ def test_bad_settings_and_tables():
         FitConfig(search="peel", family="ellipsoid")
     with pytest.raises(OutOfRangeError, match=r"^peel_fraction=0\.0 not in \(0, 0\.5\)$"):
         FitConfig(peel_fraction=0.0)
+    with pytest.raises(OutOfRangeError, match=r"^floor_features=\(-1,\) not in feature"):
+        FitConfig(floor_features=(-1,))
+    with pytest.raises(OutOfRangeError, match=r"^family='ellipsoid' not in box \(floor_"):
+        FitConfig(floor_features=(0,), family="ellipsoid")
     with pytest.raises(
         OutOfRangeError,
         match=r"^select_fraction=0\.6 not in \[0, 1 - holdout_fraction\) = \[0, 0\.5\)$",

@@ -195,6 +195,28 @@ def test_peeling_recovers_the_basin_too(cubic):
     assert peeled.coverage.rate >= result.coverage.rate - 0.05
 
 
+def test_a_floor_the_basin_does_not_have_is_caught_by_the_certificate(cubic):
+    """Flooring x1's lower face puts it at the lowest start (-1.3), beyond the basin's
+    face at -1: the certificate is measured on the floored S, so it fails, whatever the
+    search, instead of certifying a box the primitives would then extend."""
+    _, table, _ = cubic
+    from mp_ompl.identify import fit_roa
+
+    for search in ("grow", "peel"):
+        floored = fit_roa(
+            table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
+            feature_units=("", ""), campaign_seed=SEED,
+            config=FitConfig(search=search, floor_features=(0,)),
+        )  # fmt: skip
+        assert floored.region.lower[0] < -1.25
+        assert not floored.meets_target and floored.soundness.lower < 0.9
+    with pytest.raises(OutOfRangeError, match=r"floor_features=\(2,\) not in indices < 2"):
+        fit_roa(
+            table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
+            feature_units=("", ""), campaign_seed=SEED, config=FitConfig(floor_features=(2,)),
+        )  # fmt: skip
+
+
 def test_refitting_the_envelope_in_s_shrinks_m_and_keeps_the_target(cubic):
     result, table, _ = cubic
     from mp_ompl.identify import fit_roa
