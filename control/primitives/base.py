@@ -166,12 +166,13 @@ def rest_floor(result: IdentifiedRoa) -> IdentifiedRoa:
     """``result`` with S's lower faces on the tilt and the speeds moved down to 0.
 
     The samplers never start a robot exactly upright and at rest (the slowest sampled
-    starts move at ~0.01 m/s), so even a box whose lower faces on these features sit at the
-    lowest sampled value (``FitConfig.floor_features``, as the A1 fits) stays a hair above
-    0 — and a planned transfer's predicted state, which ends at rest, would lie outside
-    every S. We assume what the data shows near those faces (the slowest sampled starts
-    succeed): a start slower or more upright than all sampled ones is no harder for the
-    closed loop. This extension is an assumption, not part of the certificate.
+    starts move at ~0.01 m/s), so even a box whose lower faces on these features sit at
+    the lowest sampled value (a grown box at scale 1, or ``FitConfig.floor_features``)
+    stays a hair above 0 — and a planned transfer's predicted state, which ends at rest,
+    would lie outside every S. We assume what the data shows near those faces (the
+    slowest sampled starts succeed): a start slower or more upright than all sampled ones
+    is no harder for the closed loop. This extension is an assumption, not part of the
+    certificate.
     """
     return replace(result, region=result.region.floored(dict.fromkeys(REST_FLOOR_FEATURES, 0.0)))
 

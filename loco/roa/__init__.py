@@ -7,7 +7,6 @@ tested primitive's run. The robot-agnostic statistics live in :mod:`mp_ompl.iden
 
 from dataclasses import replace
 
-from control.roa_features import REST_FLOOR_FEATURES
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify.estimate import FitConfig
 from robots import QuadrupedDescription
@@ -20,21 +19,19 @@ from robots import QuadrupedDescription
 #: ε or the envelope for every run; with the envelope over all runs, Walk's traces admit no
 #: decaying exponential at all.
 #:
-#: S is a box found by peeling (``search="peel"``): the A1's failures sit in a corner of
-#: feature space — Stand falls when a kicked robot is fast *and* its legs are still
-#: swinging, while a walking robot with the same joint speed and a standing one with the
-#: same speed recover — which a box grown about the rest state can only leave out by
-#: shrinking in every direction (Stand, the first 817 starts of seed 1: held-out coverage
-#: 0.89 peeled against 0.42 grown, soundness 185/188 against 87/90). The lower faces on
-#: the tilt and the speeds are S's floor (``floor_features``): peeling them would only drop
-#: the samplers' exactly-upright, at-rest starts, which the primitives put back into S when
-#: they load it (``control.primitives.base.rest_floor``). The rest are the defaults: S
+#: S is a box grown about the rest state (the default search). Peeling
+#: (``search="peel"``) and a rest floor (``floor_features=REST_FLOOR_FEATURES``) were
+#: measured on Stand's 3000 starts of seed 1 and are not used: the first peeled box, fixed
+#: before trials 2000-2999 were run, held 523/523 of them with coverage 0.640; after two
+#: changes made while looking at those trials (the floor, cuts ranked per start cut off)
+#: 689/690, coverage 0.843 — and then 353/358 = 0.986 (lower bound 0.971) on 500 fresh
+#: starts (``mp-ompl roa validate stand --seed 7``), no better than the shipped grown box
+#: on trials it never saw (741/751 = 0.987), with less coverage, and a tilt face at 1.1°
+#: that kept the executive in Land for up to 2 s after kicks. The failures left in S are
+#: sprinkled, not in a corner these features can cut off. The rest are the defaults: S
 #: certified at P(success | x0 ∈ S) >= 0.99 with a one-sided 95 % Clopper–Pearson bound on
 #: held-out runs.
-A1_FIT = FitConfig(
-    epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9, search="peel",
-    floor_features=REST_FLOOR_FEATURES,
-)  # fmt: skip
+A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
 
 
 def a1_fit(primitive: str, description: QuadrupedDescription | None = None) -> FitConfig:
