@@ -44,6 +44,10 @@ from mp_ompl.ops import NUMPY, Ops, Vector
 FAMILIES = ("box", "ellipsoid")
 
 
+def _floats(values) -> tuple[float, ...]:
+    return tuple(float(v) for v in values)
+
+
 @dataclass(frozen=True)
 class FeatureRegion:
     """A box or axis-aligned ellipsoid in feature space.
@@ -360,17 +364,18 @@ def peel_boxes(
     The first box is the samples' bounding box. Each next one cuts ``fraction`` of the
     current box's samples off the one face (2k candidates) whose cut raises the success
     rate most per sample it cuts off (ties: the cut that keeps more samples). Friedman and
-    Fisher rank cuts by the rate they leave; per sample cut is their variant for faces at
-    a tied value, where a "5 %" cut can take a fifth of the samples (a sampler that
-    draws many starts at one pose). The path ends when the box
-    holds no failure or fewer than ``min_support`` samples. Failures that sit in a corner
-    of feature space (fast *and* violent, where slow-and-violent and fast-and-calm
-    succeed) are cut off by the face that costs least coverage, where growing about a
-    centre freezes a direction at the corner's first failure and then scales every
-    direction down with it. The faces never pass the sampled range. ``center`` (k,) is
-    kept as each box's nominal centre, moved inside the box when a cut passes it.
-    ``floors`` {feature: value}: lower faces that are never cut and sit at that value on
-    every box (S's floor, e.g. a robot at rest: see ``FitConfig.floor_features``).
+    Fisher rank cuts by the rate they leave; per sample cut off is their variant for faces
+    at a tied value, where a "5 %" cut can take a fifth of the samples (a sampler that
+    draws many starts at one pose). The path ends when the box holds no failure or fewer
+    than ``min_support`` samples. Failures in a corner of feature space (fast *and*
+    violent, where slow-and-violent and fast-and-calm succeed) are cut off along one
+    face, where growth about a centre stops at the corner and can then only scale every
+    direction down. Failures sprinkled through the samples are not, and then the path
+    ends early in a box the fit split happens to hold no failure in. The faces never pass
+    the sampled range. ``center`` (k,) is kept as each box's nominal centre, moved inside
+    the box when a cut passes it. ``floors`` {feature: value}: lower faces that are never
+    cut and sit at that value on every box (S's floor, e.g. a robot at rest: see
+    ``FitConfig.floor_features``).
 
     Raises:
         OutOfRangeError: a fraction not in (0, 0.5), or no samples.
@@ -390,8 +395,7 @@ def peel_boxes(
         c = np.clip(center, lo, hi)
         # one ulp out, so that c - (c - lo) rounding above lo cannot drop the face's sample
         ext_lo, ext_hi = np.nextafter(c - lo, np.inf), np.nextafter(hi - c, np.inf)
-        return FeatureRegion("box", tuple(map(float, c)), tuple(map(float, ext_lo)),
-                             tuple(map(float, ext_hi)))  # fmt: skip
+        return FeatureRegion("box", _floats(c), _floats(ext_lo), _floats(ext_hi))
 
     inside = np.ones(len(phi), dtype=bool)
     path = [box(lo, hi)]
