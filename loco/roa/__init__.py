@@ -20,17 +20,17 @@ from robots import QuadrupedDescription
 #: decaying exponential at all.
 #:
 #: S is a box grown about the rest state (the default search). Peeling
-#: (``search="peel"``) and a rest floor (``floor_features=REST_FLOOR_FEATURES``) were
-#: measured on Stand's 3000 starts of seed 1 and are not used: the first peeled box, fixed
-#: before trials 2000-2999 were run, held 523/523 of them with coverage 0.640; after two
-#: changes made while looking at those trials (the floor, cuts ranked per start cut off)
-#: 689/690, coverage 0.843 — and then 353/358 = 0.986 (lower bound 0.971) on 500 fresh
-#: starts (``mp-ompl roa validate stand --seed 7``), no better than the shipped grown box
-#: on trials it never saw (741/751 = 0.987), with less coverage, and a tilt face at 1.1°
-#: that kept the executive in Land for up to 2 s after kicks. The failures left in S are
-#: sprinkled, not in a corner these features can cut off. The rest are the defaults: S
-#: certified at P(success | x0 ∈ S) >= 0.99 with a one-sided 95 % Clopper–Pearson bound on
-#: held-out runs.
+#: (``search="peel"``) with a rest floor (``floor_features=REST_FLOOR_FEATURES``) was
+#: measured on Stand's 3000 starts of seed 1 and is not used yet. On held-out trials it
+#: gave 689/690, coverage 0.843, against growth's 739/749, coverage 0.905, but only after
+#: two changes made while looking at those trials (the floor, cuts ranked per start cut
+#: off). On 500 fresh starts (seed 7) it gave 353/355 = 0.994 against the shipped grown
+#: box's 375/379 = 0.989: sounder, not yet certified (lower bounds 0.982 and 0.976). Its
+#: tilt face at 1.1° kept the executive in Land after kicks, because Land settles the
+#: robot at about 1.6° and no sampler offers Stand that state. On 240 paired kick-stand
+#: trials it gave 219 successes against 224 and a mean recovery of 0.57 s against 0.24 s.
+#: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
+#: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
 
 

@@ -529,13 +529,16 @@ def validate_table(result: IdentifiedRoa, table: pd.DataFrame) -> Validation:
     """Soundness, coverage and within-ε-at-Δt_min of ``result`` on a fresh campaign table.
 
     Trials that raised have no features to place in or out of S: they are counted
-    (``n_trial_errors``) and left out of the rates.
+    (``n_trial_errors``) and left out of the rates. S = C ∩ region, as in :func:`fit_roa`:
+    a start outside C (``x0_in_safe_set`` false) is outside S whatever its features.
     """
     rows = _ok_rows(table)
     if rows.empty:
         raise SolverError("identify", "every validation trial raised")
     lab = label_runs(rows, result.m, result.alpha_per_s, result.epsilon, result.deviation_floor)
     inside = result.region.contains(_features(rows))
+    if "x0_in_safe_set" in rows.columns:
+        inside = inside & rows["x0_in_safe_set"].fillna(False).to_numpy(bool)
     conf, meth = result.confidence, result.interval_method
     sound = estimate(int((lab.success & inside).sum()), int(inside.sum()), conf, meth)
     cover = estimate(int((lab.success & inside).sum()), int(lab.success.sum()), conf, meth)

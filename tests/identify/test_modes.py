@@ -68,3 +68,23 @@ def test_a_mode_without_data_is_dropped_and_bad_centres_are_rejected():
         FitConfig(extra_centers=((float("nan"), 0.0),))
     with pytest.raises(OutOfRangeError, match="extra_centers"):
         _fit(table, FitConfig(extra_centers=((1.0, 2.0, 3.0),)))
+
+
+def test_validation_counts_a_start_outside_c_as_outside_s():
+    """S = C ∩ region in the fit and in validation alike: a start outside C fails (its
+    first sample leaves C) whatever its features, and must not count against S. (The
+    validation once counted them: Stand's fresh soundness read 375/396 for 375/379.)"""
+    from mp_ompl.identify.estimate import validate_table
+
+    result = _fit(_table(), FitConfig())
+    fresh = _table(seed=4, n=2000)
+    base = validate_table(result, fresh)
+    outside_c = np.arange(len(fresh)) % 5 == 0  # a fifth of the starts, e.g. a foot up
+    fresh["x0_in_safe_set"] = ~outside_c
+    fresh.loc[outside_c, "rollout_safe"] = False
+    v = validate_table(result, fresh)
+    inside = result.region.contains(np.stack(fresh["features"].to_numpy()))
+    assert v.soundness.trials == int((inside & ~outside_c).sum()) < base.soundness.trials
+    assert v.soundness.rate >= 0.99 and v.soundness.successes == v.soundness.trials - int(
+        (inside & ~outside_c & ~fresh["rollout_safe"].to_numpy(bool)).sum()
+    )
