@@ -37,6 +37,7 @@ from mp_ompl.identify.envelope import (
 from mp_ompl.identify.region import (
     FAMILIES,
     RegionUnion,
+    certify_scale,
     choose_region,
     grow_region,
     peel_boxes,
@@ -390,13 +391,12 @@ def fit_roa(
         else:
             members = _mode_regions(phi[is_fit], ok_fit, centres, scale, grow)
             shape = members[0] if len(members) == 1 else RegionUnion(tuple(members))
-            scales = [float(v) for v in np.arange(1.0, 0.0, -config.scale_step)]
-            i, chosen, _ = choose_region(
-                [shape.scaled(v).floored(floors) for v in scales], phi[chooser],
-                labels.success[chooser], select_target, config.confidence,
-                config.interval_method,
+            s, chosen, _ = certify_scale(
+                shape, phi[chooser], labels.success[chooser], select_target,
+                config.confidence, config.interval_method, step=config.scale_step,
+                floors=floors,
             )  # fmt: skip
-            s, region = scales[i], shape.scaled(scales[i]).floored(floors)
+            region = shape.scaled(s).floored(floors)
         inside = region.contains(phi[is_hold])
         sound = estimate(
             int((inside & ok_hold).sum()), int(inside.sum()), config.confidence,

@@ -334,8 +334,11 @@ def certify_scale(
     confidence: float,
     method: str,
     step: float = 0.02,
+    floors: Mapping[int, float] | None = None,
 ) -> tuple[float, BinomialEstimate, bool]:
     """The largest s in {1, 1 - step, ...} whose success bound on (phi, success) is >= target.
+
+    ``floors``: lower faces held where they are whatever s (``s·region`` floored there).
 
     Returns:
         (s, the estimate inside s·region, whether the target was met); when no s meets it,
@@ -344,9 +347,8 @@ def certify_scale(
     scales = [float(s) for s in np.arange(1.0, 0.0, -step)]
     if not scales:
         raise OutOfRangeError("scale step", step, "(0, 1)")
-    i, est, met = choose_region(
-        [region.scaled(s) for s in scales], phi, success, target, confidence, method
-    )
+    candidates = [region.scaled(s).floored(floors or {}) for s in scales]
+    i, est, met = choose_region(candidates, phi, success, target, confidence, method)
     return scales[i], est, met
 
 
