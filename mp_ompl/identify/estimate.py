@@ -36,6 +36,7 @@ from mp_ompl.identify.envelope import (
 )
 from mp_ompl.identify.region import (
     FAMILIES,
+    FeatureRegion,
     RegionUnion,
     certify_scale,
     choose_region,
@@ -211,6 +212,18 @@ def _features(table: pd.DataFrame) -> np.ndarray:
     return np.stack([np.asarray(f, dtype=float) for f in table["features"]])  # (r, k)
 
 
+def _nearest_centre(phi: np.ndarray, centres: list, scale: np.ndarray) -> np.ndarray:
+    """Index (r,) of the centre nearest each start (phi (r, k)), in units of ``scale``."""
+    u = phi / scale
+    d2 = np.stack([np.sum((u - c / scale) ** 2, axis=1) for c in centres])  # (K, r)
+    return np.argmin(d2, axis=0)
+
+
+def _union(members: list) -> FeatureRegion | RegionUnion:
+    """S from its modes' regions: the region itself when there is one."""
+    return members[0] if len(members) == 1 else RegionUnion(tuple(members))
+
+
 def _mode_regions(
     phi: np.ndarray, ok: np.ndarray, centres: list, scale: np.ndarray, grow: dict
 ) -> list:
@@ -222,9 +235,7 @@ def _mode_regions(
     grows only into sampled starts, never across the empty space between the modes. A
     mode no successful start is nearest to was never tested and is dropped."""
     regions = [grow_region(phi, ok, centres[0], scale, **grow)]
-    u = phi / scale
-    d2 = np.stack([np.sum((u - ci / scale) ** 2, axis=1) for ci in centres])  # (K, r)
-    nearest = np.argmin(d2, axis=0)
+    nearest = _nearest_centre(phi, centres, scale)
     for j in range(1, len(centres)):
         mine = ok & (nearest == j)
         if mine.any():
@@ -252,9 +263,7 @@ def _peeled_region(
     Returns:
         (S's region, its estimate on the choosing split).
     """
-    u = phi / scale
-    d2 = np.stack([np.sum((u - c / scale) ** 2, axis=1) for c in centres])  # (K, r)
-    nearest = np.argmin(d2, axis=0)
+    nearest = _nearest_centre(phi, centres, scale)
     members = []
     for j, centre in enumerate(centres):
         mine = nearest == j
@@ -271,7 +280,7 @@ def _peeled_region(
         members.append(path[i])
     if not members:
         raise SolverError("identify", "no successful fit start near any centre of S")
-    region = members[0] if len(members) == 1 else RegionUnion(tuple(members))
+    region = _union(members)
     inside = region.contains(phi[chooser])
     ok = success[chooser]
     chosen = estimate(
@@ -390,7 +399,7 @@ def fit_roa(
             )  # fmt: skip
         else:
             members = _mode_regions(phi[is_fit], ok_fit, centres, scale, grow)
-            shape = members[0] if len(members) == 1 else RegionUnion(tuple(members))
+            shape = _union(members)
             s, chosen, _ = certify_scale(
                 shape, phi[chooser], labels.success[chooser], select_target,
                 config.confidence, config.interval_method, step=config.scale_step,
