@@ -18,7 +18,8 @@ Each tick (:meth:`Executive.tick`) the executive
 5. with no valid path: keeps the active primitive while the state is in its C; else Land
    if Land's S holds the state; else, if a primitive was running and the trunk is upright
    (``fallback_land_tilt_rad``), Land outside its S (uncertified, logged); else joint
-   damping;
+   damping. An upright robot being dragged (fast and not slowing) lies down with Lie and
+   stays down until it has been slow for a while (``fallback_lie_speed_mps``);
 6. while Stand runs, steps in place with Walk when the capture point leaves the feet
    (:mod:`loco.step_reflex`, ``step_reflex_m``): the one move outside the certificate,
    logged as ``step_reflex``;
@@ -105,7 +106,11 @@ class ExecutiveConfig:
             being dragged: it lies down (uncertified), whatever runs, even inside that
             primitive's C. Belly friction ends the drag, and a plan gets the robot up once
             an S holds it; kept upright instead, it trips and rolls over when the pull
-            lets go. None: never.
+            lets go. Lie entered so is kept until the speed has stayed at or below this
+            for ``fallback_lie_after_s`` (hysteresis: handing a robot still dragged on its
+            belly back to Land stands it up into the pull, and the two alternate every
+            0.03-0.25 s until it flips onto its back, where no primitive reaches). None:
+            never.
     """
 
     dt_s: float = 0.001
@@ -251,6 +256,9 @@ class Executive:
         self._in_c = False
         # (t_s, speed_mps) at the start of the current no-path spell above the drag speed
         self._fast_since: tuple[float, float] | None = None
+        # Lie entered for a drag, and since when the robot has been slow (None: fast).
+        self._drag_lie: bool = False
+        self._slow_since: float | None = None
         self._nonfinite = False
         self._waiting_next = False
         self._reflex = False  # Walk in place was started by the stepping reflex
@@ -501,6 +509,7 @@ class Executive:
         self._reflex = False
         self._out_of_c_ticks = 0
         self._in_c = True
+        self._drag_lie, self._slow_since = False, None
 
     def _enter_damping(self, t: float, reason: str) -> None:
         if self.active != DAMPING:
@@ -602,7 +611,10 @@ class Executive:
     def _fallback(self, x: np.ndarray, t: float, prims) -> None:
         if self._dragged(x, t) and not prims["land"].safe_roa.contains(x, np.zeros(0)):
             self._switch("lie", (), x, t, reason="fallback: no path, dragged: Lie outside S")
+            self._drag_lie = True
             return
+        if self._drag_lie and self.active == "lie" and not self._drag_over(x, t):
+            return  # still dragged on its belly: standing up now would stand into the pull
         if self.active != DAMPING and self._in_c:
             return  # keep the active primitive while the state is in its C
         if self.active == "land":
@@ -637,6 +649,17 @@ class Executive:
             self._fast_since = (t, speed_mps)
         t0, speed0 = self._fast_since
         return t - t0 >= cfg.fallback_lie_after_s and speed_mps >= speed0
+
+    def _drag_over(self, x: np.ndarray, t: float) -> bool:
+        """Whether the planar base speed has stayed at or below ``fallback_lie_speed_mps``
+        for ``fallback_lie_after_s`` (the drag that laid the robot down has ended)."""
+        cfg = self.config
+        if math.hypot(x[self._nq], x[self._nq + 1]) > cfg.fallback_lie_speed_mps:
+            self._slow_since = None
+            return False
+        if self._slow_since is None:
+            self._slow_since = t
+        return t - self._slow_since >= cfg.fallback_lie_after_s
 
     def _upright_for_land(self, x: np.ndarray) -> bool:
         limit = self.config.fallback_land_tilt_rad

@@ -25,10 +25,14 @@ from robots import QuadrupedDescription
 #: gave 689/690, coverage 0.843, against growth's 739/749, coverage 0.905, but only after
 #: two changes made while looking at those trials (the floor, cuts ranked per start cut
 #: off). On 500 fresh starts (seed 7) it gave 353/355 = 0.994 against the shipped grown
-#: box's 375/379 = 0.989: sounder, not yet certified (lower bounds 0.982 and 0.976). Its
-#: tilt face at 1.1° kept the executive in Land after kicks, because Land settles the
-#: robot at about 1.6° and no sampler offers Stand that state. On 240 paired kick-stand
-#: trials it gave 219 successes against 224 and a mean recovery of 0.57 s against 0.24 s.
+#: box's 375/379 = 0.989. On 1500 fresh starts drawn after it was fixed (seed 8) it gave
+#: 1029/1033 = 0.996, lower bound 0.991, which meets the target, against the grown box's
+#: 1088/1111 = 0.979 (0.971); coverage 0.86 against 0.91. It is not installed: its tilt
+#: face at 1.1° kept the executive in Land after kicks, because Land settles the robot at
+#: about 1.6° and no sampler offers Stand that state. On 240 paired kick-stand trials it
+#: gave 219 successes against 224 and a mean recovery of 0.57 s against 0.24 s. An extra
+#: face on d0 = ||W (x0 - x*)|| did not help either search: the selection split's
+#: failures include starts at d0 0.6-0.8, and peeling with it held 351/353 fresh.
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)

@@ -7,6 +7,7 @@ identified S of control/data/roa): nominal 10/10, ledge 10/10, leg-pull 8/10, ki
 9/10, stones 10/10.
 """
 
+import math
 from functools import cache
 
 import pytest
@@ -145,3 +146,31 @@ def test_a_long_drag_is_ended_by_lying_down_instead_of_held_upright_by_land():
         run_experiment(exp, s, mode="lockstep", config=upright, progress=False) for s in seeds
     ]
     assert sum(r.success for r in rolled) <= 1, [r.timeline for r in rolled]
+
+
+def test_a_robot_lying_down_for_a_drag_stays_down_until_the_drag_ends():
+    """160 N for 1 s on a rear foot (campaign leg-pull, trials 251-253 at 10 per cell).
+    Without hysteresis the drag fallback laid the robot down, Lie left its C within
+    0.03-0.25 s, the upright rule handed it to Land, Land stood it up into the pull, and
+    the two alternated until the robot lay on its back, where no primitive reaches: 0 of 3
+    (the release's table). Kept down until it has been slow for 0.2 s, it stops on its
+    belly and plans take it up to Walk."""
+    from loco.campaigns.definitions import campaign
+    from loco.campaigns.trial import cell_experiment
+    from loco.step_reflex import tilt_rad
+    from mp_ompl.campaign import trial_seed
+
+    exp = cell_experiment(campaign("leg-pull"), {"force_n": 160.0, "pull_s": 1.0})
+    runs = [
+        run_experiment(exp, trial_seed(0, i) % 2**31, mode="lockstep", progress=False)
+        for i in (251, 252, 253)
+    ]
+    assert sum(r.success for r in runs) >= 2, [r.timeline for r in runs]
+    final_tilt_deg = [math.degrees(tilt_rad(r.log.q[-1])) for r in runs]
+    assert max(final_tilt_deg) < 30.0, final_tilt_deg
+    for r in runs:  # Lie, laid down for the drag, is never handed back to Land upright
+        back_up = [
+            e for e in r.events
+            if e["type"] == "switch" and e["previous"] == "lie" and "upright" in e["reason"]
+        ]  # fmt: skip
+        assert not back_up, back_up
