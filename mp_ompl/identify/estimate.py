@@ -67,7 +67,8 @@ class FitConfig:
             that sit in a corner of feature space, which growth can only exclude by
             scaling every direction down (on an L-shaped basin, measured in
             ``tests/identify/test_region.py``: coverage 0.83-0.85 against 0.49-0.57; on
-            the A1's Stand it did not help, see ``loco.roa.A1_FIT``).
+            the A1's Stand, sounder on fresh starts at lower coverage, see
+            ``loco.roa.A1_FIT``).
         peel_fraction: the share of a box's fit samples each peel cuts off.
         floor_features: features whose lower face is S's floor (boxes only): never
             searched, it stays at the lowest fit start's value whatever the search and

@@ -259,10 +259,10 @@ def grow_region(
         reach = np.maximum(reach[:k], reach[k:])
     ext = np.minimum(ext, reach)
 
-    c = tuple(float(v) for v in center)
+    c = _floats(center)
 
     def region(e: np.ndarray) -> FeatureRegion:
-        ext = tuple(float(v) for v in e)
+        ext = _floats(e)
         if family == "box":
             return FeatureRegion(family, c, ext[:k], ext[k:])
         return FeatureRegion(family, c, ext, ext)
