@@ -35,6 +35,14 @@ class ControlParams:
             law gives at the fastest command, see control.controllers.walk).
         joint_margin_rad: joint-limit margin every pose inside Ξ keeps, rad.
         reach_fraction: largest hip-to-foot distance as a fraction of thigh + calf.
+        roll_push_leg_rad, roll_tuck_leg_rad: Roll's pose for rolling over the trunk's left
+            side, rad (hip, thigh, calf; joint values, not mirrored): the right legs
+            ``push`` (thighs past the back, calves straight: the feet press on the ground
+            beside the raised right side), the left legs ``tuck``; every hip at -0.8 rad
+            leans the legs towards the right. Rolling over the right side mirrors it.
+            Found by a grid over both sides' poses from a supine start and kept for
+            rolling 15 of 15 supine and 15 of 15 side-lying starts (see
+            :class:`control.controllers.roll.RollController`).
     """
 
     lie_leg_rad: tuple[float, float, float] = (0.0, 1.2, -2.6)
@@ -44,6 +52,8 @@ class ControlParams:
     walk_step_offset_m: tuple[float, float] = (0.10, 0.07)
     joint_margin_rad: float = 0.1
     reach_fraction: float = 0.9
+    roll_push_leg_rad: tuple[float, float, float] = (-0.8, 3.75, -0.92)
+    roll_tuck_leg_rad: tuple[float, float, float] = (-0.8, 2.5, -1.8)
 
 
 #: The A1's control parameters.
@@ -187,6 +197,20 @@ class Robot:
         """Joint angles (nj,) of the description's nominal stance, every leg alike."""
         stance = np.asarray(self.description.nominal_stance_rad, dtype=float)
         return np.tile(stance, self.description.n_legs)
+
+    def roll_joints(self, over_left: bool) -> np.ndarray:
+        """Joint angles (nj,) of Roll's pose for rolling over the trunk's left side (or,
+        mirrored, its right): left legs tuck and right legs push, or the reverse.
+
+        Legs are in ``description.leg_names`` order, whose names end in "L" or "R"."""
+        push = np.asarray(self.params.roll_push_leg_rad, dtype=float)
+        tuck = np.asarray(self.params.roll_tuck_leg_rad, dtype=float)
+        left, right = tuck, push
+        if not over_left:  # the mirror image: the sides swap roles, the hips change sign
+            flip = np.array([-1.0, 1.0, 1.0])
+            left, right = push * flip, tuck * flip
+        legs = [left if leg.endswith("L") else right for leg in self.description.leg_names]
+        return np.concatenate(legs)
 
     def lie_joints(self) -> np.ndarray:
         """Joint angles (nj,) of Lie's goal (every leg at ``lie_leg_rad``)."""

@@ -19,7 +19,10 @@ Each tick (:meth:`Executive.tick`) the executive
    if Land's S holds the state; else, if a primitive was running and the trunk is upright
    (``fallback_land_tilt_rad``), Land outside its S (uncertified, logged); else joint
    damping. An upright robot being dragged (fast and not slowing) lies down with Lie and
-   stays down until it has been slow for a while (``fallback_lie_speed_mps``);
+   stays down until it has been slow for a while (``fallback_lie_speed_mps``). A robot
+   at rest on its back or side (``fallback_roll_tilt_rad``), where no primitive's S
+   reaches, drops its path and rolls onto its belly with Roll
+   (:mod:`control.controllers.roll`, not a graph primitive) and plans again from there;
 6. while Stand runs, steps in place with Walk when the capture point leaves the feet
    (:mod:`loco.step_reflex`, ``step_reflex_m``): the one move outside the certificate,
    logged as ``step_reflex``;
@@ -38,6 +41,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from control.controllers.roll import RollController
 from control.model import Robot, default_robot
 from control.primitives import PRIMITIVES, a1_primitives
 from loco import step_reflex
@@ -46,9 +50,15 @@ from loco.planning_worker import PlanReply, PlanRequest
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.path import Step
 
-#: Index of each primitive in the per-tick log (-1: joint damping, no primitive).
-PRIMITIVE_INDEX: dict[str, int] = {name: i for i, name in enumerate(PRIMITIVES)}
+#: The self-righting fallback's controller name (no graph primitive: no S, no C).
+ROLL = RollController.name
+#: Index of each primitive (and of Roll, last) in the per-tick log (-1: joint damping).
+PRIMITIVE_INDEX: dict[str, int] = {name: i for i, name in enumerate((*PRIMITIVES, ROLL))}
 DAMPING = "damping"
+#: A robot past ``fallback_roll_tilt_rad`` rolls over only once slower than these (m/s,
+#: rad/s): Roll's profile starts at rest, and a robot still tumbling lands elsewhere.
+ROLL_SETTLED_SPEED_MPS = 0.3
+ROLL_SETTLED_OMEGA_RADPS = 1.0
 
 
 #: Arguments equal within this count as the same (they pass through OMPL's normalised
@@ -111,6 +121,15 @@ class ExecutiveConfig:
             belly back to Land stands it up into the pull, and the two alternate every
             0.03-0.25 s until it flips onto its back, where no primitive reaches). None:
             never.
+        fallback_roll_tilt_rad: a robot tilted at least this much (rad) and slower than
+            :data:`ROLL_SETTLED_SPEED_MPS` / :data:`ROLL_SETTLED_OMEGA_RADPS` drops its
+            path, if any, and rolls onto its belly with Roll (uncertified: no S is
+            identified for it), which then holds Lie's folded pose until a plan takes
+            over; if it is still past the tilt when its profile ends, it rolls again.
+            60° (unitree_guide's passive tilt) is past every identified S (the widest,
+            Land's, admits 45°) and catches a robot that one roll left on its side (87°
+            in 1 of 16 seeded starts, tests/loco/test_roll.py); Roll rights robots at
+            rest from 45° to 180°. None: never (the robot stays in damping).
     """
 
     dt_s: float = 0.001
@@ -131,6 +150,7 @@ class ExecutiveConfig:
     fallback_land_tilt_rad: float | None = math.radians(20.0)
     fallback_lie_speed_mps: float | None = 1.0
     fallback_lie_after_s: float = 0.2
+    fallback_roll_tilt_rad: float | None = math.radians(60.0)
 
     def __post_init__(self) -> None:
         from mp_ompl.ompl import PLANNERS
@@ -150,6 +170,7 @@ class ExecutiveConfig:
         for name, ok, allowed in (
             ("fallback_land_tilt_rad", lambda v: 0.0 <= v <= math.pi, "[0, pi] rad or None"),
             ("fallback_lie_speed_mps", lambda v: v > 0.0, "(0, inf) m/s or None"),
+            ("fallback_roll_tilt_rad", lambda v: 0.0 < v <= math.pi, "(0, pi] rad or None"),
             ("step_reflex_m", lambda v: v >= 0.0, "[0, inf) m or None"),
         ):
             value = getattr(self, name)
@@ -236,6 +257,7 @@ class Executive:
         self.controllers = {
             name: p.make_controller(**options.get(name, {})) for name, p in prims.items()
         }
+        self.controllers[ROLL] = RollController(robot=self.robot, **options.get(ROLL, {}))
         self.events: list[dict] = []
         self.command = Command(command[0], tuple(float(a) for a in command[1]))
         self._x = np.zeros(self.robot.nx)
@@ -340,7 +362,7 @@ class Executive:
             self._consider(reply, x, t, prims)
             reply = self.planner.poll(self.tick_count)
 
-        if self.active != DAMPING:
+        if self.active not in (DAMPING, ROLL):
             # C's contact condition is checked against the highest recent foothold, not the
             # highest foot in contact now: on uneven ground a stance foot that slid off a
             # stone hangs a few cm above the feet still down for up to ~90 ms, and Walk
@@ -378,6 +400,11 @@ class Executive:
             else:
                 self._request_new_plan(t, "no_path" if self._path is None else "periodic")
 
+        if self._path is not None and self.active != ROLL and self._tipped_at_rest(x):
+            # No S holds a robot on its back; a path kept waiting for its next step's S
+            # (Land ran while the robot went over) would hold it there to the end.
+            self._path = None
+            self._log(t, "path_dropped", reason="upside down")
         if self._path is None:
             self._fallback(x, t, prims)
         else:
@@ -609,6 +636,8 @@ class Executive:
                 self._switch(cmd.primitive, cmd.args, x, t, "step reflex done: command's S holds")
 
     def _fallback(self, x: np.ndarray, t: float, prims) -> None:
+        if self._roll_over(x, t):
+            return
         if self._dragged(x, t) and not prims["land"].safe_roa.contains(x, np.zeros(0)):
             self._switch("lie", (), x, t, reason="fallback: no path, dragged: Lie outside S")
             self._drag_lie = True
@@ -628,6 +657,29 @@ class Executive:
             self._switch("land", (), x, t, reason="fallback: no path, upright: Land outside S")
         elif self.active != DAMPING:
             self._enter_damping(t, "fallback: no path, outside C and Land's S")
+
+    def _roll_over(self, x: np.ndarray, t: float) -> bool:
+        """Roll a robot at rest on its back or side onto its belly; True while Roll holds
+        the robot (rolling, or keeping Lie's pose until a plan takes over)."""
+        if self.active == ROLL:
+            if t >= self.controllers[ROLL].done_s and self._tipped_at_rest(x):
+                self._switch(ROLL, (), x, t, reason="fallback: rolled, still upside down: again")
+            return True
+        if self._tipped_at_rest(x):
+            self._switch(ROLL, (), x, t, reason="fallback: no path, upside down: Roll")
+            return True
+        return False
+
+    def _tipped_at_rest(self, x: np.ndarray) -> bool:
+        """Whether the robot is past ``fallback_roll_tilt_rad`` and (nearly) at rest."""
+        limit = self.config.fallback_roll_tilt_rad
+        nq = self._nq
+        if limit is None or step_reflex.tilt_rad(x[:nq]) < limit:
+            return False
+        v, w = x[nq : nq + 3], x[nq + 3 : nq + 6]
+        return (
+            float(v @ v) < ROLL_SETTLED_SPEED_MPS**2 and float(w @ w) < ROLL_SETTLED_OMEGA_RADPS**2
+        )
 
     def _dragged(self, x: np.ndarray, t: float) -> bool:
         """Whether an upright robot is being dragged: with no path, its planar base speed

@@ -17,6 +17,7 @@ COLOURS: dict[str, str] = {
     "stand": "tab:blue",
     "walk": "tab:green",
     "land": "tab:orange",
+    "roll": "tab:red",
     "damping": "0.6",
 }
 

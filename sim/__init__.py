@@ -35,8 +35,9 @@ passive_damping_nms_per_rad=0.0)``
       auto-reset is disabled).
 
 Initial states (pinocchio convention, ``InitialState(q, v)``): ``standing_state()``,
-``lying_state()``, ``airborne_state(height_m=0.5, velocity_world_mps=...)``; by name with
-``initial_state("lying" | "standing" | "airborne", **kw)`` (``INITIAL_STATES``).
+``lying_state()``, ``supine_state()``, ``airborne_state(height_m=0.5,
+velocity_world_mps=...)``; by name with ``initial_state("lying" | "supine" | "standing" |
+"airborne", **kw)`` (``INITIAL_STATES``).
 
 Disturbances, scheduled in sim time after reset: ``TrunkKick(impulse_ns, start_s,
 duration_s=0.01)`` and ``LegPull(leg, segment="foot" | "calf", force_n, start_s,
@@ -88,6 +89,7 @@ _LAZY: dict[str, str] = {
     "initial_state": "sim.initial_states",
     "standing_state": "sim.initial_states",
     "lying_state": "sim.initial_states",
+    "supine_state": "sim.initial_states",
     "airborne_state": "sim.initial_states",
     "NOMINAL_STANCE_RAD": "sim.initial_states",
     "LYING_RAD": "sim.initial_states",

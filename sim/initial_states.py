@@ -1,11 +1,13 @@
 """Initial states of the A1 in pinocchio's convention (see :mod:`sim.state`).
 
-Three named starts, looked up with :func:`initial_state` (the control CLI's
-``--start lying|standing|airborne``):
+Four named starts, looked up with :func:`initial_state` (the control CLI's
+``--start lying|supine|standing|airborne``):
 
 - ``standing``: nominal stance, all four feet touching flat ground, zero velocity;
 - ``lying``: unactuated on the ground — trunk box resting on the ground, legs folded and
   splayed beside the body (every leg geom at or above the ground);
+- ``supine``: unactuated on its back, legs folded as for ``lying`` (pointing up), the
+  start no primitive's safe region reaches (a fall that turned the robot over);
 - ``airborne``: nominal stance in the air (default base height 0.5 m) with an optional
   linear and angular velocity — a drop, or a toss when the velocity is horizontal.
 
@@ -132,6 +134,35 @@ def lying_state(
     return InitialState(*validate_state(q, np.zeros(18)))
 
 
+def supine_state(
+    *,
+    ground_z_m: float = 0.0,
+    folded_rad: Sequence[float] = LYING_RAD,
+    base_xy_m: Sequence[float] = (0.0, 0.0),
+    yaw_rad: float = 0.0,
+    roll_offset_rad: float = 0.0,
+) -> InitialState:
+    """On its back, unactuated: trunk box top down on the ground (rolled by pi plus
+    ``roll_offset_rad``), legs folded and pointing up.
+
+    Raises:
+        OutOfRangeError: a folded angle outside the joint range, or ``roll_offset_rad``
+            outside [-pi/2, pi/2].
+    """
+    if not -0.5 * np.pi <= roll_offset_rad <= 0.5 * np.pi:
+        raise OutOfRangeError("roll_offset_rad", roll_offset_rad, "[-pi/2, pi/2] rad")
+    # The box's corner when tilted off its face, with 1 mm to spare: it settles from there.
+    _, hy, hz = A1.trunk_half_extents_m()
+    a = abs(roll_offset_rad)
+    base_z = ground_z_m + hz * np.cos(a) + hy * np.sin(a) + 0.001
+    q = _pose(
+        (base_xy_m[0], base_xy_m[1], base_z),
+        (np.pi + roll_offset_rad, 0.0, yaw_rad),
+        leg_joints(folded_rad),
+    )
+    return InitialState(*validate_state(q, np.zeros(18)))
+
+
 def airborne_state(
     *,
     height_m: float = 0.5,
@@ -173,6 +204,7 @@ def airborne_state(
 INITIAL_STATES: dict[str, Callable[..., InitialState]] = {
     "standing": standing_state,
     "lying": lying_state,
+    "supine": supine_state,
     "airborne": airborne_state,
 }
 

@@ -4,6 +4,7 @@
 from control.controllers.base import Controller, ControllerDiagnostics
 from control.controllers.land import LandController
 from control.controllers.lie import LieController
+from control.controllers.roll import RollController
 from control.controllers.stand import StandController
 from control.controllers.walk import WalkController
 
@@ -12,6 +13,7 @@ __all__ = [
     "ControllerDiagnostics",
     "LandController",
     "LieController",
+    "RollController",
     "StandController",
     "WalkController",
 ]

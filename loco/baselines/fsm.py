@@ -16,16 +16,19 @@ threshold                   value      source
 ``PASSIVE_TILT_RAD``        60°        unitree_guide ``FSM::checkSafty``: ``R(2,2) < 0.5``
                                        (tilt > 60°) sends the robot to Passive
 ``UPSIDE_DOWN_TILT_RAD``    90°        Cheetah-Software ``FSM_State_RecoveryStand::_UpsideDown``
-                                       (``R(2,2) < 0``): needs a roll-over, which neither
-                                       baseline nor we implement: stays Passive
+                                       (``R(2,2) < 0``): RecoveryStand rolls over first
+                                       (``kRollOver``), then folds and stands up
 ==========================  =========  ==================================================
 
 Contact: with no foot on the ground for ``AIRBORNE_S`` the machine goes Passive (damping,
 the classic response to being lifted or tossed) and starts the recovery once at least
-``SETTLED_FEET`` feet are down and the body is slow. Recovery timing follows the
-controllers: Lie runs until its spline has ended (``LieController.duration_s``) plus
-``FOLD_HOLD_S``, Stand for ``STAND_UP_S`` (MIT's RecoveryStand takes about 3.2–3.8 s in
-all).
+``SETTLED_FEET`` feet are down and the body is slow. A robot at rest past
+``UPSIDE_DOWN_TILT_RAD`` (its feet in the air) rolls over first, as Cheetah's
+RecoveryStand does, with the same Roll controller the executive falls back on
+(:class:`control.controllers.roll.RollController`), until its profile has ended.
+Recovery timing follows the controllers: Lie runs until its spline has ended
+(``LieController.duration_s``) plus ``FOLD_HOLD_S``, Stand for ``STAND_UP_S`` (MIT's
+RecoveryStand takes about 3.2–3.8 s in all).
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from control.controllers.roll import RollController
 from control.kinematics import quat_to_rpy
 from control.model import Robot, default_robot
 from control.primitives import PRIMITIVES
@@ -66,6 +70,7 @@ class Mode(Enum):
     """The machine's states."""
 
     PASSIVE = "passive"
+    ROLL_OVER = "roll-over"  # recovery, part 0 for a robot on its back: Roll
     FOLD = "fold"  # recovery, part 1: Lie
     STAND_UP = "stand-up"  # recovery, part 2: Stand (unitree_guide's FixedStand)
     COMMAND = "command"  # the commanded primitive: Trot (Walk) or Stand
@@ -116,6 +121,7 @@ class RecoveryStateMachine:
             name: PRIMITIVES[name](robot=self.robot, identified=False).make_controller()
             for name in ("lie", "stand", command)
         }
+        self._controllers["roll"] = RollController(robot=self.robot)
         self.mode = Mode.PASSIVE
         self.transitions: list[Transition] = []
         self._entered_s = 0.0
@@ -129,6 +135,7 @@ class RecoveryStateMachine:
         """The primitive whose controller runs now (``"passive"`` for damping)."""
         return {
             Mode.PASSIVE: "passive",
+            Mode.ROLL_OVER: "roll",
             Mode.FOLD: "lie",
             Mode.STAND_UP: "stand",
             Mode.COMMAND: self.command,
@@ -150,7 +157,9 @@ class RecoveryStateMachine:
         self._entered_s = t_s
         self._x[: q.size] = q
         self._x[q.size :] = v
-        if mode is Mode.FOLD:
+        if mode is Mode.ROLL_OVER:
+            self._controllers["roll"].reset(self._x, (), t_s)
+        elif mode is Mode.FOLD:
             self._controllers["lie"].reset(self._x, (), t_s)
         elif mode is Mode.STAND_UP:
             self._controllers["stand"].reset(self._x, (STAND_UP_HEIGHT_M, 0.0, 0.0, 0.0), t_s)
@@ -166,6 +175,12 @@ class RecoveryStateMachine:
         else:
             self._airborne_since = None
         airborne = self._airborne_since is not None and t_s - self._airborne_since >= AIRBORNE_S
+        if self.mode is Mode.ROLL_OVER:
+            # Upside down the feet are in the air and the tilt is past Passive's: neither
+            # check applies until the roll is done.
+            if t_s >= self._controllers["roll"].done_s:
+                self._switch(Mode.FOLD, q, v, t_s, "rolled over (Cheetah kRollOver)")
+            return
         if self.mode is not Mode.PASSIVE:
             if tilt >= PASSIVE_TILT_RAD:
                 self._switch(Mode.PASSIVE, q, v, t_s, "tilt >= 60 deg (unitree_guide)")
@@ -187,19 +202,19 @@ class RecoveryStateMachine:
         else:  # PASSIVE: wait until settled on the ground, right side up
             speed = float(np.linalg.norm(v[0:3]))
             omega = float(np.linalg.norm(v[3:6]))
-            settled = (
-                n_feet >= SETTLED_FEET
-                and speed < SETTLED_SPEED_MPS
-                and omega < SETTLED_OMEGA_RADPS
-                and tilt < PASSIVE_TILT_RAD
-            )
-            if not settled or tilt >= UPSIDE_DOWN_TILT_RAD:
+            slow = speed < SETTLED_SPEED_MPS and omega < SETTLED_OMEGA_RADPS
+            upside_down = tilt >= UPSIDE_DOWN_TILT_RAD
+            settled = slow and (upside_down or (n_feet >= SETTLED_FEET and tilt < PASSIVE_TILT_RAD))
+            if not settled:
                 self._settled_since = None
             elif self._settled_since is None:
                 self._settled_since = t_s
             elif t_s - self._settled_since >= SETTLE_S:
                 self._settled_since = None
-                self._switch(Mode.FOLD, q, v, t_s, "settled")
+                if upside_down:
+                    self._switch(Mode.ROLL_OVER, q, v, t_s, "settled upside down (Cheetah)")
+                else:
+                    self._switch(Mode.FOLD, q, v, t_s, "settled")
 
     def compute(self, q: np.ndarray, v: np.ndarray, contacts: np.ndarray, t_s: float):
         """Joint torques (12,) (N·m) for this tick; may switch mode first."""

@@ -78,6 +78,11 @@ def test_executive_settings_are_checked_where_they_enter():
     with pytest.raises(OutOfRangeError, match=r"^fallback_lie_after_s=-0\.1 not in \[0, inf\) s$"):
         ExecutiveConfig(fallback_lie_after_s=-0.1)
     assert ExecutiveConfig(fallback_lie_speed_mps=None).fallback_lie_speed_mps is None
+    with pytest.raises(
+        OutOfRangeError, match=r"^fallback_roll_tilt_rad=0\.0 not in \(0, pi\] rad or None$"
+    ):
+        ExecutiveConfig(fallback_roll_tilt_rad=0.0)
+    assert ExecutiveConfig(fallback_roll_tilt_rad=None).fallback_roll_tilt_rad is None
 
 
 def test_lockstep_same_seed_gives_a_bit_identical_run():

@@ -92,13 +92,35 @@ def test_the_whole_recovery_sequence_ends_in_the_command(fsm):
     ]  # fmt: skip
 
 
-def test_a_moving_or_upside_down_robot_never_settles(fsm):
+def test_a_moving_robot_never_settles(fsm):
     q, v = _tilted()
     t = _run(fsm, q, v, NO_FEET, 0.001, 0.1)
     moving = v.copy()
     moving[0] = 0.5
-    t = _run(fsm, q, moving, FEET, t, 1.0)
+    _run(fsm, q, moving, FEET, t, 1.0)
     assert fsm.mode is Mode.PASSIVE
+
+
+@pytest.mark.parametrize("feet", [NO_FEET, FEET])
+def test_upside_down_at_rest_rolls_over_like_cheetah_then_folds(fsm, feet):
+    q, v = _tilted()
+    t = _run(fsm, q, v, NO_FEET, 0.001, 0.1)
     flipped, _ = _tilted(math.pi * 0.9)
-    _run(fsm, flipped, v, FEET, t, 1.0)
+    spinning = v.copy()
+    spinning[3] = 1.5  # rad/s: still tumbling
+    t = _run(fsm, flipped, spinning, feet, t, 1.0)
     assert fsm.mode is Mode.PASSIVE
+    t = _run(fsm, flipped, v, feet, t, SETTLE_S - 0.01)
+    assert fsm.mode is Mode.PASSIVE
+    t = _run(fsm, flipped, v, feet, t, 0.02)
+    assert fsm.mode is Mode.ROLL_OVER and fsm.active == "roll"
+    assert "upside down" in fsm.transitions[-1].reason
+    # Neither the tilt check nor the contact timeout interrupts the roll (both hold here).
+    roll_s = fsm._controllers["roll"].done_s - t
+    t = _run(fsm, flipped, v, NO_FEET, t, roll_s - 0.01)
+    assert fsm.mode is Mode.ROLL_OVER
+    t = _run(fsm, q, v, FEET, t, 0.02)  # on its belly now
+    assert fsm.mode is Mode.FOLD and fsm.active == "lie"
+    assert [tr.target for tr in fsm.transitions][-3:] == [
+        Mode.PASSIVE, Mode.ROLL_OVER, Mode.FOLD,
+    ]  # fmt: skip

@@ -14,6 +14,7 @@ from sim import (
     initial_state,
     lying_state,
     standing_state,
+    supine_state,
 )
 from sim.initial_states import STANDING_PENETRATION_M
 
@@ -82,13 +83,25 @@ def test_airborne_pose_and_world_velocity() -> None:
     assert sim.foot_contacts.tolist() == [False] * 4
 
 
+def test_supine_lies_on_its_back_and_settles_there() -> None:
+    sim = A1Sim("flat", 0, initial_state="supine")
+    for _ in range(500):
+        sim.step_passive()
+    up = 1.0 - 2.0 * (sim.q[3] ** 2 + sim.q[4] ** 2)  # world z of the trunk's z axis
+    assert up < -0.95  # still on its back after 0.5 s unactuated
+    assert sim.foot_contacts.tolist() == [False] * 4
+    assert float(np.linalg.norm(sim.v[:6])) < 0.05
+    with pytest.raises(OutOfRangeError, match=r"^roll_offset_rad=2\.0 not in \[-pi/2, pi/2\]"):
+        supine_state(roll_offset_rad=2.0)
+
+
 def test_airborne_too_low_is_rejected() -> None:
     with pytest.raises(OutOfRangeError, match=r"^height_m=0\.1 not in \[0\.2686"):
         airborne_state(height_m=0.1)
 
 
 def test_named_lookup_and_arena_spawn_height() -> None:
-    assert set(INITIAL_STATES) == {"lying", "standing", "airborne"}
+    assert set(INITIAL_STATES) == {"lying", "supine", "standing", "airborne"}
     np.testing.assert_array_equal(initial_state("standing").q, standing_state().q)
     ledge = A1Sim("ledge", 0, initial_state="standing")
     assert ledge.q[2] == pytest.approx(0.5 + standing_state().q[2], abs=1e-12)
@@ -96,6 +109,6 @@ def test_named_lookup_and_arena_spawn_height() -> None:
     np.testing.assert_allclose(ledge.foot_pos_world[:, 2], feet_z, atol=1e-12)
     with pytest.raises(
         UnknownNameError,
-        match=r"^initial state='sitting' not in \{standing, lying, airborne\}$",
+        match=r"^initial state='sitting' not in \{standing, lying, supine, airborne\}$",
     ):
         initial_state("sitting")

@@ -1,0 +1,119 @@
+"""Roll: joint PD through a leg pose that rolls a robot lying on its back or side onto its
+belly, then along a cubic to Lie's folded pose."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from control.controllers.base import Controller
+from control.model import Robot
+from control.spline import cubic_basis
+
+#: Largest joint speed the push segment is sized for (rad/s), and its least duration (s).
+ROLL_PUSH_SPEED_RADPS = 5.0
+ROLL_PUSH_MIN_S = 0.4
+#: Hold of the push pose while the trunk turns over (s).
+ROLL_HOLD_S = 0.2
+#: Joint speed and least duration of the fold to Lie's pose (s).
+ROLL_FOLD_SPEED_RADPS = 3.0
+ROLL_FOLD_MIN_S = 1.0
+
+
+def rolls_over_left(q: np.ndarray) -> bool:
+    """Whether a robot at configuration q (19,) rolls over its trunk's left side: true when
+    the left side is the lower one (the world z of the trunk's y axis is negative, from
+    q's quaternion (x, y, z, w)), so the legs push the raised right side up and over.
+    Pushing on the lower side instead turns a side-lying robot back onto its back (6 of
+    15 side-lying starts, against 0 of 15 this way)."""
+    x, y, z, w = (float(c) for c in q[3:7])
+    return 2.0 * (y * z + w * x) < 0.0
+
+
+class RollController(Controller):
+    """Self-righting (Ξ = ∅): τ = Kp (q*(t) - q) + Kd (q̇*(t) - q̇), clipped.
+
+    q*(t) runs three segments from the start's joints (the profile starts at rest, so a
+    robot still tumbling does not fling its legs):
+
+    1. a cubic to the roll pose (:meth:`control.model.Robot.roll_joints`, side chosen
+       at reset by :func:`rolls_over_left`) in ``push_s``: the pushing legs press on the
+       ground beside the raised side and turn the trunk over the lower one;
+    2. a hold of :data:`ROLL_HOLD_S`;
+    3. a cubic to Lie's folded pose (``robot.lie_joints()``) in ``fold_s``; held after.
+
+    No gravity feed-forward: upside down the legs carry no body weight, and the PD's
+    stiffness is what pushes. Not a primitive of the graph (no S is identified for it):
+    the executive and the state machine run it as a fallback for a robot past 90° of
+    tilt, where no primitive's S reaches, and plan again once it lies on its belly.
+
+    Args:
+        kp_nm_per_rad: joint stiffness (N·m/rad).
+        kd_nms_per_rad: joint damping (N·m·s/rad).
+        robot, fallback_damping_nms: see :class:`Controller`.
+
+    Attributes (after reset):
+        over_left: the side it rolls over.
+        push_s, fold_s: segment durations (s); ``done_s``: when the fold ends (sim time, s).
+    """
+
+    name = "roll"
+
+    def __init__(
+        self,
+        kp_nm_per_rad: float = 80.0,
+        kd_nms_per_rad: float = 3.0,
+        robot: Robot | None = None,
+        fallback_damping_nms: float = 2.0,
+    ) -> None:
+        super().__init__(robot, fallback_damping_nms)
+        self.kp = float(kp_nm_per_rad)
+        self.kd = float(kd_nms_per_rad)
+        self.q_fold = self.robot.lie_joints()
+        self.over_left = True
+        self._q0 = np.zeros(12)
+        self._q_roll = np.zeros(12)
+        self._d1 = np.zeros(12)  # push segment: q_roll - q0
+        self._d2 = np.zeros(12)  # fold segment: q_fold - q_roll
+        self._ref = np.zeros(12)
+        self._dref = np.zeros(12)
+        self._tmp = np.zeros(12)
+        self.push_s = ROLL_PUSH_MIN_S
+        self.fold_s = ROLL_FOLD_MIN_S
+        self.done_s = 0.0
+
+    def _reset(self, q0, v0, xi, t0_s) -> None:
+        self.over_left = rolls_over_left(q0)
+        self._q0[:] = q0[7:]
+        self._q_roll[:] = self.robot.roll_joints(self.over_left)
+        np.subtract(self._q_roll, self._q0, out=self._d1)
+        np.subtract(self.q_fold, self._q_roll, out=self._d2)
+        self.push_s = max(ROLL_PUSH_MIN_S, float(np.abs(self._d1).max()) / ROLL_PUSH_SPEED_RADPS)
+        self.fold_s = max(ROLL_FOLD_MIN_S, float(np.abs(self._d2).max()) / ROLL_FOLD_SPEED_RADPS)
+        self.done_s = t0_s + self.push_s + ROLL_HOLD_S + self.fold_s
+
+    def reference(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(q*, q̇*) (12,), (12,) at time t_s (s)."""
+        self._fill_reference(t_s)
+        return self._ref.copy(), self._dref.copy()
+
+    def _fill_reference(self, t_s: float) -> None:
+        tau = t_s - self.t0_s
+        fold_start = self.push_s + ROLL_HOLD_S
+        if tau < fold_start:
+            s, ds, _ = cubic_basis(self.push_s, tau)
+            base, delta = self._q0, self._d1
+        else:
+            s, ds, _ = cubic_basis(self.fold_s, tau - fold_start)
+            base, delta = self._q_roll, self._d2
+        np.multiply(delta, s, out=self._ref)
+        self._ref += base
+        np.multiply(delta, ds, out=self._dref)
+
+    def _compute(self, q, v, contacts, t_s, out) -> bool:
+        self._fill_reference(t_s)
+        np.subtract(self._ref, q[7:], out=out)
+        out *= self.kp
+        np.subtract(self._dref, v[6:], out=self._tmp)
+        self._tmp *= self.kd
+        out += self._tmp
+        return True
