@@ -10,6 +10,7 @@ import pytest
 from control.controllers.base import Controller
 from control.controllers.land import LandController
 from control.controllers.lie import LieController
+from control.controllers.roll import ROLL_HOLD_S, RollController, rolls_over_left
 from control.controllers.stand import StandController
 from control.controllers.walk import WalkController
 from control.model import Robot, default_robot
@@ -21,6 +22,7 @@ CONTROLLERS = {
     "stand": (StandController, (0.25, 0.0, 0.0, 0.0)),
     "walk": (WalkController, (0.25, 0.2, 0.0, 0.0)),
     "land": (LandController, ()),
+    "roll": (RollController, ()),
 }
 
 
@@ -148,3 +150,30 @@ def test_standing_still_the_torques_carry_the_robots_weight(name):
         assert (f[:, 2] > 0.1 * weight_n / 4).all()  # every foot pushes (none pulls)
     zero = _support_forces_n(robot, x0[:19], np.zeros(12))
     assert zero[:, 2].sum() < 0.5 * weight_n  # the check can tell a limp robot
+
+
+def _rolled_x(roll_rad: float) -> np.ndarray:
+    x = _standing_x()
+    x[3:7] = (np.sin(roll_rad / 2), 0.0, 0.0, np.cos(roll_rad / 2))  # about the trunk's x
+    return x
+
+
+def test_roll_goes_over_the_lower_side_with_mirrored_poses():
+    robot = default_robot()
+    assert rolls_over_left(_rolled_x(-2.0)[:19])  # left side down (its y axis points down)
+    assert not rolls_over_left(_rolled_x(2.0)[:19])
+    left, right = robot.roll_joints(True), robot.roll_joints(False)
+    # over the right side: the left legs take the right legs' roles, hips mirrored
+    for a, b in ((0, 1), (2, 3)):  # FL-FR, RL-RR in pinocchio's leg order
+        np.testing.assert_array_equal(
+            right[3 * a : 3 * a + 3], left[3 * b : 3 * b + 3] * (-1, 1, 1)
+        )
+    ctrl = RollController()
+    ctrl.reset(_rolled_x(-2.0), (), 1.0)
+    assert ctrl.over_left
+    q_ref, dq_ref = ctrl.reference(1.0 + ctrl.push_s + 0.1)  # holding the roll pose
+    np.testing.assert_allclose(q_ref, left)
+    np.testing.assert_allclose(dq_ref, 0.0)
+    q_ref, _ = ctrl.reference(ctrl.done_s + 1.0)  # folded, then held
+    np.testing.assert_allclose(q_ref, robot.lie_joints())
+    assert ctrl.done_s == pytest.approx(1.0 + ctrl.push_s + ROLL_HOLD_S + ctrl.fold_s)
