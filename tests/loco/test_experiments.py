@@ -66,17 +66,27 @@ def test_kick_stand_three_kinds_of_response():
     assert reflex and all(e["margin_m"] < -0.03 for e in reflex)
 
 
-def test_kick_stand_without_the_reflex_rolls_over_after_a_sideways_kick():
+def test_kick_stand_without_the_reflex_goes_over_and_only_roll_gets_it_back():
     """Seed 2's third kick is sideways: with the reflex off Stand slides to a joint stop,
-    the fallback damps it onto its side and it ends upside down, as before the reflex."""
+    the fallback damps it onto its side and it goes over onto its back (measured: tilt
+    3.12 rad). Roll rights it and plans stand it up (Stand from 13.6 s of 15); with Roll
+    off as well it ends upside down, as before either existed."""
     from loco.executive import ExecutiveConfig
+    from loco.step_reflex import tilt_rad
 
     r = run_experiment(
         "kick-stand", 2, None, "lockstep", progress=False,
         config=ExecutiveConfig(step_reflex_m=None),
     )  # fmt: skip
-    assert not r.success
     assert not any(e["type"] == "step_reflex" for e in r.events)
+    assert max(tilt_rad(q) for q in r.log.q[::50]) > 0.9 * math.pi  # it went over
+    assert [e["primitive"] for e in r.timeline][-3:] == ["roll", "land", "stand"]
+    assert r.success and tilt_rad(r.log.q[-1]) < 0.1
+    stuck = run_experiment(
+        "kick-stand", 2, None, "lockstep", progress=False,
+        config=ExecutiveConfig(step_reflex_m=None, fallback_roll_tilt_rad=None),
+    )  # fmt: skip
+    assert not stuck.success and tilt_rad(stuck.log.q[-1]) > 0.9 * math.pi
 
 
 def test_leg_pull_recovers_through_another_primitive():
@@ -118,11 +128,14 @@ def test_a_short_pull_is_caught_by_land_instead_of_dropped_by_damping():
     seeds = [trial_seed(0, i) % 2**31 for i in (40, 41, 42)]
     land = [run_experiment(exp, s, mode="lockstep", progress=False) for s in seeds]
     assert sum(r.success for r in land) >= 2, [r.timeline for r in land]
-    damping = ExecutiveConfig(fallback_land_tilt_rad=None)
+    # Roll off too: a robot dropped onto its side by damping is otherwise rolled back
+    # over and stood up late (2 of 3 within the 8 s), which is not what is compared here.
+    damping = ExecutiveConfig(fallback_land_tilt_rad=None, fallback_roll_tilt_rad=None)
     dropped = [
         run_experiment(exp, s, mode="lockstep", config=damping, progress=False) for s in seeds
     ]
     assert sum(r.success for r in dropped) <= 1, [r.timeline for r in dropped]
+    assert all(r.fell for r in dropped)
 
 
 def test_a_long_drag_is_ended_by_lying_down_instead_of_held_upright_by_land():
