@@ -40,8 +40,9 @@ class ControlParams:
             ``push`` (thighs past the back, calves straight: the feet press on the ground
             beside the raised right side), the left legs ``tuck``; every hip at -0.8 rad
             leans the legs towards the right. Rolling over the right side mirrors it.
-            Found by a grid over both sides' poses from a supine start and kept for
-            rolling 15 of 15 supine and 15 of 15 side-lying starts (see
+            Found by a grid over both sides' poses (hip, thigh, calf per side) from a
+            supine start; measured with Roll's timing in tests/loco/test_roll.py: 7 of 8
+            starts on the back and 8 of 8 on the side end on the belly (see
             :class:`control.controllers.roll.RollController`).
     """
 

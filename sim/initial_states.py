@@ -1,7 +1,7 @@
 """Initial states of the A1 in pinocchio's convention (see :mod:`sim.state`).
 
-Four named starts, looked up with :func:`initial_state` (the control CLI's
-``--start lying|supine|standing|airborne``):
+Four named starts, looked up with :func:`initial_state` (the control CLI's ``--start``
+takes ``lying``, ``standing`` and ``airborne``):
 
 - ``standing``: nominal stance, all four feet touching flat ground, zero velocity;
 - ``lying``: unactuated on the ground — trunk box resting on the ground, legs folded and

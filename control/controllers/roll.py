@@ -23,8 +23,8 @@ def rolls_over_left(q: np.ndarray) -> bool:
     """Whether a robot at configuration q (19,) rolls over its trunk's left side: true when
     the left side is the lower one (the world z of the trunk's y axis is negative, from
     q's quaternion (x, y, z, w)), so the legs push the raised right side up and over.
-    Pushing on the lower side instead turns a side-lying robot back onto its back (6 of
-    15 side-lying starts, against 0 of 15 this way)."""
+    Pushing on the lower side instead turns a side-lying robot back onto its back (3 of 8
+    side-lying starts, against 0 of 8 this way: tests/loco/test_roll.py)."""
     x, y, z, w = (float(c) for c in q[3:7])
     return 2.0 * (y * z + w * x) < 0.0
 
@@ -43,8 +43,9 @@ class RollController(Controller):
 
     No gravity feed-forward: upside down the legs carry no body weight, and the PD's
     stiffness is what pushes. Not a primitive of the graph (no S is identified for it):
-    the executive and the state machine run it as a fallback for a robot past 90° of
-    tilt, where no primitive's S reaches, and plan again once it lies on its belly.
+    the executive runs it as a fallback for a robot at rest past 60° of tilt, where no
+    primitive's S reaches, and plans again once it lies on its belly; the state machine
+    runs it past 90°, as Cheetah-Software's RecoveryStand does.
 
     Args:
         kp_nm_per_rad: joint stiffness (N·m/rad).
