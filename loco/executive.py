@@ -400,7 +400,7 @@ class Executive:
             else:
                 self._request_new_plan(t, "no_path" if self._path is None else "periodic")
 
-        if self._path is not None and self.active != ROLL and self._tipped_at_rest(x):
+        if self._path is not None and self._tipped_at_rest(x):
             # No S holds a robot on its back; a path kept waiting for its next step's S
             # (Land ran while the robot went over) would hold it there to the end.
             self._path = None

@@ -22,7 +22,7 @@ from loco.experiments.base import Experiment, no_disturbances
 from loco.run import run_experiment
 from loco.step_reflex import tilt_rad
 from sim import A1Sim
-from sim.initial_states import LYING_RAD
+from sim.initial_states import LYING_RAD, supine_state
 
 #: A robot counts as righted when its tilt is below this at the end (rad).
 RIGHTED_TILT_RAD = 0.2
@@ -53,9 +53,7 @@ def _roll_from(kind: str, n: int) -> list[tuple[float, int]]:
     controller = RollController()
     out = []
     for k in range(n):
-        sim = A1Sim(
-            "flat", k, initial_state=A1Sim("flat", k).named_state("supine", **_start(kind, rng))
-        )
+        sim = A1Sim("flat", k, initial_state=supine_state(**_start(kind, rng)))
         for _ in range(400):
             sim.step_passive()
         controller.reset(np.concatenate([sim.q, sim.v]), (), sim.time_s)
@@ -73,15 +71,11 @@ def test_roll_turns_the_robot_onto_its_belly(kind):
 
 
 def test_pushing_on_the_lower_side_leaves_a_side_lying_robot_on_its_back(monkeypatch):
-    monkeypatch.setattr(roll_module, "rolls_over_left", lambda q: not _left_lower(q))
+    shipped_choice = roll_module.rolls_over_left
+    monkeypatch.setattr(roll_module, "rolls_over_left", lambda q: not shipped_choice(q))
     results = _roll_from("side", 8)
     on_back = [t > math.pi / 2 for t, _ in results]
     assert sum(on_back) >= 2, results  # the side choice is physics, not a coin toss
-
-
-def _left_lower(q: np.ndarray) -> bool:
-    x, y, z, w = q[3:7]
-    return 2.0 * (y * z + w * x) < 0.0
 
 
 def _supine_experiment() -> Experiment:
