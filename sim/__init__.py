@@ -90,6 +90,7 @@ _LAZY: dict[str, str] = {
     "standing_state": "sim.initial_states",
     "lying_state": "sim.initial_states",
     "supine_state": "sim.initial_states",
+    "airborne_min_height_m": "sim.initial_states",
     "airborne_state": "sim.initial_states",
     "NOMINAL_STANCE_RAD": "sim.initial_states",
     "LYING_RAD": "sim.initial_states",

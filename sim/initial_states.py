@@ -163,6 +163,22 @@ def supine_state(
     return InitialState(*validate_state(q, np.zeros(18)))
 
 
+def airborne_min_height_m(
+    *,
+    rpy_rad: Sequence[float] = (0.0, 0.0, 0.0),
+    stance_rad: Sequence[float] = NOMINAL_STANCE_RAD,
+) -> float:
+    """The lowest base height above the ground (m) at which the pose's feet clear it.
+
+    The feet of a tilted stance hang lower, so a toss sampler lifts its draw to this.
+    """
+    q = _pose((0.0, 0.0, 0.0), rpy_rad, leg_joints(stance_rad))
+    model, data, sites = _kinematics()
+    q_to_qpos(q, out=data.qpos)
+    mujoco.mj_kinematics(model, data)
+    return A1.foot_radius_m() - float(data.site_xpos[sites, 2].min())
+
+
 def airborne_state(
     *,
     height_m: float = 0.5,
@@ -184,15 +200,14 @@ def airborne_state(
     """
     joints = leg_joints(stance_rad)
     q = _pose((base_xy_m[0], base_xy_m[1], ground_z_m + height_m), rpy_rad, joints)
-    model, data, sites = _kinematics()
-    q_to_qpos(q, out=data.qpos)
-    mujoco.mj_kinematics(model, data)
-    lowest_foot = float(data.site_xpos[sites, 2].min()) - A1.foot_radius_m()
-    if lowest_foot < ground_z_m:
-        min_height = height_m + ground_z_m - lowest_foot
+    model, data, _ = _kinematics()
+    min_height = airborne_min_height_m(rpy_rad=rpy_rad, stance_rad=stance_rad)
+    if height_m < min_height:
         raise OutOfRangeError(
             "height_m", height_m, f"[{min_height:.4f}, inf) m for this pose (feet below ground)"
         )
+    q_to_qpos(q, out=data.qpos)
+    mujoco.mj_kinematics(model, data)
     rot = data.xmat[model.body("trunk").id].reshape(3, 3)
     v = np.zeros(18)
     v[0:3] = rot.T @ np.asarray(velocity_world_mps, dtype=np.float64)

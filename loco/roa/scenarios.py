@@ -201,23 +201,34 @@ def collapsed(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
     )
 
 
+#: A tilted toss whose drawn height would put a foot below the ground starts this far
+#: clear of it instead (m).
+TOSS_MIN_CLEARANCE_M = 0.01
+
+
 def airborne(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
-    """Tossed: 0.3–0.6 m above the ground, horizontal speed ≤ 2 m/s in any direction,
-    vertical −0.5–1 m/s, tilted ≤ 0.3 rad, spinning ≤ 1 rad/s; Land takes over at once."""
+    """Tossed: 0.3–0.6 m above the ground (a tilted pose whose feet would start below it
+    is lifted to 1 cm clear), horizontal speed ≤ 2 m/s in any direction, vertical
+    −0.5–1 m/s, tilted ≤ 0.3 rad, spinning ≤ 1 rad/s; Land takes over at once."""
+    from sim import airborne_min_height_m
+
     speed = rng.uniform(0.0, 2.0) * _unit_horizontal(rng)
     speed[2] = rng.uniform(-0.5, 1.0)
     w = rng.normal(size=3)
+    height_m = float(rng.uniform(0.3, 0.6))
+    omega = rng.uniform(0.0, 1.0) * w / np.linalg.norm(w)
+    rpy_rad = (*(float(c) for c in rng.uniform(-0.3, 0.3, size=2)), 0.0)
+    # Lifting (rather than redrawing) keeps every other draw of the seed as it was.
+    height_m = max(height_m, airborne_min_height_m(rpy_rad=rpy_rad) + TOSS_MIN_CLEARANCE_M)
     return Situation(
         "airborne",
         "flat",
         "airborne",
         initial_kw={
-            "height_m": float(rng.uniform(0.3, 0.6)),
+            "height_m": height_m,
             "velocity_world_mps": tuple(float(c) for c in speed),
-            "angular_velocity_world_radps": tuple(
-                float(c) for c in rng.uniform(0.0, 1.0) * w / np.linalg.norm(w)
-            ),
-            "rpy_rad": (*(float(c) for c in rng.uniform(-0.3, 0.3, size=2)), 0.0),
+            "angular_velocity_world_radps": tuple(float(c) for c in omega),
+            "rpy_rad": rpy_rad,
         },
         xi=_uniform_in(low, high, rng),
     )

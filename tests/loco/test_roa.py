@@ -10,11 +10,13 @@ import numpy as np
 import pytest
 
 from control.primitives import PRIMITIVES
-from loco.roa.scenarios import SAMPLERS, draw_situation
+from loco.roa.scenarios import SAMPLERS, TOSS_MIN_CLEARANCE_M, draw_situation
 from loco.roa.system import a1_system
 from loco.roa.trial import run_trial
 from mp_ompl.errors import OutOfRangeError
 from mp_ompl.identify.system import identification_trial, tracking_errors
+from robots import A1
+from sim import A1Sim, airborne_min_height_m, airborne_state
 
 
 @pytest.mark.parametrize("name", list(SAMPLERS))
@@ -28,6 +30,25 @@ def test_situations_are_seeded_and_cover_every_sampler(name):
     for seed in range(20):  # ξ is drawn inside Ξ
         xi = np.array(draw_situation(name, seed, box.low, box.high).xi)
         assert ((xi >= np.array(box.low)) & (xi <= np.array(box.high))).all()
+
+
+def test_every_toss_starts_with_its_feet_clear_of_the_ground():
+    # A tilted pose hangs a foot lower: 32 of the first 573 tosses drew a height below
+    # their pose's minimum, and building the simulator raised for them.
+    lifted = 0
+    for seed in range(400):  # 84 tosses, 4 of them lifted
+        s = draw_situation("land", seed, (), ())
+        if s.kind != "airborne":
+            continue
+        kw = s.initial_kw
+        clear_m = kw["height_m"] - airborne_min_height_m(rpy_rad=kw["rpy_rad"])
+        assert clear_m >= TOSS_MIN_CLEARANCE_M - 1e-12
+        lifted += abs(clear_m - TOSS_MIN_CLEARANCE_M) < 1e-12
+        if clear_m < 0.02:  # the lowest foot really starts off the ground
+            sim = A1Sim("flat", seed, initial_state=airborne_state(**kw))
+            assert sim.foot_contacts.tolist() == [False] * 4
+            assert float(sim.foot_pos_world[:, 2].min()) > A1.foot_radius_m()
+    assert lifted >= 3
 
 
 def test_the_rollout_continues_the_sampled_simulation():
