@@ -70,7 +70,7 @@ def _exact_coverage(method: str, n: int, p: float) -> float:
     return float(pmf[covered].sum())
 
 
-@pytest.mark.parametrize("p", [0.99, 0.995, 0.9])
+@pytest.mark.parametrize("p", [pytest.param(0.99, marks=pytest.mark.slow), 0.995, 0.9])
 def test_one_sided_lower_bound_coverage(p):
     n = 300
     assert _exact_coverage("cp", n, p) >= 0.95  # exact: never below the nominal level

@@ -42,6 +42,7 @@ def _fit(table: pd.DataFrame, config: FitConfig) -> IdentifiedRoa:
     )  # fmt: skip
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("search", ["grow", "peel"])
 def test_a_resting_mode_enters_s_only_with_its_own_centre(search):
     table = _table()
@@ -60,6 +61,7 @@ def test_a_resting_mode_enters_s_only_with_its_own_centre(search):
     assert IdentifiedRoa.from_dict(two.to_dict()) == two
 
 
+@pytest.mark.slow
 def test_a_mode_without_data_is_dropped_and_bad_centres_are_rejected():
     table = _table()
     lonely = _fit(table, FitConfig(extra_centers=((-20.0, 40.0),)))
@@ -70,6 +72,7 @@ def test_a_mode_without_data_is_dropped_and_bad_centres_are_rejected():
         _fit(table, FitConfig(extra_centers=((1.0, 2.0, 3.0),)))
 
 
+@pytest.mark.slow
 def test_validation_counts_a_start_outside_c_as_outside_s():
     """S = C ∩ region in the fit and in validation alike: a start outside C fails (its
     first sample leaves C) whatever its features, and must not count against S. (The

@@ -110,6 +110,7 @@ def test_envelope_bounds_the_analytic_flow_and_its_rate(cubic):
         assert np.all(e[above] <= bound[above] * (1 + 1e-9)), x0
 
 
+@pytest.mark.slow
 def test_linear_toy_gives_back_m_and_alpha():
     result, _ = estimate_roa(
         FACTORY, {"cubic": False, "rate_per_s": 2.0}, n_samples=N, seed=SEED, progress=False
@@ -195,6 +196,7 @@ def test_peeling_recovers_the_basin_too(cubic):
     assert peeled.coverage.rate >= result.coverage.rate - 0.05
 
 
+@pytest.mark.slow
 def test_a_floor_the_basin_does_not_have_is_caught_by_the_certificate(cubic):
     """Flooring x1's lower face puts it at the lowest start (-1.3), beyond the basin's
     face at -1: the certificate is measured on the floored S, so it fails, whatever the
@@ -217,6 +219,7 @@ def test_a_floor_the_basin_does_not_have_is_caught_by_the_certificate(cubic):
         )  # fmt: skip
 
 
+@pytest.mark.slow
 def test_refitting_the_envelope_in_s_shrinks_m_and_keeps_the_target(cubic):
     result, table, _ = cubic
     from mp_ompl.identify import fit_roa

@@ -85,6 +85,7 @@ def test_executive_settings_are_checked_where_they_enter():
     assert ExecutiveConfig(fallback_roll_tilt_rad=None).fallback_roll_tilt_rad is None
 
 
+@pytest.mark.slow
 def test_lockstep_same_seed_gives_a_bit_identical_run():
     # the ledge toss: Land catches it, then plans take it to Walk within 2.5 s
     a = run_experiment("ledge", 3, 2.5, "lockstep", progress=False)

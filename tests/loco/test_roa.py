@@ -51,6 +51,7 @@ def test_every_toss_starts_with_its_feet_clear_of_the_ground():
     assert lifted >= 3
 
 
+@pytest.mark.slow
 def test_the_rollout_continues_the_sampled_simulation():
     system = a1_system("stand")
     rng = np.random.default_rng(3)

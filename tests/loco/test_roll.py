@@ -63,6 +63,7 @@ def _roll_from(kind: str, n: int) -> list[tuple[float, int]]:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["back", "side"])
 def test_roll_turns_the_robot_onto_its_belly(kind):
     results = _roll_from(kind, 8)
@@ -70,6 +71,7 @@ def test_roll_turns_the_robot_onto_its_belly(kind):
     assert sum(righted) >= 7, results
 
 
+@pytest.mark.slow
 def test_pushing_on_the_lower_side_leaves_a_side_lying_robot_on_its_back(monkeypatch):
     shipped_choice = roll_module.rolls_over_left
     monkeypatch.setattr(roll_module, "rolls_over_left", lambda q: not shipped_choice(q))

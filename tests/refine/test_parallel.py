@@ -34,6 +34,7 @@ def test_same_seeds_same_result():
     assert a.best.steps == b.best.steps and a.best.cost_after == b.best.cost_after
 
 
+@pytest.mark.slow
 def test_a_crashed_or_hung_worker_loses_nobody_elses_result():
     tasks = [
         Task("chain", 0, time_limit_s=2.0),

@@ -35,7 +35,7 @@ def _check(chain, steps, out):
     assert out.verified
 
 
-@pytest.mark.parametrize("refine", ["nlp", "gradient"])
+@pytest.mark.parametrize("refine", ["nlp", pytest.param("gradient", marks=pytest.mark.slow)])
 def test_100_planner_paths_refine_to_feasible_paths_never_costlier(chain, planned, refine):
     costs = []
     for steps in planned:
