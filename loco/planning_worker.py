@@ -37,8 +37,16 @@ import numpy as np
 from mp_ompl.errors import OutOfRangeError
 from mp_ompl.path import Step
 
-#: Iteration budget of a lockstep search (about 0.2 s of our planner on this machine).
+#: Iteration budget of a lockstep search (about 0.35 s of our planner on this machine).
 LOCKSTEP_MAX_ITERATIONS = 50_000
+#: How many of our planner's polls of the termination condition take as long as one of
+#: each planner's, on the ledge's exhausted searches on this machine
+#: (``benchmarks/bench_lockstep_budget.py``). Ours polls every 8 iterations (56 µs),
+#: OMPL's planners once per iteration (EST 0.21 ms, KPIECE1 0.12 ms; RRT's grows with its
+#: tree, 0.26-0.74 ms). A lockstep search of any planner then gets about our budget's
+#: wall time (0.35 s). With our poll count for all, RRT searched for 4.6 s and, under
+#: load, ran into the wall cap, so its runs depended on the machine's load.
+POLL_COST_RELATIVE: dict[str, float] = {"mpg": 1.0, "rrt": 5.5, "est": 3.8, "kpiece": 2.2}
 #: Replies of one request, in the order a worker sends them.
 STAGES: tuple[str, ...] = ("feasible", "refined", "error")
 
@@ -150,8 +158,9 @@ def _step_costs(graph, states: np.ndarray) -> tuple[float, ...]:
 
 
 def _plan_with_stop(graph, x: np.ndarray, request: PlanRequest, preempt=None):
-    """Our planner (mpg) on ``graph`` from x, stopped by the request's iteration budget
-    (if any), its time limit (or the wall cap of a budgeted search) or ``preempt()``."""
+    """The request's planner on ``graph`` from x, stopped by its iteration budget (if any,
+    scaled by :data:`POLL_COST_RELATIVE`), its time limit (or the wall cap of a budgeted
+    search) or ``preempt()``."""
     from ompl import base as ob
 
     from mp_ompl.ompl import PlanningSetup
@@ -162,7 +171,8 @@ def _plan_with_stop(graph, x: np.ndarray, request: PlanRequest, preempt=None):
     setup.simple_setup.setPlanner(planner)
     polls = [0]
     if request.max_iterations > 0:
-        budget = request.max_iterations / _PTC_PERIOD_ITERATIONS
+        ours = request.max_iterations / _PTC_PERIOD_ITERATIONS  # our planner's polls
+        budget = ours / POLL_COST_RELATIVE[request.planner]
         deadline = time.perf_counter() + _ITERATION_WALL_CAP * request.time_limit_s
     else:
         budget = math.inf

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from loco.planning_worker import (
+    POLL_COST_RELATIVE,
     LockstepPlanner,
     PlannerFaults,
     PlanReply,
@@ -13,6 +14,7 @@ from loco.planning_worker import (
 )
 from loco.run import FaultInjection, run_experiment
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
+from mp_ompl.ompl import PLANNERS
 
 STAND = "kick-stand"  # Stand(h = 0.25) from standing; its first kick is at t = 2 s
 
@@ -25,6 +27,14 @@ def _finite_controlled(result, n_ticks):
     assert result.log.t_s.size == n_ticks  # the loop ran every tick
     assert np.all(np.isfinite(result.log.tau_nm))
     assert np.all(np.abs(result.log.tau_nm) <= 33.5 + 1e-9)
+
+
+def test_every_planner_has_a_lockstep_budget():
+    # A planner without its ratio would raise KeyError inside every lockstep search; ours
+    # is the unit, and OMPL's planners (one poll per iteration) get fewer polls.
+    assert set(POLL_COST_RELATIVE) == set(PLANNERS)
+    assert POLL_COST_RELATIVE["mpg"] == 1.0
+    assert all(r > 1.0 for name, r in POLL_COST_RELATIVE.items() if name != "mpg")
 
 
 def test_policy_buffer_hands_each_reply_over_once():
