@@ -37,7 +37,8 @@ passive_damping_nms_per_rad=0.0)``
 Initial states (pinocchio convention, ``InitialState(q, v)``): ``standing_state()``,
 ``lying_state()``, ``supine_state()``, ``airborne_state(height_m=0.5,
 velocity_world_mps=...)``; by name with ``initial_state("lying" | "supine" | "standing" |
-"airborne", **kw)`` (``INITIAL_STATES``).
+"airborne", **kw)`` (``INITIAL_STATES``); ``airborne_min_height_m(rpy_rad=...)`` is the
+lowest base height at which a tilted stance's feet clear the ground.
 
 Disturbances, scheduled in sim time after reset: ``TrunkKick(impulse_ns, start_s,
 duration_s=0.01)`` and ``LegPull(leg, segment="foot" | "calf", force_n, start_s,

@@ -85,9 +85,9 @@ def _ledge_cells() -> list[dict[str, float | str]]:
 CAMPAIGNS: dict[str, Campaign] = {
     c.name: c
     for c in (
-        # 8 s like the others: a robot kicked over (kick at 1-2 s) rolls back onto its belly
-        # and has Stand running 4-4.5 s after the kick, so 6 s cut short the recoveries of
-        # both methods (MIT's RecoveryStand alone takes 3.2-3.8 s).
+        # 8 s, like kick-walk, leg-pull and ledge: a robot kicked over (kick at 1-2 s) rolls
+        # back onto its belly and has Stand running 3.5-4.5 s after the kick, so 6 s cut
+        # short the recoveries of both methods (MIT's RecoveryStand alone takes 3.2-3.8 s).
         Campaign("kick-stand", "stand", STAND_XI, "flat", "impulse_ns", "N·s", 8.0, _kick_cells),
         Campaign("kick-walk", "walk", WALK_XI, "flat", "impulse_ns", "N·s", 8.0, _kick_cells),
         Campaign("leg-pull", "walk", WALK_XI, "flat", "force_n", "N", 8.0, _pull_cells),
