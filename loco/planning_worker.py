@@ -144,10 +144,6 @@ class _GraphCache:
         return graph
 
 
-#: The planner polls its termination condition every this many iterations
-#: (mp_ompl.ompl.planner's period; a larger true period only makes the budget larger,
-#: never non-deterministic).
-_PTC_PERIOD_ITERATIONS = 8
 #: Wall-time cap of an iteration-budgeted search, in multiples of its time limit.
 _ITERATION_WALL_CAP = 25.0
 
@@ -164,6 +160,7 @@ def _plan_with_stop(graph, x: np.ndarray, request: PlanRequest, preempt=None):
     from ompl import base as ob
 
     from mp_ompl.ompl import PlanningSetup
+    from mp_ompl.ompl.planner import PTC_PERIOD
 
     setup = PlanningSetup(graph)
     x0 = setup.set_start(x)
@@ -171,7 +168,7 @@ def _plan_with_stop(graph, x: np.ndarray, request: PlanRequest, preempt=None):
     setup.simple_setup.setPlanner(planner)
     polls = [0]
     if request.max_iterations > 0:
-        ours = request.max_iterations / _PTC_PERIOD_ITERATIONS  # our planner's polls
+        ours = request.max_iterations / PTC_PERIOD  # our planner's polls
         budget = ours / POLL_COST_RELATIVE[request.planner]
         deadline = time.perf_counter() + _ITERATION_WALL_CAP * request.time_limit_s
     else:

@@ -13,8 +13,9 @@ from mp_ompl.sets.base import StateSet
 
 #: Random numbers are drawn from the generator in blocks of this size (fewer NumPy calls).
 _RANDOM_BLOCK = 4096
-#: The termination condition is polled every this many iterations.
-_PTC_PERIOD = 8
+#: The termination condition is polled every this many iterations (public: iteration
+#: budgets of callers are counted in polls).
+PTC_PERIOD = 8
 #: Batch expansion starts once the tree has this many nodes (smaller trees change too fast
 #: for a batch drawn against them), with batches sized so that they add, at the rate of
 #: nodes per draw so far, at most 1/16 of the tree, within [_BATCH_MIN, _BATCH_MAX] draws
@@ -338,7 +339,7 @@ class FeasiblePathSearch(ob.Planner):
                     size, tree, cheapest, p_cheap, add, prims, bounds_lo_hi, live
                 )
                 continue
-            if it % _PTC_PERIOD == 0 and ptc():
+            if it % PTC_PERIOD == 0 and ptc():
                 break
             it += 1
             if pos + 5 + max_args > len(rnd):

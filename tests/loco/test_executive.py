@@ -10,11 +10,15 @@ from loco.planning_worker import (
     LockstepPlanner,
     PlannerFaults,
     PlanReply,
+    PlanRequest,
     PolicyBuffer,
+    _plan_with_stop,
 )
 from loco.run import FaultInjection, run_experiment
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.ompl import PLANNERS
+from mp_ompl.ompl.planner import PTC_PERIOD
+from mp_ompl.problems import load_problem
 
 STAND = "kick-stand"  # Stand(h = 0.25) from standing; its first kick is at t = 2 s
 
@@ -29,12 +33,26 @@ def _finite_controlled(result, n_ticks):
     assert np.all(np.abs(result.log.tau_nm) <= 33.5 + 1e-9)
 
 
-def test_every_planner_has_a_lockstep_budget():
-    # A planner without its ratio would raise KeyError inside every lockstep search; ours
-    # is the unit, and OMPL's planners (one poll per iteration) get fewer polls.
-    assert set(POLL_COST_RELATIVE) == set(PLANNERS)
-    assert POLL_COST_RELATIVE["mpg"] == 1.0
-    assert all(r > 1.0 for name, r in POLL_COST_RELATIVE.items() if name != "mpg")
+def test_a_lockstep_search_stops_after_its_planners_share_of_the_budget():
+    # On a goal no planner reaches every search runs to its budget: our planner's polls
+    # (one per 8 iterations) divided by the planner's poll cost. Unscaled, RRT would
+    # search 5.5 times as long as ours (and, under load, into the wall cap).
+    assert set(POLL_COST_RELATIVE) == set(PLANNERS) and POLL_COST_RELATIVE["mpg"] == 1.0
+    problem = load_problem("unreachable")
+    for name, cost in POLL_COST_RELATIVE.items():
+        polls = [0]
+
+        def under_budget(polls: list[int] = polls) -> bool:  # polled while the budget lasts
+            polls[0] += 1
+            return False
+
+        request = PlanRequest(
+            1, problem.start, 0.0, ("unreachable", ()), 0.0, 3, 10.0, "none",
+            max_iterations=PTC_PERIOD * 440, planner=name,
+        )  # fmt: skip
+        result = _plan_with_stop(problem.graph, problem.start, request, under_budget)
+        assert result.status != "exact", name
+        assert polls[0] == math.floor(440 / cost), name
 
 
 def test_policy_buffer_hands_each_reply_over_once():
