@@ -7,6 +7,7 @@ tested primitive's run. The robot-agnostic statistics live in :mod:`mp_ompl.iden
 
 from dataclasses import replace
 
+from control.roa_features import REST_FLOOR_FEATURES
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify.estimate import FitConfig
 from robots import QuadrupedDescription
@@ -37,6 +38,11 @@ from robots import QuadrupedDescription
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
 
+#: Stand's S: peeled with the rest floor (see :data:`A1_FIT`), over a sampler that now
+#: includes the executive's Stand → Land → Stand recovery (``kick-stand-land``), whose
+#: starts Land settled at up to about 2° of tilt.
+STAND_FIT = replace(A1_FIT, search="peel", floor_features=REST_FLOOR_FEATURES)
+
 
 def a1_fit(primitive: str, description: QuadrupedDescription | None = None) -> FitConfig:
     """How ``primitive``'s S is fitted: :data:`A1_FIT`, plus, for the primitives whose
@@ -57,6 +63,8 @@ def a1_fit(primitive: str, description: QuadrupedDescription | None = None) -> F
 
     if primitive not in SAMPLERS:
         raise UnknownNameError("primitive", primitive, SAMPLERS)
+    if primitive == "stand":
+        return STAND_FIT
     if "lying" not in SAMPLERS[primitive]:
         return A1_FIT
     if description is None:

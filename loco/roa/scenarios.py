@@ -14,7 +14,7 @@ order, so adding a sampler does not change the draws of another.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -34,6 +34,9 @@ class Situation:
         extra_v: added to the initial velocity v (18,) (base frame), or None.
         lead: the primitive that runs before the switch (None: unactuated) and its ξ.
         lead_xi: ξ of the lead primitive.
+        relay: primitives that take over from the lead before the switch, in order:
+            ``(name, ξ, start_s)`` with ``start_s`` in sim time (a planned chain such as
+            Stand kicked, then Land, then the tested primitive).
         switch_s: sim time of the switch to the tested primitive (s).
         disturbances: ``("kick", impulse_ns (3,), start_s)`` or ``("pull", leg, force_n
             (3,), start_s, duration_s)`` tuples, in sim time.
@@ -47,6 +50,7 @@ class Situation:
     extra_v: tuple[float, ...] | None = None
     lead: str | None = None
     lead_xi: tuple[float, ...] = ()
+    relay: tuple[tuple[str, tuple[float, ...], float], ...] = ()
     switch_s: float = 0.0
     disturbances: tuple[tuple, ...] = ()
     xi: tuple[float, ...] = ()
@@ -58,7 +62,7 @@ class Situation:
         return {
             "kind": self.kind,
             "arena": self.arena,
-            "lead": self.lead or "none",
+            "lead": ">".join([self.lead or "none", *(r[0] for r in self.relay)]),
             "switch_s": self.switch_s,
             "kick_ns": float(np.linalg.norm(kick[1])) if kick else 0.0,
             "pull_n": float(np.linalg.norm(pull[2])) if pull else 0.0,
@@ -125,6 +129,22 @@ def _kicked(
 kick_stand = _kicked("kick-stand", "stand", (0.25, 0.0, 0.0, 0.0), (0.5, 1.0))
 #: Walk(0.25, 0.2) kicked at a random gait phase (1–2 s in).
 kick_walk = _kicked("kick-walk", "walk", (0.25, 0.2, 0.0, 0.0), (1.0, 2.0))
+
+
+def kick_stand_land(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """Stand(h = 0.25) kicked as in :data:`kick_stand`, Land taking over 0.01–0.3 s after
+    the kick and holding 1–3 s, then the switch: the executive's Stand → Land → Stand
+    recovery. Land leaves the robot where its feet came down, settled at a tilt of up to
+    about 2°, which the other starts (a level stance, a toss caught in the air) rarely
+    reach."""
+    kicked = kick_stand(rng, low, high)
+    land_s = kicked.switch_s
+    return replace(
+        kicked,
+        kind="kick-stand-land",
+        relay=(("land", (), land_s),),
+        switch_s=land_s + float(rng.uniform(1.0, 3.0)),
+    )
 
 
 def walking(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
@@ -261,6 +281,7 @@ SAMPLERS: dict[str, dict[str, Sampler]] = {
         "walking": walking,
         "after-lie": after_primitive("lie", (), "standing", "after-lie", (1.0, 3.0)),
         "after-land": after_primitive("land", (), "airborne", "after-land", (1.0, 2.0)),
+        "kick-stand-land": kick_stand_land,
     },
     "walk": {
         "standing-perturbed": standing_perturbed,

@@ -122,15 +122,21 @@ def prepare_trial(primitive: A1Primitive, seed: int) -> Prepared:
         state = type(state)(state.q, state.v + np.asarray(situation.extra_v))
     sim.reset(initial_state=state, disturbances=_disturbances(situation))
     n_switch = round(situation.switch_s / sim.dt_s)
-    if situation.lead is not None:
-        lead = PRIMITIVES[situation.lead](robot=primitive.robot, identified=False)
-        ctrl = lead.make_controller()
-        ctrl.reset(np.concatenate([sim.q, sim.v]), situation.lead_xi, sim.time_s)
-        for _ in range(n_switch):
-            sim.step(ctrl.compute(sim.q, sim.v, sim.foot_contacts, sim.time_s))
-    else:
+    if situation.lead is None:
         for _ in range(n_switch):
             sim.step_passive()
+    else:
+        # The lead, then each relay primitive from its start step, up to the switch.
+        stages = [(situation.lead, situation.lead_xi, 0.0), *situation.relay]
+        ends = [round(s[2] / sim.dt_s) for s in stages[1:]] + [n_switch]
+        done = 0
+        for (name, stage_xi, _), end in zip(stages, ends, strict=True):
+            stage = PRIMITIVES[name](robot=primitive.robot, identified=False)
+            ctrl = stage.make_controller()
+            ctrl.reset(np.concatenate([sim.q, sim.v]), stage_xi, sim.time_s)
+            while done < end:
+                sim.step(ctrl.compute(sim.q, sim.v, sim.foot_contacts, sim.time_s))
+                done += 1
     x0 = np.concatenate([sim.q, sim.v])
     return Prepared(sim, situation, x0, np.asarray(situation.xi, float), float(sim.time_s))
 
