@@ -11,8 +11,8 @@ import pytest
 
 from control.primitives import PRIMITIVES
 from loco.roa.scenarios import SAMPLERS, TOSS_MIN_CLEARANCE_M, draw_situation
-from loco.roa.system import a1_system
-from loco.roa.trial import run_trial
+from loco.roa.system import a1_system, roa_features
+from loco.roa.trial import prepare_trial, run_trial
 from mp_ompl.errors import OutOfRangeError
 from mp_ompl.identify.system import identification_trial, tracking_errors
 from robots import A1
@@ -76,6 +76,31 @@ def test_a_kick_makes_a_start_far_from_rest():
     ]
     run = run_trial(stand, big[0], duration_s=0.5)
     assert np.linalg.norm(run.x0[19:21]) > 0.3  # m/s of base velocity right after the kick
+
+
+@pytest.mark.slow
+def test_stand_after_a_kick_and_land_starts_where_land_left_the_robot():
+    # Land holds joint targets and leaves the trunk as its feet came down; Stand levels it.
+    # Were the relay to Land skipped, Stand would run to the switch and every upright
+    # start would be within 0.5° of level (measured: 21 of 21).
+    stand = PRIMITIVES["stand"](identified=False)
+    box, features = stand.args, roa_features(stand)
+    seeds = [
+        s
+        for s in range(300)
+        if draw_situation("stand", s, box.low, box.high).kind == "kick-stand-land"
+    ][:16]
+    tilt_deg, speed_mps = [], []
+    for seed in seeds:
+        start = prepare_trial(stand, seed)
+        assert start.situation.describe()["lead"] == "stand>land"
+        f = features(start.x0, start.xi)
+        if f[1] > 0.2:  # upright (a big kick can turn the robot over before Land)
+            tilt_deg.append(np.degrees(np.arccos(1.0 - f[0])))
+            speed_mps.append(f[2])
+    assert len(tilt_deg) >= 12
+    assert max(speed_mps) < 0.02  # Land has settled it
+    assert sum(t > 1.0 for t in tilt_deg) >= 3, sorted(np.round(tilt_deg, 2))
 
 
 @pytest.mark.slow
