@@ -20,34 +20,34 @@ from robots import QuadrupedDescription
 #: ε or the envelope for every run; with the envelope over all runs, Walk's traces admit no
 #: decaying exponential at all.
 #:
-#: S is a box grown about the rest state (the default search). Peeling
-#: (``search="peel"``) with a rest floor (``floor_features=REST_FLOOR_FEATURES``) was
-#: measured on Stand's 3000 starts of seed 1 and is not used yet. On held-out trials it
-#: gave 689/690, coverage 0.843, against growth's 739/749, coverage 0.905, but only after
-#: two changes made while looking at those trials (the floor, cuts ranked per start cut
-#: off). On 500 fresh starts (seed 7) it gave 353/355 = 0.994 against the shipped grown
-#: box's 375/379 = 0.989. On 1500 fresh starts drawn after it was fixed (seed 8) it gave
-#: 1029/1033 = 0.996, lower bound 0.991, which meets the target, against the grown box's
-#: 1088/1111 = 0.979 (0.971); coverage 0.86 against 0.91. It is not installed: its tilt
-#: face at 1.1° kept the executive in Land after kicks, because Land settles the robot at
-#: about 1.6° and no sampler offers Stand that state. On 240 paired kick-stand trials it
-#: gave 219 successes against 224 and a mean recovery of 0.57 s against 0.24 s. An extra
-#: face on d0 = ||W (x0 - x*)|| did not help either search: the selection split's
-#: failures include starts at d0 0.6-0.8, and peeling with it held 351/353 fresh.
+#: S is a box grown about the rest state (the default search), except Stand's, which is
+#: peeled (:data:`STAND_FIT`). Peeling with a rest floor was first measured on Stand's 3000
+#: starts of seed 1: 689/690 held out, coverage 0.843, against growth's 739/749, 0.905, but
+#: only after two changes made while looking at those trials (the floor, cuts ranked per
+#: start cut off); on 1500 fresh starts (seed 8) 1029/1033 = 0.996, lower bound 0.991,
+#: against the grown box's 1088/1111 = 0.979 (0.971). That box had its tilt face at 1.1°
+#: and kept the executive in Land after kicks (Land settles the robot at up to ~3° and no
+#: sampler offered Stand that state; 219 against 224 successes on 240 paired kick-stand
+#: trials, mean recovery 0.57 s against 0.24 s). With the kick-stand-land sampler added,
+#: the same settings, fixed before the campaign ran, give a tilt face at 4.2° and 676/677
+#: held out (seed 11, lower bound 0.993). An extra face on d0 = ||W (x0 - x*)|| did not
+#: help either search: the selection split's failures include starts at d0 0.6-0.8, and
+#: peeling with it held 351/353 fresh.
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
 
 #: Stand's S: peeled with the rest floor (see :data:`A1_FIT`), over a sampler that now
 #: includes the executive's Stand → Land → Stand recovery (``kick-stand-land``), whose
-#: starts Land settled at up to about 2° of tilt.
+#: starts Land settled at up to about 3° of tilt.
 STAND_FIT = replace(A1_FIT, search="peel", floor_features=REST_FLOOR_FEATURES)
 
 
 def a1_fit(primitive: str, description: QuadrupedDescription | None = None) -> FitConfig:
-    """How ``primitive``'s S is fitted: :data:`A1_FIT`, plus, for the primitives whose
-    samplers start them lying (:data:`loco.roa.scenarios.SAMPLERS`), a second mode of S:
-    the robot resting on its belly, at rest.
+    """How ``primitive``'s S is fitted: :data:`STAND_FIT` for Stand, :data:`A1_FIT` for the
+    others, plus, for the primitives whose samplers start them lying
+    (:data:`loco.roa.scenarios.SAMPLERS`), a second mode of S: the robot resting on its
+    belly, at rest.
 
     Lying starts (unactuated, the trunk on the ground) sit far from the upright ones in
     feature space, with nothing sampled between; one box about the upright centre must

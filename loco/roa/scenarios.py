@@ -135,7 +135,7 @@ def kick_stand_land(rng: np.random.Generator, low: tuple, high: tuple) -> Situat
     """Stand(h = 0.25) kicked as in :data:`kick_stand`, Land taking over 0.01–0.3 s after
     the kick and holding 1–3 s, then the switch: the executive's Stand → Land → Stand
     recovery. Land leaves the robot where its feet came down, settled at a tilt of up to
-    about 2°, which the other starts (a level stance, a toss caught in the air) rarely
+    about 3°, which the other starts (a level stance, a toss caught in the air) rarely
     reach."""
     kicked = kick_stand(rng, low, high)
     land_s = kicked.switch_s
