@@ -64,6 +64,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                 "--out", type=Path, default=None, help="directory (default roa-PRIMITIVE)"
             )
             q.add_argument(
+                "--search", choices=("grow", "peel"), default="grow",
+                help="how S's box is searched (default grow: the shipped sets; peel: PRIM "
+                "with the tilt's and speeds' lower faces held at the rest)",
+            )  # fmt: skip
+            q.add_argument(
                 "--install", action="store_true",
                 help="also copy the data file to where the primitives read it",
             )  # fmt: skip
@@ -99,7 +104,7 @@ def run_estimate(args: argparse.Namespace) -> int:
     out = args.out or Path(f"roa-{args.primitive}")
     result, _ = estimate_roa(
         SYSTEM, {"primitive": args.primitive}, n_samples=args.samples, seed=args.seed,
-        config=a1_fit(args.primitive), out_dir=out,
+        config=a1_fit(args.primitive, search=args.search), out_dir=out,
         resume=True,  # the engine skips what the table or its parts already hold
         **kwargs,
     )  # fmt: skip

@@ -20,8 +20,9 @@ from robots import QuadrupedDescription
 #: ε or the envelope for every run; with the envelope over all runs, Walk's traces admit no
 #: decaying exponential at all.
 #:
-#: S is a box grown about the rest state (the default search), except Stand's, which is
-#: peeled (:data:`STAND_FIT`). Peeling with a rest floor was first measured on Stand's 3000
+#: S is a box grown about the rest state (the default search); ``a1_fit(..., search="peel")``
+#: peels it instead (``mp-ompl roa estimate NAME --search peel``). Peeling with a rest
+#: floor was first measured on Stand's 3000
 #: starts of seed 1: 689/690 held out, coverage 0.843, against growth's 739/749, 0.905, but
 #: only after two changes made while looking at those trials (the floor, cuts ranked per
 #: start cut off); on 1500 fresh starts (seed 8) 1029/1033 = 0.996, lower bound 0.991,
@@ -30,22 +31,28 @@ from robots import QuadrupedDescription
 #: sampler offered Stand that state; 219 against 224 successes on 240 paired kick-stand
 #: trials, mean recovery 0.57 s against 0.24 s). With the kick-stand-land sampler added,
 #: the same settings, fixed before the campaign ran, give a tilt face at 4.2° and 676/677
-#: held out (seed 11, lower bound 0.993). An extra face on d0 = ||W (x0 - x*)|| did not
+#: held out (seed 11, lower bound 0.993), but a joint-speed face at 1.8 rad/s (grown: 7.0)
+#: and a speed face at 0.32 m/s (0.70). It is not installed either: the planner composes
+#: transfers point-wise (Walk's x* inside Stand's S), and a trotting robot within ε of that
+#: x* moves its joints faster than 1.8 rad/s, so after a reflex step the executive waited
+#: in Walk for Stand's S until the trial ended (8 of the first 550 kick-stand trials, none
+#: with the grown box). An extra face on d0 = ||W (x0 - x*)|| did not
 #: help either search: the selection split's failures include starts at d0 0.6-0.8, and
 #: peeling with it held 351/353 fresh.
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
 
-#: Stand's S: peeled with the rest floor (see :data:`A1_FIT`), over a sampler that now
-#: includes the executive's Stand → Land → Stand recovery (``kick-stand-land``), whose
-#: starts Land settled at up to about 3° of tilt.
-STAND_FIT = replace(A1_FIT, search="peel", floor_features=REST_FLOOR_FEATURES)
+#: The searches ``a1_fit`` offers: ``"grow"`` (:data:`A1_FIT`, the shipped sets) and
+#: ``"peel"`` (PRIM with the rest floor, ``floor_features=REST_FLOOR_FEATURES``).
+A1_SEARCHES = ("grow", "peel")
 
 
-def a1_fit(primitive: str, description: QuadrupedDescription | None = None) -> FitConfig:
-    """How ``primitive``'s S is fitted: :data:`STAND_FIT` for Stand, :data:`A1_FIT` for the
-    others, plus, for the primitives whose samplers start them lying
+def a1_fit(
+    primitive: str, description: QuadrupedDescription | None = None, search: str = "grow"
+) -> FitConfig:
+    """How ``primitive``'s S is fitted: :data:`A1_FIT` with ``search`` (see
+    :data:`A1_SEARCHES`), plus, for the primitives whose samplers start them lying
     (:data:`loco.roa.scenarios.SAMPLERS`), a second mode of S: the robot resting on its
     belly, at rest.
 
@@ -57,19 +64,23 @@ def a1_fit(primitive: str, description: QuadrupedDescription | None = None) -> F
     ``FitConfig.extra_centers``).
 
     Raises:
-        UnknownNameError: ``primitive`` has no samplers.
+        UnknownNameError: ``primitive`` has no samplers, or ``search`` is not one of
+            :data:`A1_SEARCHES`.
     """
     from loco.roa.scenarios import SAMPLERS
 
     if primitive not in SAMPLERS:
         raise UnknownNameError("primitive", primitive, SAMPLERS)
-    if primitive == "stand":
-        return STAND_FIT
+    if search not in A1_SEARCHES:
+        raise UnknownNameError("search", search, A1_SEARCHES)
+    config = A1_FIT
+    if search == "peel":
+        config = replace(A1_FIT, search="peel", floor_features=REST_FLOOR_FEATURES)
     if "lying" not in SAMPLERS[primitive]:
-        return A1_FIT
+        return config
     if description is None:
         from robots import A1
 
         description = A1
     resting = (0.0, float(description.trunk_half_extents_m()[2]), 0.0, 0.0, 0.0)
-    return replace(A1_FIT, extra_centers=(resting,))
+    return replace(config, extra_centers=(resting,))

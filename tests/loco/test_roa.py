@@ -146,3 +146,33 @@ def test_only_primitives_sampled_lying_get_a_resting_mode():
     assert a1_fit("stand") == a1_fit("walk") == A1_FIT
     with pytest.raises(UnknownNameError, match="primitive='fly'"):
         a1_fit("fly")
+
+
+def test_peeling_keeps_the_rest_floor_and_the_resting_mode():
+    from control.roa_features import REST_FLOOR_FEATURES
+    from loco.roa import a1_fit
+    from mp_ompl.errors import UnknownNameError
+
+    for name in ("stand", "land"):
+        peel, grow = a1_fit(name, search="peel"), a1_fit(name)
+        assert (peel.search, grow.search) == ("peel", "grow")
+        assert peel.floor_features == REST_FLOOR_FEATURES and grow.floor_features == ()
+        assert peel.extra_centers == grow.extra_centers  # Land keeps its resting mode
+    with pytest.raises(UnknownNameError, match=r"search='prim' not in \{grow, peel\}"):
+        a1_fit("stand", search="prim")
+
+
+@pytest.mark.slow
+def test_roa_estimate_peels_when_asked_and_says_the_target_is_not_met(tmp_path, capsys):
+    import json
+
+    from mp_ompl.cli import main
+
+    out = tmp_path / "stand"
+    args = ["roa", "estimate", "stand", "--samples", "9", "--workers", "1", "--json"]
+    code = main([*args, "--search", "peel", "--out", str(out)])
+    summary = json.loads(capsys.readouterr().out)
+    assert code == 1 and summary["meets_target"] is False  # 3 held-out runs certify nothing
+    assert summary["soundness"]["trials"] <= 3
+    settings = json.loads((out / "stand.json").read_text())["settings"]
+    assert settings["search"] == "peel" and settings["floor_features"] == [0, 2, 3, 4]
