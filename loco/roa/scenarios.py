@@ -306,6 +306,10 @@ SAMPLERS: dict[str, dict[str, Sampler]] = {
         "lying": lying,
         "standing-perturbed": standing_perturbed,
         "collapsed": collapsed,
+        # Land as the way out of a trot (Walk → Land → Stand), where Stand's peeled S
+        # admits no moving legs.
+        "walking": walking,
+        "kick-walk": kick_walk,
     },
 }
 
