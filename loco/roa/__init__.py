@@ -20,25 +20,23 @@ from robots import QuadrupedDescription
 #: ε or the envelope for every run; with the envelope over all runs, Walk's traces admit no
 #: decaying exponential at all.
 #:
-#: S is a box grown about the rest state (the default search); ``a1_fit(..., search="peel")``
-#: peels it instead (``mp-ompl roa estimate NAME --search peel``). Peeling with a rest
-#: floor was first measured on Stand's 3000
-#: starts of seed 1: 689/690 held out, coverage 0.843, against growth's 739/749, 0.905, but
-#: only after two changes made while looking at those trials (the floor, cuts ranked per
-#: start cut off); on 1500 fresh starts (seed 8) 1029/1033 = 0.996, lower bound 0.991,
-#: against the grown box's 1088/1111 = 0.979 (0.971). That box had its tilt face at 1.1°
-#: and kept the executive in Land after kicks (Land settles the robot at up to ~3° and no
-#: sampler offered Stand that state; 219 against 224 successes on 240 paired kick-stand
-#: trials, mean recovery 0.57 s against 0.24 s). With the kick-stand-land sampler added,
-#: the same settings, fixed before the campaign ran, give a tilt face at 4.2° and 676/677
-#: held out (seed 11, lower bound 0.993), but a joint-speed face at 1.8 rad/s (grown: 7.0)
-#: and a speed face at 0.32 m/s (0.70). It is not installed either: the planner composes
-#: transfers point-wise (Walk's x* inside Stand's S), and a trotting robot within ε of that
-#: x* moves its joints faster than 1.8 rad/s, so after a reflex step the executive waited
-#: in Walk for Stand's S until the trial ended (8 of the first 550 kick-stand trials, none
-#: with the grown box). An extra face on d0 = ||W (x0 - x*)|| did not
-#: help either search: the selection split's failures include starts at d0 0.6-0.8, and
-#: peeling with it held 351/353 fresh.
+#: S is a box grown about the rest state (the default search); ``a1_fit(..., search="peel")`` peels
+#: it instead (``mp-ompl roa estimate NAME --search peel``). Peeling with a rest floor was first
+#: measured on Stand's 3000 starts of seed 1: 689/690 held out, coverage 0.843, against growth's
+#: 739/749, 0.905, but only after two changes made while looking at those trials (the floor, cuts
+#: ranked per start cut off); on 1500 fresh starts (seed 8) 1029/1033 = 0.996, lower bound 0.991,
+#: against the grown box's 1088/1111 = 0.979 (0.971). That box had its tilt face at 1.1° and kept
+#: the executive in Land after kicks (Land settles the robot at up to ~3° and no sampler offered
+#: Stand that state; 219 against 224 successes on 240 paired kick-stand trials, mean recovery 0.57 s
+#: against 0.24 s). With the kick-stand-land sampler added, the same settings, fixed before the
+#: campaign ran, give a tilt face at 4.2° and 676/677 held out (seed 11, lower bound 0.993), but a
+#: joint-speed face at 1.8 rad/s (grown: 7.0) and a speed face at 0.32 m/s (0.70). It is not
+#: installed either: the planner composes transfers point-wise (Walk's x* inside Stand's S), and a
+#: trotting robot inside its tube about that x* moves its joints at 2.5-11 rad/s, so after a reflex
+#: step the executive waited in Walk for Stand's S until the trial ended (8 of the first 550
+#: kick-stand trials, none with the grown box). It is in ``docs/roa/stand-peel-seed11.json``. An
+#: extra face on d0 = ||W (x0 - x*)|| did not help either search: the selection split's failures
+#: include starts at d0 0.6-0.8, and peeling with it held 351/353 fresh.
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)

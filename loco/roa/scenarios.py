@@ -8,7 +8,9 @@ from its seed, so a start is fully described by ``(primitive, seed)``: no MuJoCo
 crosses a process boundary, and the same seed gives the same start on any worker.
 
 Every draw comes from one ``np.random.Generator`` seeded by the trial's seed, in a fixed
-order, so adding a sampler does not change the draws of another.
+order: the sampler first (uniformly over the primitive's), then its own draws. Adding a
+sampler to a primitive therefore changes which situation each of its seeds gets (a new
+estimate campaign, not a resumed one), and leaves the other primitives' draws as they were.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from mp_ompl.errors import UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,17 @@ class Situation:
     switch_s: float = 0.0
     disturbances: tuple[tuple, ...] = ()
     xi: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        last_s = 0.0
+        for name, _, start_s in self.relay:
+            if self.lead is None:
+                raise OutOfRangeError("relay", self.relay, "() without a lead primitive")
+            if not last_s <= start_s <= self.switch_s:
+                raise OutOfRangeError(
+                    f"relay {name!r} start_s", start_s, f"[{last_s:g}, {self.switch_s:g}] s"
+                )
+            last_s = start_s
 
     def describe(self) -> dict[str, object]:
         """Scalar columns for a results table (the disturbance's size, the lead...)."""

@@ -176,3 +176,15 @@ def test_roa_estimate_peels_when_asked_and_says_the_target_is_not_met(tmp_path, 
     assert summary["soundness"]["trials"] <= 3
     settings = json.loads((out / "stand.json").read_text())["settings"]
     assert settings["search"] == "peel" and settings["floor_features"] == [0, 2, 3, 4]
+
+
+def test_a_relay_runs_in_order_before_the_switch():
+    from loco.roa.scenarios import Situation
+
+    with pytest.raises(OutOfRangeError, match=r"relay 'land' start_s=2.5 not in \[0, 2\] s"):
+        Situation("x", "flat", "standing", lead="stand", relay=(("land", (), 2.5),), switch_s=2.0)
+    with pytest.raises(OutOfRangeError, match=r"not in \(\) without a lead primitive"):
+        Situation("x", "flat", "lying", relay=(("land", (), 0.5),), switch_s=2.0)
+    relay = (("land", (), 1.0), ("lie", (), 0.5))
+    with pytest.raises(OutOfRangeError, match=r"relay 'lie' start_s=0.5 not in \[1, 2\] s"):
+        Situation("x", "flat", "standing", lead="stand", relay=relay, switch_s=2.0)
