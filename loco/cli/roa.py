@@ -64,8 +64,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                 "--out", type=Path, default=None, help="directory (default roa-PRIMITIVE)"
             )
             q.add_argument(
-                "--search", choices=("grow", "peel"), default="grow",
-                help="how S's box is searched (default grow: the shipped sets; peel: PRIM "
+                "--search", default="grow",
+                help="how S's box is searched: grow (default, the shipped sets) or peel (PRIM "
                 "with the tilt's and speeds' lower faces held at the rest)",
             )  # fmt: skip
             q.add_argument(

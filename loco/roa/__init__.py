@@ -9,7 +9,7 @@ from dataclasses import replace
 
 from control.roa_features import REST_FLOOR_FEATURES
 from mp_ompl.errors import UnknownNameError
-from mp_ompl.identify.estimate import FitConfig
+from mp_ompl.identify.estimate import SEARCHES, FitConfig
 from robots import QuadrupedDescription
 
 #: How the A1's safe RoAs are fitted: ε is 1.5 × the 90th percentile of the settled error
@@ -42,18 +42,15 @@ from robots import QuadrupedDescription
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
 
-#: The searches ``a1_fit`` offers: ``"grow"`` (:data:`A1_FIT`, the shipped sets) and
-#: ``"peel"`` (PRIM with the rest floor, ``floor_features=REST_FLOOR_FEATURES``).
-A1_SEARCHES = ("grow", "peel")
-
 
 def a1_fit(
     primitive: str, description: QuadrupedDescription | None = None, search: str = "grow"
 ) -> FitConfig:
-    """How ``primitive``'s S is fitted: :data:`A1_FIT` with ``search`` (see
-    :data:`A1_SEARCHES`), plus, for the primitives whose samplers start them lying
-    (:data:`loco.roa.scenarios.SAMPLERS`), a second mode of S: the robot resting on its
-    belly, at rest.
+    """How ``primitive``'s S is fitted: :data:`A1_FIT` with ``search`` (one of
+    :data:`mp_ompl.identify.estimate.SEARCHES`: ``"grow"`` as the shipped sets, ``"peel"``
+    with the rest floor, ``floor_features=REST_FLOOR_FEATURES``), plus, for the primitives
+    whose samplers start them lying (:data:`loco.roa.scenarios.SAMPLERS`), a second mode of
+    S: the robot resting on its belly, at rest.
 
     Lying starts (unactuated, the trunk on the ground) sit far from the upright ones in
     feature space, with nothing sampled between; one box about the upright centre must
@@ -64,14 +61,14 @@ def a1_fit(
 
     Raises:
         UnknownNameError: ``primitive`` has no samplers, or ``search`` is not one of
-            :data:`A1_SEARCHES`.
+            ``SEARCHES``.
     """
     from loco.roa.scenarios import SAMPLERS
 
     if primitive not in SAMPLERS:
         raise UnknownNameError("primitive", primitive, SAMPLERS)
-    if search not in A1_SEARCHES:
-        raise UnknownNameError("search", search, A1_SEARCHES)
+    if search not in SEARCHES:
+        raise UnknownNameError("search", search, SEARCHES)
     config = A1_FIT
     if search == "peel":
         config = replace(A1_FIT, search="peel", floor_features=REST_FLOOR_FEATURES)

@@ -188,3 +188,10 @@ def test_a_relay_runs_in_order_before_the_switch():
     relay = (("land", (), 1.0), ("lie", (), 0.5))
     with pytest.raises(OutOfRangeError, match=r"relay 'lie' start_s=0.5 not in \[1, 2\] s"):
         Situation("x", "flat", "standing", lead="stand", relay=relay, switch_s=2.0)
+
+
+def test_roa_estimate_names_the_searches_it_offers(capsys):
+    from mp_ompl.cli import main
+
+    assert main(["roa", "estimate", "stand", "--search", "prim"]) == 2
+    assert capsys.readouterr().err == "mp-ompl roa: error: search='prim' not in {grow, peel}\n"
