@@ -13,6 +13,7 @@ from mp_ompl.graph import GoalSpec, MotionPrimitiveGraph, StateBounds
 from mp_ompl.ops import CASADI, NUMPY, Ops
 from mp_ompl.path import Rollout, Step, goal_step_mismatch, path_cost, reaches_goal, rollout
 from mp_ompl.primitive import MotionPrimitive
+from mp_ompl.tube import ExitTube
 
 __all__ = [
     "CASADI",
@@ -20,6 +21,7 @@ __all__ = [
     "NUMPY",
     "ArgumentBox",
     "Cost",
+    "ExitTube",
     "ExponentialConvergence",
     "GoalSpec",
     "MotionPrimitive",

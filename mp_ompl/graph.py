@@ -17,6 +17,7 @@ from mp_ompl.errors import (
     UnknownNameError,
 )
 from mp_ompl.primitive import MotionPrimitive
+from mp_ompl.sets.base import StateSet
 from mp_ompl.validation import check_finite_scalar
 
 
@@ -128,6 +129,10 @@ class MotionPrimitiveGraph:
             raise OutOfRangeError("projection_dims", projection_dims, f"[0, {n - 1}]")
         self.projection_dims = dims
         self.max_args = max(p.args.dim for p in primitives)
+        self._entry: dict[tuple[int, int | None], StateSet] = {}
+        for j in range(len(primitives)):  # a tube that does not fit fails here, not mid-search
+            for k in range(len(primitives)):
+                self.entry_set(j, k)
 
     @property
     def goal_primitive(self) -> MotionPrimitive:
@@ -147,18 +152,45 @@ class MotionPrimitiveGraph:
     def primitive(self, name: str) -> MotionPrimitive:
         return self.primitives[self.index(name)]
 
-    def goal_transfer(self, x: np.ndarray) -> tuple[np.ndarray, float] | None:
-        """(x*_d, Δt_d) if the goal primitive applies from x with Δt = Δt_min, else None."""
+    def entry_set(self, k: int, producer: int | None) -> StateSet:
+        """The set a state must lie in for primitive k to take it over: S_k for a measured
+        state (``producer`` None), else S_k robust to the exit tube of primitive
+        ``producer``, whose prediction the state is (:mod:`mp_ompl.tube`).
+
+        Raises:
+            UnknownNameError / OutOfRangeError: the tube does not fit S_k's features.
+        """
+        key = (k, producer)
+        found = self._entry.get(key)
+        if found is None:
+            s = self.primitives[k].safe_roa
+            if producer is not None:
+                s = s.robust_to(self.primitives[producer].exit_tube)
+            found = self._entry[key] = s
+        return found
+
+    @property
+    def has_exit_tubes(self) -> bool:
+        """Whether any primitive carries an exit tube (else composition is point-wise)."""
+        return any(p.exit_tube is not None for p in self.primitives)
+
+    def goal_transfer(
+        self, x: np.ndarray, producer: int | None = None
+    ) -> tuple[np.ndarray, float] | None:
+        """(x*_d, Δt_d) if the goal primitive applies from x with Δt = Δt_min, else None.
+
+        ``producer``: the primitive whose prediction x is (None: a measured state)."""
         p = self.goal_primitive
-        if not p.safe_roa.contains(x, self.goal_args):
+        if not self.entry_set(self.goal_index, producer).contains(x, self.goal_args):
             return None
         t0 = self.goal.t0_s
         dt = p.dt_min(x, self.goal_args, t0)
         return p.setpoint(x, self.goal_args, t0 + dt), dt
 
-    def goal_distance(self, x: np.ndarray) -> float:
-        """How far x is from admitting the goal transfer: max(0, -margin of S_d(ξ_d))."""
-        return max(0.0, -self.goal_primitive.safe_roa.margin(x, self.goal_args))
+    def goal_distance(self, x: np.ndarray, producer: int | None = None) -> float:
+        """How far x is from admitting the goal transfer: max(0, -margin of S_d(ξ_d)), of
+        its entry set when x is primitive ``producer``'s prediction."""
+        return max(0.0, -self.entry_set(self.goal_index, producer).margin(x, self.goal_args))
 
     def cost_to_go(self, x: np.ndarray) -> float:
         """The heuristic J(x, x*_d(x, ξ_d, t0_d)) of Algorithm 1."""

@@ -47,18 +47,25 @@ class Rollout(NamedTuple):
 def rollout(graph: MotionPrimitiveGraph, x0: object, steps: Sequence[Step]) -> Rollout:
     """Compose the transfer functions of ``steps`` from ``x0``.
 
+    x0 is a measured state and enters S itself; every later state is a prediction and
+    enters the next S robust to its primitive's exit tube (:meth:`MotionPrimitiveGraph.entry_set`).
+
     Raises:
         MalformedArrayError, UnknownNameError, ArgumentOutOfRangeError: malformed input.
     """
     x = check_state(x0, graph.state_dim, "x0")
     states = [x]
     applied = []
+    producer = None  # the primitive whose prediction x is (None: x0, a measured state)
     for step in steps:
-        p = graph.primitive(step.primitive)
+        k = graph.index(step.primitive)
+        p = graph.primitives[k]
         xi = p.args.check(step.args, p.name)
-        nxt = p.try_transfer(x, xi, float(step.t0_s), float(step.dt_s))
+        entry = graph.entry_set(k, producer)
+        nxt = p.try_transfer(x, xi, float(step.t0_s), float(step.dt_s), entry)
         applied.append(nxt is not None)
-        x = x if nxt is None else nxt
+        if nxt is not None:
+            x, producer = nxt, k
         states.append(x)
     return Rollout(np.array(states), np.array(applied, dtype=bool))
 

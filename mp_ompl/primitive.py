@@ -24,6 +24,7 @@ from mp_ompl.convergence import ExponentialConvergence
 from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnavailableError
 from mp_ompl.ops import NUMPY, Ops, Scalar, Vector
 from mp_ompl.sets.base import StateSet
+from mp_ompl.tube import ExitTube
 from mp_ompl.validation import check_finite_scalar, check_state
 
 
@@ -44,6 +45,9 @@ class MotionPrimitive(ABC):
         deviation_weights: per-coordinate weights of the deviation norm d = ||W (x0 - x*)||
             used by Δt_min (None: all 1; 0 ignores a coordinate, e.g. a position that the
             primitive does not regulate).
+        exit_tube: how far the robot leaves this primitive's x* after Δt_min, in the
+            features of the S it hands over to (:mod:`mp_ompl.tube`); None: the next S is
+            tested at x* alone (the paper's point-wise composition).
 
     Raises:
         OutOfRangeError: a malformed parameter (named in the message).
@@ -62,6 +66,7 @@ class MotionPrimitive(ABC):
         t0_range_s: tuple[float, float] = (0.0, 0.0),
         dt_extra_max_s: float = 1.0,
         deviation_weights: Sequence[float] | None = None,
+        exit_tube: ExitTube | None = None,
     ) -> None:
         if not isinstance(name, str) or not name:
             raise OutOfRangeError("primitive name", name, "non-empty strings")
@@ -92,6 +97,11 @@ class MotionPrimitive(ABC):
                 )
             self.deviation_weights = w
         self._w_sq = self.deviation_weights**2
+        if exit_tube is not None and not isinstance(exit_tube, ExitTube):
+            raise OutOfRangeError(
+                f"{name}: exit_tube", type(exit_tube).__name__, "ExitTube or None"
+            )
+        self.exit_tube = exit_tube
 
     # -- Definition 1 ---------------------------------------------------------------------
 
@@ -167,10 +177,19 @@ class MotionPrimitive(ABC):
     # -- Definition 2 -----------------------------------------------------------------------
 
     def try_transfer(
-        self, x0: np.ndarray, xi: np.ndarray, t0: float, dt: float
+        self,
+        x0: np.ndarray,
+        xi: np.ndarray,
+        t0: float,
+        dt: float,
+        entry: StateSet | None = None,
     ) -> np.ndarray | None:
-        """x*(x0, ξ, t0 + Δt) when the transfer applies, else None. Unchecked (hot path)."""
-        if not self.safe_roa.contains(x0, xi):
+        """x*(x0, ξ, t0 + Δt) when the transfer applies, else None. Unchecked (hot path).
+
+        ``entry``: the set x0 must lie in, when x0 is another primitive's prediction (S
+        robust to that primitive's exit tube, :meth:`MotionPrimitiveGraph.entry_set`);
+        None: S."""
+        if not (self.safe_roa if entry is None else entry).contains(x0, xi):
             return None
         if dt < self.dt_min(x0, xi, t0):
             return None

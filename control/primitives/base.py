@@ -232,6 +232,7 @@ class A1Primitive(MotionPrimitive):
             convergence=convergence,
             t0_range_s=t0_range_s,
             deviation_weights=deviation_weights,
+            exit_tube=None if self.identification is None else self.identification.exit_tube,
         )
 
     @staticmethod

@@ -10,6 +10,7 @@ measures a data file (the shipped one by default) on fresh seeded samples.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import shutil
 import sys
@@ -76,6 +77,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         else:
             q.add_argument("--data", type=Path, default=None, help="data file (default: shipped)")
             q.add_argument("--out", type=Path, default=None, help="write the table here")
+            q.add_argument(
+                "--tube-out", type=Path, default=None, metavar="FILE",
+                help="write the data file with the exit tube measured here (what the robot's "
+                "features do about x* after Δt_min) to FILE",
+            )  # fmt: skip
             q.set_defaults(run=run_validate)
 
 
@@ -140,6 +146,12 @@ def run_validate(args: argparse.Namespace) -> int:
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         table.to_parquet(args.out / f"{args.primitive}-validate.parquet")
+    if args.tube_out is not None:
+        if validation.exit_tube is None:
+            print(f"mp-ompl roa: error: no successful run in S to measure {args.primitive}'s "
+                  "exit tube on", file=sys.stderr)  # fmt: skip
+            return 2
+        dataclasses.replace(result, exit_tube=validation.exit_tube).save(args.tube_out)
     doc = validation.as_dict()
     if args.json:
         print(json.dumps(doc))

@@ -44,7 +44,8 @@ from mp_ompl.identify.region import (
     peel_boxes,
 )
 from mp_ompl.identify.result import IdentifiedRoa, code_version
-from mp_ompl.identify.system import SYSTEM_KEY, build_system, identification_trial
+from mp_ompl.identify.system import SYSTEM_KEY, TUBE_GRID_S, build_system, identification_trial
+from mp_ompl.tube import ExitTube, measure_exit_tube
 
 #: How S's shape is searched on the fit split (see :class:`FitConfig`).
 SEARCHES = ("grow", "peel")
@@ -523,6 +524,7 @@ class Validation(NamedTuple):
     coverage: BinomialEstimate
     within_eps_at_dt_min: BinomialEstimate
     n_trial_errors: int
+    exit_tube: ExitTube | None = None
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -532,10 +534,13 @@ class Validation(NamedTuple):
             "coverage": self.coverage.as_dict(),
             "within_eps_at_dt_min": self.within_eps_at_dt_min.as_dict(),
             "trial_errors": self.n_trial_errors,
+            "exit_tube": None if self.exit_tube is None else self.exit_tube.to_dict(),
         }
 
 
-def validate_table(result: IdentifiedRoa, table: pd.DataFrame) -> Validation:
+def validate_table(
+    result: IdentifiedRoa, table: pd.DataFrame, tube_quantile: float = 0.95, seed: int = -1
+) -> Validation:
     """Soundness, coverage and within-ε-at-Δt_min of ``result`` on a fresh campaign table.
 
     Trials that raised have no features to place in or out of S: they are counted
@@ -553,7 +558,37 @@ def validate_table(result: IdentifiedRoa, table: pd.DataFrame) -> Validation:
     sound = estimate(int((lab.success & inside).sum()), int(inside.sum()), conf, meth)
     cover = estimate(int((lab.success & inside).sum()), int(lab.success.sum()), conf, meth)
     within = estimate(int((lab.within_eps_at_dt_min & inside).sum()), int(inside.sum()), conf, meth)
-    return Validation(result.primitive, len(table), sound, cover, within, len(table) - len(rows))
+    tube = exit_tube_of(result, rows, lab, inside, quantile=tube_quantile, seed=seed)
+    return Validation(
+        result.primitive, len(table), sound, cover, within, len(table) - len(rows), tube
+    )
+
+
+def exit_tube_of(
+    result: IdentifiedRoa,
+    rows: pd.DataFrame,
+    labels: RunLabels,
+    inside: np.ndarray,
+    quantile: float = 0.95,
+    seed: int = -1,
+) -> ExitTube | None:
+    """The exit tube (:mod:`mp_ompl.tube`) over the rows that start in S and succeed, each
+    read after its own Δt_min (at the last grid time <= it, ``TUBE_GRID_S``); None when
+    the table has no tube columns (made before them) or no such row."""
+    if "tube_low" not in rows.columns:
+        return None
+    k = len(result.feature_names)
+    grid = np.asarray(TUBE_GRID_S)
+    devs = []
+    for i in np.flatnonzero(labels.success & inside).tolist():
+        g = max(int(np.searchsorted(grid, labels.dt_min_s[i], side="right")) - 1, 0)
+        lo = np.asarray(rows["tube_low"].iloc[i], dtype=float).reshape(len(grid), k)[g]
+        hi = np.asarray(rows["tube_high"].iloc[i], dtype=float).reshape(len(grid), k)[g]
+        if np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)):
+            devs.append(np.stack([lo, hi]))  # the run's two extremes stand for its samples
+    if not devs:
+        return None
+    return measure_exit_tube(result.feature_names, devs, quantile, seed)
 
 
 def validate_roa(
@@ -569,4 +604,4 @@ def validate_roa(
     table = run_identification_campaign(
         result.system, result.system_params, n_samples=n_samples, seed=seed, **campaign
     )
-    return validate_table(result, table), table
+    return validate_table(result, table, seed=seed), table

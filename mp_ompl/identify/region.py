@@ -121,12 +121,17 @@ class FeatureRegion:
             u = np.where(r > 0, (phi - c) / r, np.where(phi == c, 0.0, np.inf))
         return np.sum(u * u, axis=1) <= 1.0
 
-    def margins(self, phi: Vector, ops: Ops = NUMPY) -> Vector:
+    def margins(self, phi: Vector, ops: Ops = NUMPY, shift: np.ndarray | None = None) -> Vector:
         """Smooth margins, >= 0 inside: 2k face distances (box, feature units) or one
-        (1 - Σ u²)/2 (ellipsoid, dimensionless)."""
+        (1 - Σ u²)/2 (ellipsoid, dimensionless).
+
+        ``shift`` (2k,): move the box's faces inward by these distances, lower faces first
+        (an exit tube, :mod:`mp_ompl.tube`); boxes only (the caller checks)."""
         k = len(self.center)
         if self.family == "box":
             lo, hi = self.lower, self.upper
+            if shift is not None:
+                lo, hi = lo + shift[:k], hi - shift[k:]
             items = [phi[i] - float(lo[i]) for i in range(k)]
             items += [float(hi[i]) - phi[i] for i in range(k)]
             return ops.vector(items) if ops.symbolic else np.array(items, dtype=float)
@@ -182,13 +187,14 @@ class RegionUnion:
         """Membership (r,) bool: in any member."""
         return np.any([m.contains(phi) for m in self.members], axis=0)
 
-    def margins(self, phi: Vector, ops: Ops = NUMPY) -> Vector:
+    def margins(self, phi: Vector, ops: Ops = NUMPY, shift: np.ndarray | None = None) -> Vector:
         """One margin, max over members of each member's smallest margin (>= 0 inside).
 
-        Piecewise smooth (a refinement NLP sees the member its iterate is in)."""
+        Piecewise smooth (a refinement NLP sees the member its iterate is in). ``shift``:
+        every member's faces moved inward (see :meth:`FeatureRegion.margins`)."""
         best = None
         for m in self.members:
-            mm = m.margins(phi, ops)
+            mm = m.margins(phi, ops, shift)
             inner = mm[0]
             for i in range(1, m.n_margins):
                 inner = ops.fmin(inner, mm[i])

@@ -15,7 +15,9 @@ from mp_ompl.identify.binomial import BinomialEstimate
 from mp_ompl.identify.envelope import FlooredExponentialConvergence
 from mp_ompl.identify.features import CoordinateFeatures, FeatureMap
 from mp_ompl.identify.region import FeatureRegion, RegionUnion, region_from_dict
-from mp_ompl.sets import Ball, Box, FunctionSet, StateSet
+from mp_ompl.identify.region_set import RegionSet
+from mp_ompl.sets import Ball, Box, StateSet
+from mp_ompl.tube import ExitTube
 
 FORMAT = "mp_ompl.identify/roa"
 FORMAT_VERSION = 1
@@ -76,6 +78,9 @@ class IdentifiedRoa:
         system: the system factory; system_params: its parameters.
         settings: the fit settings (quantiles, fractions, growth step).
         code_version: the code that made it.
+        exit_tube: how far the robot's features leave x* after Δt_min
+            (:mod:`mp_ompl.tube`), measured by ``validate`` on fresh starts in S; None
+            when not measured (the next primitive's S is then tested at x* alone).
     """
 
     primitive: str
@@ -106,6 +111,7 @@ class IdentifiedRoa:
     settings: dict[str, Any] = field(default_factory=dict)
     code_version: str = ""
     n_select: int = 0
+    exit_tube: ExitTube | None = None
 
     # -- what the planner uses --------------------------------------------------------
 
@@ -120,8 +126,9 @@ class IdentifiedRoa:
         """S as an mp_ompl StateSet over the state, through ``features``.
 
         Coordinate features give a :class:`~mp_ompl.sets.Box` (or a Ball for a round
-        ellipsoid); any other map a :class:`~mp_ompl.sets.FunctionSet` whose margins are the
-        region's margins of φ(x, ξ) (either backend).
+        ellipsoid); any other map a :class:`~mp_ompl.identify.region_set.RegionSet`, whose
+        margins are the region's margins of φ(x, ξ) (either backend) and which can shrink by
+        an exit tube.
 
         Raises:
             UnknownNameError: ``features`` is not the map the data was fitted over.
@@ -140,10 +147,7 @@ class IdentifiedRoa:
             if len(radii) == 1 and min(radii) > 0:
                 return Ball(region.center, float(region.extent_high[0]), features.dims)
 
-        def margins(x, xi, ops):
-            return region.margins(features(x, xi, ops), ops)
-
-        return FunctionSet(margins, region.n_margins, args_independent=not features.depends_on_args)
+        return RegionSet(features, region)
 
     # -- data file ----------------------------------------------------------------------
 
@@ -155,6 +159,10 @@ class IdentifiedRoa:
         body["region"] = reg.to_dict() if isinstance(reg, RegionUnion) else asdict(reg)
         for key in ("soundness", "coverage", "within_eps_at_dt_min"):
             body[key] = _est_to_dict(getattr(self, key))
+        if self.exit_tube is None:
+            del body["exit_tube"]  # files without a tube keep their bytes
+        else:
+            body["exit_tube"] = self.exit_tube.to_dict()
         doc.update(body)
         return doc
 
@@ -177,6 +185,8 @@ class IdentifiedRoa:
                 body[key] = _est_from_dict(body[key])
             body["feature_names"] = tuple(body["feature_names"])
             body["feature_units"] = tuple(body["feature_units"])
+            if body.get("exit_tube") is not None:
+                body["exit_tube"] = ExitTube.from_dict(body["exit_tube"])
             return cls(**body)
         except (KeyError, TypeError, ValueError) as e:
             raise OutOfRangeError("data file field", str(e), "a complete roa document") from e

@@ -115,17 +115,57 @@ def _check_run(run: ClosedLoopRun, dim: int, t0_s: float) -> tuple[np.ndarray, n
     return times, states
 
 
+#: Times since t0 (s) at which a trial records the extremes of φ(x) - φ(x*) over the rest
+#: of its run (``tube_low``, ``tube_high``): the exit tube after a Δt_min is read at the
+#: last grid time <= Δt_min, a window that contains the one after Δt_min (conservative).
+TUBE_GRID_S = (0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0)
+
+
+def setpoint_trace(
+    primitive: MotionPrimitive, x0: np.ndarray, xi: np.ndarray, times_s: np.ndarray
+) -> np.ndarray:
+    """x*(x0, ξ, t) (m, n) at the run's times (s)."""
+    return np.array([primitive.setpoint(x0, xi, float(t)) for t in times_s])
+
+
 def tracking_errors(
     primitive: MotionPrimitive,
     x0: np.ndarray,
     xi: np.ndarray,
     times_s: np.ndarray,
     states: np.ndarray,
+    ref: np.ndarray | None = None,
 ) -> np.ndarray:
-    """e(t) = ||W (x(t) - x*(x0, ξ, t))|| (m,) along a run (W: the deviation weights)."""
+    """e(t) = ||W (x(t) - x*(x0, ξ, t))|| (m,) along a run (W: the deviation weights);
+    ``ref``: x* at ``times_s`` when already computed."""
     w = primitive.deviation_weights
-    ref = np.array([primitive.setpoint(x0, xi, float(t)) for t in times_s])  # (m, n)
+    if ref is None:
+        ref = setpoint_trace(primitive, x0, xi, times_s)
     return np.linalg.norm((states - ref) * w, axis=1)
+
+
+def tube_extremes(
+    features: FeatureMap, xi: np.ndarray, tau_s: np.ndarray, states: np.ndarray, ref: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high), each (G·k,) row-major over (TUBE_GRID_S, features): the min and the
+    max of φ(x(τ)) - φ(x*(τ)) over τ >= each grid time (NaN where the run ends before)."""
+    dev = np.array(
+        [
+            features.numeric(x, xi) - features.numeric(r, xi)
+            for x, r in zip(states, ref, strict=True)
+        ]
+    )  # (m, k)
+    k = features.dim
+    low = np.full((len(TUBE_GRID_S), k), np.nan)
+    high = np.full((len(TUBE_GRID_S), k), np.nan)
+    # suffix extremes: over samples i.. end
+    suf_lo = np.minimum.accumulate(dev[::-1], axis=0)[::-1]
+    suf_hi = np.maximum.accumulate(dev[::-1], axis=0)[::-1]
+    first = np.searchsorted(tau_s, np.asarray(TUBE_GRID_S) - 1e-9)
+    for g, i in enumerate(first.tolist()):
+        if i < len(tau_s):
+            low[g], high[g] = suf_lo[i], suf_hi[i]
+    return low.reshape(-1), high.reshape(-1)
 
 
 def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]:
@@ -134,7 +174,8 @@ def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]
     ``params[SYSTEM_KEY]`` names the factory; the other entries are its keyword arguments.
     Outputs: x0, xi, t0_s, features (k,), d0 (the initial deviation ||W(x0 - x*(t0))||),
     tau_s (times since t0), err (e(t)), rollout_safe, in_safe_set (every sample in C),
-    x0_in_safe_set (the start in C: only such starts can lie in S = C ∩ region), failure.
+    x0_in_safe_set (the start in C: only such starts can lie in S = C ∩ region), failure,
+    tube_low / tube_high (see :func:`tube_extremes`).
     """
     factory = params[SYSTEM_KEY]
     system = build_system(factory, {k: v for k, v in params.items() if k != SYSTEM_KEY})
@@ -148,7 +189,9 @@ def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]
         raise MalformedArrayError("sampled x0", x0.shape, f"finite ({prim.state_dim},)")
     run = system.rollout(x0, xi, t0, rng)
     times, states = _check_run(run, prim.state_dim, t0)
-    err = tracking_errors(prim, x0, xi, times, states)
+    ref = setpoint_trace(prim, x0, xi, times)
+    err = tracking_errors(prim, x0, xi, times, states, ref)
+    tube_low, tube_high = tube_extremes(system.features, xi, times - t0, states, ref)
     in_c = all(prim.safe_set.contains(x, xi) for x in states)
     return {
         "x0": x0,
@@ -162,4 +205,6 @@ def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]
         "in_safe_set": bool(in_c),
         "x0_in_safe_set": bool(prim.safe_set.contains(x0, xi)),
         "failure": str(run.failure),
+        "tube_low": tube_low,
+        "tube_high": tube_high,
     }

@@ -25,5 +25,6 @@ class PrimitiveGoal(ob.GoalRegion):
         self.setThreshold(math.ulp(0.0))
 
     def distanceGoal(self, state: ob.State) -> float:  # noqa: N802 (OMPL's name)
-        _, x, _ = self.space.read(state)
-        return self.graph.goal_distance(x)
+        mode, x, _ = self.space.read(state)
+        producer = None if mode == self.space.start_mode else mode
+        return self.graph.goal_distance(x, producer)

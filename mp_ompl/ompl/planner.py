@@ -55,6 +55,11 @@ class FeasiblePathSearch(ob.Planner):
     that could not (negative binomial), leaves the law of the tree's growth unchanged;
     ``iterations`` counts both.
 
+    Exit tubes (:mod:`mp_ompl.tube`): a node is either the start, a measured state that
+    enters S itself, or primitive j's prediction, which enters S_k only if j's tube about
+    it does (``MotionPrimitiveGraph.entry_set(k, j)``); every node remembers its j. A
+    graph without tubes runs exactly as before.
+
     It needs the space built by :class:`mp_ompl.ompl.PlanningSetup`. The inner loop works on
     NumPy arrays and calls no OMPL machinery; OMPL objects are touched only to read the
     start and to hand over the path. Without an exact solution when time runs out, it
@@ -161,8 +166,7 @@ class FeasiblePathSearch(ob.Planner):
                 unknown = v < 0
                 if unknown.any():
                     todo = ns[unknown]  # repeats get the same verdict twice: cheaper than unique
-                    x_todo = tree.x[todo]
-                    tree.verdicts[todo, k] = free.margin_batch(x_todo, _no_args(todo.size)) >= 0
+                    self._free_verdicts(tree, todo, k)
                     v = tree.verdicts[ns, k]
                 keep = v == 1
                 idx, ns = idx[keep], ns[keep]
@@ -173,7 +177,7 @@ class FeasiblePathSearch(ob.Planner):
             d = draws[idx]
             xi = self._arg_lo[k] + d[:, 5 : 5 + a] * self._arg_span[k]
             if dep is not None:
-                keep = dep.margin_batch(x, xi) >= 0.0
+                keep = self._dep_margins(tree, ns, k, x, xi) >= 0.0
                 if not keep.all():
                     idx, ns, x, xi, d = idx[keep], ns[keep], x[keep], xi[keep], d[keep]
                     if idx.size == 0:
@@ -198,7 +202,7 @@ class FeasiblePathSearch(ob.Planner):
         _, first = np.unique(xns[order], axis=0, return_index=True)
         order = order[np.sort(first)]
         # The goal test, vectorised: only candidates inside S_d(ξ_d) get the exact one.
-        goal = self._goal_prim.safe_roa.margin_batch(xns[order], self._goal_args[order.size]) >= 0
+        goal = self._goal_margins(xns[order], ks[order]) >= 0
         arg_dim = self._arg_dim
         for j, maybe_goal in zip(order.tolist(), goal.tolist(), strict=True):
             k = int(ks[j])
@@ -213,6 +217,47 @@ class FeasiblePathSearch(ob.Planner):
             ):
                 break
         return size + skipped
+
+    def _free_verdicts(self, tree: _Tree, rows: np.ndarray, k: int) -> None:
+        """Memoise in ``tree.verdicts[rows, k]`` whether each node is in the ξ-free part of
+        its entry set of primitive k (rows may repeat)."""
+        if not self._robust:
+            free = self._split[k][0]
+            tree.verdicts[rows, k] = free.margin_batch(tree.x[rows], _no_args(rows.size)) >= 0
+            return
+        by = tree.producer[rows]
+        for j in np.unique(by).tolist():
+            sel = rows[by == j]
+            free = self._entry[k][j + 1][0]
+            if free is None:  # this producer's entry set has no ξ-free part
+                tree.verdicts[sel, k] = 1
+            else:
+                tree.verdicts[sel, k] = free.margin_batch(tree.x[sel], _no_args(sel.size)) >= 0
+
+    def _dep_margins(self, tree: _Tree, ns, k: int, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        """Smallest margin (B,) of the ξ-dependent part of each node's entry set of k."""
+        if not self._robust:
+            return self._split[k][1].margin_batch(x, xi)
+        out = np.full(ns.size, np.inf)
+        by = tree.producer[ns]
+        for j in np.unique(by).tolist():
+            sel = by == j
+            dep = self._entry[k][j + 1][1]
+            if dep is not None:
+                out[sel] = dep.margin_batch(x[sel], xi[sel])
+        return out
+
+    def _goal_margins(self, xs: np.ndarray, producers: np.ndarray) -> np.ndarray:
+        """Smallest margin (B,) of the goal's entry set at candidates xs (B, n), each the
+        prediction of primitive ``producers[i]``."""
+        if not self._robust:
+            return self._goal_prim.safe_roa.margin_batch(xs, self._goal_args[xs.shape[0]])
+        out = np.empty(xs.shape[0])
+        for j in np.unique(producers).tolist():
+            sel = producers == j
+            s = self._goal_sets[j + 1]
+            out[sel] = s.margin_batch(xs[sel], self._goal_args[int(sel.sum())])
+        return out
 
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         # pdef.getStartState() hands Python ownership of OMPL's start state (the wrapper
@@ -241,6 +286,15 @@ class FeasiblePathSearch(ob.Planner):
         # unchanged, so the search is still Algorithm 1's, only cheaper.
         split = [p.safe_roa.split_by_args() for p in prims]
         self._split = split
+        # With exit tubes, a node's entry into S_k depends on the primitive that predicted
+        # it: entry[k][producer + 1] (producer -1, the start: S_k itself).
+        self._robust = graph.has_exit_tubes
+        self._entry = [
+            [split[k]] + [graph.entry_set(k, j).split_by_args() for j in range(n_prims)]
+            for k in range(n_prims)
+        ]
+        goal_sets = [graph.entry_set(graph.goal_index, j) for j in range(n_prims)]
+        self._goal_sets = [graph.goal_primitive.safe_roa, *goal_sets]
         self._max_args = max(p.args.dim for p in prims)
         self._arg_lo = [p.args.low_array for p in prims]
         self._arg_span = [p.args.high_array - p.args.low_array for p in prims]
@@ -292,7 +346,7 @@ class FeasiblePathSearch(ob.Planner):
                 return False
             seen.add(key)
             c_come = come[ns] + cost(tree.x[ns], xn)
-            node = tree.append(xn)
+            node = tree.append(xn, k)
             parent.append(ns)
             steps.append((k, xi, t0, dt))
             come.append(c_come)
@@ -303,20 +357,21 @@ class FeasiblePathSearch(ob.Planner):
                     cheapest = node
             if not maybe_goal:
                 return False
-            found = goal_transfer(xn)
+            found = goal_transfer(xn, k)
             if found is not None:
                 final = node
                 return True
             return False
 
         p_cheap = self._p
+        robust = self._robust
         rnd = self._block
         pos = self._pos
         it = 0
         batch_fixed = self._batch
         # With p = 0 every draw is uniform over the tree, so dead draws can be skipped
         # exactly (see _expand_batch); with p > 0 the cheapest node is drawn as it is.
-        live = _LivePairs(self._split) if p_cheap == 0.0 else None
+        live = _LivePairs(self._split, self._free_verdicts) if p_cheap == 0.0 else None
         evaluated = 0  # draws evaluated (live ones only, when skipping)
         while found is None:
             n_nodes = tree.size
@@ -353,10 +408,13 @@ class FeasiblePathSearch(ob.Planner):
             pos += 5 + a
             prim = prims[k]
             x = tree.x[ns]
-            if free_set[k] is not None:
+            free_k, dep_k = (
+                self._entry[k][tree.producer[ns] + 1] if robust else (free_set[k], dep_set[k])
+            )
+            if free_k is not None:
                 verdict = tree.verdicts[ns, k]
                 if verdict < 0:
-                    verdict = tree.verdicts[ns, k] = free_set[k].margin(x, no_args) >= 0.0
+                    verdict = tree.verdicts[ns, k] = free_k.margin(x, no_args) >= 0.0
                 if not verdict:
                     continue
             if a:
@@ -364,7 +422,7 @@ class FeasiblePathSearch(ob.Planner):
                 xi = np.array([lo_k[i] + span_k[i] * rnd[pos - a + i] for i in range(a)])
             else:
                 xi = no_args
-            if dep_set[k] is not None and dep_set[k].margin(x, xi) < 0.0:
+            if dep_k is not None and dep_k.margin(x, xi) < 0.0:
                 continue
             dt = prim.dt_min(x, xi, t0) + u_dt * extra[k]
             xn = prim.setpoint(x, xi, t0 + dt)
@@ -412,7 +470,12 @@ class FeasiblePathSearch(ob.Planner):
             )
             path.append(state, control, 1.0)
         pdef = self.getProblemDefinition()
-        difference = 0.0 if not approximate else graph.goal_distance(xs[final])
+        producer = int(tree.producer[final])
+        difference = (
+            0.0
+            if not approximate
+            else graph.goal_distance(xs[final], producer if producer >= 0 else None)
+        )
         pdef.addSolutionPath(path, approximate, difference, self.getName())
         return ob.PlannerStatus(
             ob.PlannerStatus.APPROXIMATE_SOLUTION
@@ -427,15 +490,20 @@ class _Tree:
     def __init__(self, x0: np.ndarray, n_prims: int) -> None:
         self.x = np.empty((64, x0.size))
         self.x[0] = x0
-        #: (capacity, K): -1 unknown, else whether node i is in primitive k's ξ-free part.
+        #: (capacity, K): -1 unknown, else whether node i is in primitive k's ξ-free part
+        #: (of its entry set: robust to the tube of the primitive that predicted node i).
         self.verdicts = np.full((64, n_prims), -1, dtype=np.int8)
+        #: (capacity,): the primitive whose prediction node i is; -1 for the start.
+        self.producer = np.full(64, -1, dtype=np.intp)
         self.size = 1
 
-    def append(self, xn: np.ndarray) -> int:
+    def append(self, xn: np.ndarray, k: int) -> int:
         if self.size == self.x.shape[0]:
             self.x = np.concatenate([self.x, np.empty_like(self.x)])
             self.verdicts = np.concatenate([self.verdicts, np.full_like(self.verdicts, -1)])
+            self.producer = np.concatenate([self.producer, np.full_like(self.producer, -1)])
         self.x[self.size] = xn
+        self.producer[self.size] = k
         self.size += 1
         return self.size - 1
 
@@ -457,8 +525,9 @@ class _LivePairs:
     """The (node, primitive) pairs of the tree whose ξ-free part of S admits the node
     (all pairs of a primitive without a ξ-free part): the only draws that can act."""
 
-    def __init__(self, split: list[tuple[StateSet | None, StateSet | None]]) -> None:
+    def __init__(self, split: list[tuple[StateSet | None, StateSet | None]], verdicts) -> None:
         self._split = split
+        self._verdicts = verdicts  # FeasiblePathSearch._free_verdicts
         self.nodes = np.empty(256, dtype=np.intp)
         self.kinds = np.empty(256, dtype=np.intp)
         self.count = 0
@@ -469,7 +538,6 @@ class _LivePairs:
         new = np.arange(self.synced, tree.size)
         if new.size == 0:
             return
-        x = tree.x[new]
         for k, (free, _) in enumerate(self._split):
             if free is None:
                 ok = np.ones(new.size, dtype=bool)
@@ -477,8 +545,7 @@ class _LivePairs:
                 v = tree.verdicts[new, k]
                 unknown = v < 0
                 if unknown.any():
-                    rows = new[unknown]
-                    tree.verdicts[rows, k] = free.margin_batch(x[unknown], _no_args(rows.size)) >= 0
+                    self._verdicts(tree, new[unknown], k)
                 ok = tree.verdicts[new, k] == 1
             self._append(new[ok], k)
         self.synced = tree.size

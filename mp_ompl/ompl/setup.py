@@ -127,7 +127,9 @@ class PlanningSetup:
             steps = self._decode_path(ss.getSolutionPath(), x0)
         roll = rollout(self.graph, x0, steps)
         if name == "exact" and not self._ends_at_goal(steps, roll):
-            goal = self.graph.goal_transfer(roll.states[-1])
+            done = np.flatnonzero(roll.applied)
+            producer = self.graph.index(steps[int(done[-1])].primitive) if done.size else None
+            goal = self.graph.goal_transfer(roll.states[-1], producer)
             if goal is not None:
                 g = self.graph.goal
                 steps.append(Step(g.primitive, g.args, g.t0_s, goal[1]))

@@ -107,6 +107,9 @@ class SymbolicPath:
             # One call of the primitive's CasADi Function, inlined into this SX graph: the
             # primitive's Python math ran once per graph, not once per node and sequence.
             margins, dt_min, nxt, cost = transfers[prim.name].call([x, xi, t0, dt])
+            if i and (self.names[i - 1], prim.name) in transfers:
+                # x is step i-1's prediction: it enters S robust to that step's exit tube.
+                margins = transfers[(self.names[i - 1], prim.name)].call([x, xi])[0]
             g_all.extend((margins[k], "margin", i) for k in range(margins.numel()))
             # A duration the setpoint ignores only has to satisfy its own Δt >= Δt_min:
             # it leaves the NLP and is set in closed form afterwards (see unpack).
@@ -195,14 +198,14 @@ class SymbolicPath:
         return np.array([k for k, s in enumerate(self.free) if s.node == node], dtype=int)
 
 
-_TRANSFERS: weakref.WeakKeyDictionary[MotionPrimitiveGraph, dict[str, ca.Function]] = (
-    weakref.WeakKeyDictionary()
-)
+_TRANSFERS: weakref.WeakKeyDictionary[MotionPrimitiveGraph, dict] = weakref.WeakKeyDictionary()
 
 
-def transfer_functions(graph: MotionPrimitiveGraph) -> dict[str, ca.Function]:
+def transfer_functions(graph: MotionPrimitiveGraph) -> dict:
     """Per primitive, the SX Function (x (n), ξ (a), t0, Δt) -> (margins of S at x,
-    Δt_min, x* at t0 + Δt, J(x, x*)), built once per graph (kept while it lives).
+    Δt_min, x* at t0 + Δt, J(x, x*)), built once per graph (kept while it lives); and per
+    pair (before, primitive) whose entry set differs from S (an exit tube), keyed by the
+    two names, (x, ξ) -> the margins of that entry set.
 
     Raises:
         SymbolicModelError: a primitive's math fails with CasADi symbols, or its setpoint
@@ -232,6 +235,18 @@ def transfer_functions(graph: MotionPrimitiveGraph) -> dict[str, ca.Function]:
         built[prim.name] = ca.Function(
             f"transfer_{prim.name}", [x, xi, t0, dt], [margins, dt_min, nxt, cost]
         )
+        j = graph.index(prim.name)
+        for k, before in enumerate(graph.primitives):
+            entry = graph.entry_set(j, k)
+            if entry is prim.safe_roa:
+                continue
+            try:
+                robust = ca.SX(entry.margins(x, xi, CASADI))
+            except Exception as exc:
+                raise SymbolicModelError(prim.name, f"{type(exc).__name__}: {exc}") from exc
+            built[(before.name, prim.name)] = ca.Function(
+                f"entry_{before.name}_{prim.name}", [x, xi], [ca.vec(robust)]
+            )
     _TRANSFERS[graph] = built
     return built
 

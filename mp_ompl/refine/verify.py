@@ -60,7 +60,9 @@ def _check(
         return None, (i, "")
     p = graph.primitive(steps[i].primitive)
     x, xi = roll.states[i], np.asarray(steps[i].args, dtype=float)
-    margin = p.safe_roa.margin(x, xi)
+    # Steps before i all applied: x is step i-1's prediction (x0 itself for i = 0).
+    producer = graph.index(steps[i - 1].primitive) if i else None
+    margin = graph.entry_set(graph.index(p.name), producer).margin(x, xi)
     if margin < 0.0:
         return None, (i, f"{p.name}: input state {x} outside S (margin {margin:.3g})")
     dt_min = p.dt_min(x, xi, float(steps[i].t0_s))

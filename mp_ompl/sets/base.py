@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mp_ompl.ops import NUMPY, Ops, Vector
+
+if TYPE_CHECKING:
+    from mp_ompl.tube import ExitTube
 
 
 class StateSet(ABC):
@@ -77,6 +81,17 @@ class StateSet(ABC):
         Membership is membership of both parts. A planner memoises the first per state.
         """
         return (None, self) if self.depends_on_args else (self, None)
+
+    def robust_to(self, tube: ExitTube | None) -> StateSet:
+        """The set a *predicted* state must lie in for every state within ``tube`` of it
+        to lie in this one (:mod:`mp_ompl.tube`); None: this set.
+
+        A tube is over features: only sets defined over them (an identified region,
+        :class:`mp_ompl.identify.region_set.RegionSet`) can shrink by it. Any other set
+        — a safe set C of joint limits and contacts — returns itself, and is tested at
+        the prediction as before.
+        """
+        return self
 
     def excludes_for_all_args(self, x: np.ndarray) -> bool:
         """True only if x lies outside the set for every ξ (a sound, possibly weak test).

@@ -60,5 +60,13 @@ class Intersection(StateSet):
 
         return join(free), join(dependent)
 
+    def robust_to(self, tube):
+        if tube is None:
+            return self
+        parts = [s.robust_to(tube) for s in self.sets]
+        if all(a is b for a, b in zip(parts, self.sets, strict=True)):
+            return self
+        return Intersection(*parts)
+
     def excludes_for_all_args(self, x: np.ndarray) -> bool:
         return any(s.excludes_for_all_args(x) for s in self.sets)

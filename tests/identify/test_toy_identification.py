@@ -232,14 +232,14 @@ def test_refitting_the_envelope_in_s_shrinks_m_and_keeps_the_target(cubic):
     assert refit.soundness.lower >= 0.99 and refit.epsilon == result.epsilon
 
 
-def test_function_features_build_a_function_set_in_both_backends(cubic):
+def test_function_features_build_a_region_set_in_both_backends(cubic):
     import dataclasses
 
     import casadi as ca
 
     from mp_ompl import CASADI
     from mp_ompl.identify import FunctionFeatures
-    from mp_ompl.sets import FunctionSet
+    from mp_ompl.identify.region_set import RegionSet
 
     def swapped(x, xi, ops):  # features written once against ops
         return ops.vector([x[1], x[0]]) if ops.symbolic else np.array([x[1], x[0]])
@@ -247,7 +247,7 @@ def test_function_features_build_a_function_set_in_both_backends(cubic):
     feats = FunctionFeatures(swapped, ("x2", "x1"), "toy.swapped", depends_on_args=False)
     result = dataclasses.replace(cubic[0], feature_id="toy.swapped", feature_names=("x2", "x1"))
     s = result.state_set(feats)
-    assert isinstance(s, FunctionSet) and not s.depends_on_args
+    assert isinstance(s, RegionSet) and not s.depends_on_args
     pts = np.random.default_rng(5).uniform(-1.3, 1.3, size=(300, 2))
     expect = result.region.contains(pts[:, ::-1])
     assert [s.contains(p, np.empty(0)) for p in pts] == expect.tolist()
@@ -255,3 +255,18 @@ def test_function_features_build_a_function_set_in_both_backends(cubic):
     f = ca.Function("m", [x], [s.margins(x, ca.SX(0, 1), CASADI)])
     for p in pts[:20]:
         np.testing.assert_allclose(np.array(f(p)).ravel(), s.margins(p, np.empty(0)), atol=1e-12)
+
+
+def test_the_exit_tube_is_what_the_flow_leaves_after_dt_min(cubic, cubic_fresh):
+    """The toy's features are its coordinates and x* = 0: after Δt_min a converged run is
+    within ε of 0, so the tube can't exceed ε much (the grid reads a little before Δt_min),
+    and it can't be below the sensor noise (σ = 3 mm, the extreme of ~100 samples per run:
+    about 2.5 σ)."""
+    result = cubic[0]
+    tube = cubic_fresh.exit_tube
+    assert tube is not None and tube.feature_names == result.feature_names
+    assert tube.n_runs >= 400 and tube.seed == SEED + 1
+    for r in (*tube.below, *tube.above):
+        assert 2.0 * 0.003 < r < 1.5 * result.epsilon, (tube, result.epsilon)
+    # symmetric flow, symmetric noise: the two sides agree within sampling error
+    np.testing.assert_allclose(tube.below, tube.above, rtol=0.5)

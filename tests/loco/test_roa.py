@@ -6,6 +6,8 @@ never fall, and track x* within the identified ε after the identified Δt_min."
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -17,6 +19,7 @@ from mp_ompl.errors import OutOfRangeError
 from mp_ompl.identify.system import identification_trial, tracking_errors
 from robots import A1
 from sim import A1Sim, airborne_min_height_m, airborne_state
+from sim.initial_states import standing_state
 
 
 @pytest.mark.parametrize("name", list(SAMPLERS))
@@ -195,3 +198,58 @@ def test_roa_estimate_names_the_searches_it_offers(capsys):
 
     assert main(["roa", "estimate", "stand", "--search", "prim"]) == 2
     assert capsys.readouterr().err == "mp-ompl roa: error: search='prim' not in {grow, peel}\n"
+
+
+def test_an_exit_tube_in_the_data_file_reaches_the_planner(tmp_path):
+    """A tube written with the data file is loaded by the primitive, and the A1 graph's
+    entry sets shrink S's faces by it (the C part is tested at the prediction)."""
+    import dataclasses
+
+    from control.graph import a1_cost_weights, a1_state_bounds, goal_args
+    from mp_ompl import GoalSpec, MotionPrimitiveGraph, WeightedDistanceCost
+    from mp_ompl.identify import IdentifiedRoa
+    from mp_ompl.tube import ExitTube
+
+    walk_data = PRIMITIVES["walk"]().identification
+    names = walk_data.feature_names
+    # A trot: the joints run up to 5 rad/s faster than Walk's x* (whose joint speed is 0).
+    tube = ExitTube(names, (0.0,) * 5, (0.0, 0.0, 0.0, 0.0, 5.0), 0.95, 100, seed=1)
+    path = dataclasses.replace(walk_data, exit_tube=tube).save(tmp_path / "walk.json")
+    walk = PRIMITIVES["walk"](identified=IdentifiedRoa.load(path))
+    assert walk.exit_tube == tube
+    stand, land, lie = (PRIMITIVES[n]() for n in ("stand", "land", "lie"))
+    graph = MotionPrimitiveGraph(
+        (lie, stand, walk, land), WeightedDistanceCost(a1_cost_weights()),
+        GoalSpec("stand", goal_args("stand", {"h": 0.25})), a1_state_bounds(),
+    )  # fmt: skip
+    assert graph.has_exit_tubes
+    i_walk, i_stand = graph.index("walk"), graph.index("stand")
+    st = standing_state()
+    x, xi = np.concatenate([st.q, st.v]), np.asarray(graph.goal_args)
+    plain = graph.entry_set(i_stand, None).margins(x, xi)
+    robust = graph.entry_set(i_stand, i_walk).margins(x, xi)
+    # Stand's margins: C's first, then the box's 10 faces (lower faces, then upper).
+    np.testing.assert_allclose(plain[:-10], robust[:-10])
+    np.testing.assert_allclose(plain[-10:] - robust[-10:], tube.faces)
+    assert graph.entry_set(i_stand, i_stand) is stand.safe_roa  # Stand has no tube
+
+
+@pytest.mark.slow
+def test_walks_exit_tube_measured_in_the_simulator_holds_the_trots_swinging_legs(tmp_path, capsys):
+    """Walk's x* has joint velocities 0 (W ignores them), but a trot swings its legs at
+    several rad/s: the tube measured on fresh starts says so, which is what keeps the
+    planner from handing a trotting robot to a set with a tight joint-speed face."""
+    from mp_ompl.cli import main
+    from mp_ompl.identify import IdentifiedRoa
+
+    out = tmp_path / "walk.json"
+    argv = ["roa", "validate", "walk", "--samples", "12", "--seed", "5", "--workers", "1"]
+    assert main([*argv, "--tube-out", str(out), "--json"]) in (0, 1)
+    doc = json.loads(capsys.readouterr().out)
+    tube = IdentifiedRoa.load(out).exit_tube
+    assert tube.to_dict() == doc["exit_tube"] and tube.n_runs >= 3
+    i = tube.feature_names.index("joint_speed_radps")
+    assert tube.above[i] > 8.0, tube  # rad/s above x*'s 0
+    assert tube.below[i] == 0.0  # a norm cannot go below x*'s 0
+    j = tube.feature_names.index("height_m")
+    assert tube.above[j] < 0.03 and tube.below[j] < 0.03, tube  # Walk regulates h

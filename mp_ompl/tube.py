@@ -1,0 +1,133 @@
+"""Exit tubes: how far the robot's features stay from a primitive's prediction.
+
+A transfer function composes point-wise: the next primitive's S is tested at x*, the
+state the previous primitive predicts (the Remark after Definition 2). That is sound only
+if the robot is at x*, and Proposition 1 promises ||W (x - x*)|| <= ε, not x = x*. Where
+ε is small against S's faces (the paper: "within the accuracy of sensing") the difference
+does not matter. Where it is not, or where W ignores coordinates the next S constrains
+(a trot's swinging legs, whose joint speeds a Walk setpoint does not predict), a chain
+that is valid point-wise can hand the robot to a primitive whose S never admits it.
+
+An :class:`ExitTube` is measured, not derived: over runs of a primitive from starts in
+its S that succeeded, the signed deviation φ(x(t)) - φ(x*(t)) of each feature, for all
+t >= t0 + Δt_min. ``below`` and ``above`` are high quantiles of how far the robot's
+feature went under and over the prediction's. A set shrunk by the tube
+(:meth:`mp_ompl.sets.base.StateSet.robust_to`) admits a prediction only if every state
+within the tube about it is admitted: a lower face by ``below``, an upper one by
+``above``. A feature the robot cannot take below its floor (a speed at rest) has
+``below`` 0 there, so a face at the floor stays where it is.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mp_ompl.errors import OutOfRangeError
+
+
+@dataclass(frozen=True)
+class ExitTube:
+    """Per-feature bounds on how far the robot leaves a primitive's prediction.
+
+    Attributes:
+        feature_names: (k,) the features, as the primitive's S names them.
+        below, above: (k,) >= 0, feature units: the robot's φ_i stays within
+            [φ_i(x*) - below_i, φ_i(x*) + above_i] after Δt_min (in the measured runs).
+        quantile: the per-run extremes' quantile ``below``/``above`` are (e.g. 0.95).
+        n_runs: successful runs from starts in S they are measured over.
+        seed: the campaign seed of those runs (-1: unknown).
+
+    Raises:
+        OutOfRangeError: mismatched lengths, a negative or non-finite radius, a quantile
+            outside (0, 1], or n_runs < 1.
+    """
+
+    feature_names: tuple[str, ...]
+    below: tuple[float, ...]
+    above: tuple[float, ...]
+    quantile: float
+    n_runs: int
+    seed: int = -1
+
+    def __post_init__(self) -> None:
+        k = len(self.feature_names)
+        if k < 1 or len(self.below) != k or len(self.above) != k:
+            raise OutOfRangeError(
+                "exit tube lengths",
+                (len(self.feature_names), len(self.below), len(self.above)),
+                "k >= 1 names and k radii each",
+            )
+        for name, vals in (("below", self.below), ("above", self.above)):
+            if any(not (math.isfinite(v) and v >= 0.0) for v in vals):
+                raise OutOfRangeError(f"exit tube {name}", vals, "finite values >= 0")
+        if not (0.0 < self.quantile <= 1.0):
+            raise OutOfRangeError("exit tube quantile", self.quantile, "(0, 1]")
+        if self.n_runs < 1:
+            raise OutOfRangeError("exit tube n_runs", self.n_runs, "integers >= 1")
+
+    @property
+    def faces(self) -> np.ndarray:
+        """(2k,) the inward shift of each box face, lower faces first (a box's margins)."""
+        return np.concatenate([self.below, self.above])
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "feature_names": list(self.feature_names),
+            "below": list(self.below),
+            "above": list(self.above),
+            "quantile": self.quantile,
+            "n_runs": self.n_runs,
+            "seed": self.seed,
+        }
+
+    @classmethod
+    def from_dict(cls, doc: dict[str, Any]) -> ExitTube:
+        """Raises KeyError / TypeError on a malformed document (the caller names the file)."""
+        return cls(
+            tuple(doc["feature_names"]),
+            tuple(float(v) for v in doc["below"]),
+            tuple(float(v) for v in doc["above"]),
+            float(doc["quantile"]),
+            int(doc["n_runs"]),
+            int(doc.get("seed", -1)),
+        )
+
+
+def measure_exit_tube(
+    feature_names: Sequence[str],
+    deviations: Sequence[np.ndarray],
+    quantile: float = 0.95,
+    seed: int = -1,
+) -> ExitTube:
+    """The tube over runs: ``deviations[r]`` (m_r, k) is φ(x(t)) - φ(x*(t)) of run r at
+    its samples with t >= t0 + Δt_min (runs with no such sample are skipped).
+
+    Raises:
+        OutOfRangeError: no run with a sample, or a run with the wrong width.
+    """
+    k = len(tuple(feature_names))
+    lows, highs = [], []
+    for r, dev in enumerate(deviations):
+        dev = np.asarray(dev, dtype=float)
+        if dev.ndim != 2 or dev.shape[1] != k:
+            raise OutOfRangeError(f"deviations[{r}] shape", dev.shape, f"(m, {k})")
+        if dev.shape[0]:
+            lows.append(np.maximum(-dev.min(axis=0), 0.0))
+            highs.append(np.maximum(dev.max(axis=0), 0.0))
+    if not lows:
+        raise OutOfRangeError("exit tube runs", 0, "at least one run with a sample after Δt_min")
+    below = np.quantile(np.array(lows), quantile, axis=0, method="higher")
+    above = np.quantile(np.array(highs), quantile, axis=0, method="higher")
+    return ExitTube(
+        tuple(feature_names),
+        tuple(float(v) for v in below),
+        tuple(float(v) for v in above),
+        float(quantile),
+        len(lows),
+        int(seed),
+    )
