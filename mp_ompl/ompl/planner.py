@@ -438,6 +438,7 @@ class FeasiblePathSearch(ob.Planner):
         approximate = found is None
         if approximate:
             # graph.goal_distance of every node, vectorised; ties broken by cost to come.
+            # Point-wise even with tubes: it only ranks nodes for an approximate answer.
             margin = graph.goal_primitive.safe_roa.margin_batch(xs, self._goal_args[len(xs)])
             dist = np.maximum(0.0, -margin)
             final = int(np.lexsort((np.asarray(come), dist))[0])

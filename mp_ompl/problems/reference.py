@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from mp_ompl.errors import UnavailableError
 from mp_ompl.graph import MotionPrimitiveGraph
 from mp_ompl.path import Step
 from mp_ompl.validation import check_state
@@ -62,7 +63,11 @@ def grid_optimum(
 
     Raises:
         MalformedArrayError: x0 malformed.
+        UnavailableError: the graph has exit tubes (this search composes point-wise; its
+            optimum would not be a path of the graph).
     """
+    if graph.has_exit_tubes:
+        raise UnavailableError("grid_optimum on a graph with exit tubes", "it composes point-wise")
     x_start = check_state(x0, graph.state_dim, "x0")
     per_prim = []
     for p in graph.primitives:

@@ -253,3 +253,16 @@ def test_walks_exit_tube_measured_in_the_simulator_holds_the_trots_swinging_legs
     assert tube.below[i] == 0.0  # a norm cannot go below x*'s 0
     j = tube.feature_names.index("height_m")
     assert tube.above[j] < 0.03 and tube.below[j] < 0.03, tube  # Walk regulates h
+
+
+@pytest.mark.slow
+def test_validate_says_when_it_has_no_run_to_measure_a_tube_on(tmp_path, capsys):
+    # Lie's S holds a fifth of its sampler's starts; seed 5's first four fall outside it.
+    from mp_ompl.cli import main
+
+    out = tmp_path / "lie.json"
+    argv = ["roa", "validate", "lie", "--samples", "4", "--seed", "5", "--workers", "1"]
+    assert main([*argv, "--tube-out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err == "mp-ompl roa: error: no successful run in S to measure lie's exit tube on"
+    assert not out.exists()

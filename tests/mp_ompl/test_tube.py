@@ -205,3 +205,15 @@ def test_ompl_planners_propagate_through_the_tube():
             assert reaches_goal(tight, X0, r.steps)
             assert [s.primitive for s in r.steps][-2:] == ["settle", "hold"]
     assert found >= 3
+
+
+def test_the_grid_reference_refuses_a_graph_with_tubes():
+    from mp_ompl.errors import UnavailableError
+    from mp_ompl.problems.reference import grid_optimum
+
+    with pytest.raises(UnavailableError) as e:
+        grid_optimum(graph(True), X0)
+    assert str(e.value) == (
+        "grid_optimum on a graph with exit tubes unavailable: it composes point-wise"
+    )
+    assert grid_optimum(graph(False), X0, n_args=5, n_t0=1, n_dt=2).steps
