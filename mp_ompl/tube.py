@@ -100,34 +100,33 @@ class ExitTube:
 
 def measure_exit_tube(
     feature_names: Sequence[str],
-    deviations: Sequence[np.ndarray],
+    lowest: np.ndarray,
+    highest: np.ndarray,
     quantile: float = 0.95,
     seed: int = -1,
 ) -> ExitTube:
-    """The tube over runs: ``deviations[r]`` (m_r, k) is φ(x(t)) - φ(x*(t)) of run r at
-    its samples with t >= t0 + Δt_min (runs with no such sample are skipped).
+    """The tube over r runs from each run's extremes of φ(x(t)) - φ(x*(t)) after Δt_min:
+    ``lowest`` and ``highest`` (r, k), feature units.
 
     Raises:
-        OutOfRangeError: no run with a sample, or a run with the wrong width.
+        OutOfRangeError: no run, or arrays that are not (r, k).
     """
     k = len(tuple(feature_names))
-    lows, highs = [], []
-    for r, dev in enumerate(deviations):
-        dev = np.asarray(dev, dtype=float)
-        if dev.ndim != 2 or dev.shape[1] != k:
-            raise OutOfRangeError(f"deviations[{r}] shape", dev.shape, f"(m, {k})")
-        if dev.shape[0]:
-            lows.append(np.maximum(-dev.min(axis=0), 0.0))
-            highs.append(np.maximum(dev.max(axis=0), 0.0))
-    if not lows:
+    lowest, highest = np.asarray(lowest, dtype=float), np.asarray(highest, dtype=float)
+    if lowest.ndim != 2 or lowest.shape[1] != k or highest.shape != lowest.shape:
+        raise OutOfRangeError(
+            "exit tube extremes shape", (lowest.shape, highest.shape), f"(r, {k}) each"
+        )
+    if lowest.shape[0] == 0:
         raise OutOfRangeError("exit tube runs", 0, "at least one run with a sample after Δt_min")
-    below = np.quantile(np.array(lows), quantile, axis=0, method="higher")
-    above = np.quantile(np.array(highs), quantile, axis=0, method="higher")
+    # How far under and over x*'s feature the robot went (0 where it never crossed it).
+    below = np.quantile(np.maximum(-lowest, 0.0), quantile, axis=0, method="higher")
+    above = np.quantile(np.maximum(highest, 0.0), quantile, axis=0, method="higher")
     return ExitTube(
         tuple(feature_names),
         tuple(float(v) for v in below),
         tuple(float(v) for v in above),
         float(quantile),
-        len(lows),
+        int(lowest.shape[0]),
         int(seed),
     )

@@ -16,7 +16,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from mp_ompl.errors import MpOmplError, OutOfRangeError
+from mp_ompl.errors import MpOmplError, OutOfRangeError, UnavailableError
 
 ERRORS: tuple[type[BaseException], ...] = (MpOmplError,)
 NAMES = ("lie", "stand", "walk", "land")
@@ -147,10 +147,10 @@ def run_validate(args: argparse.Namespace) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         table.to_parquet(args.out / f"{args.primitive}-validate.parquet")
     if args.tube_out is not None:
-        if validation.exit_tube is None:
-            print(f"mp-ompl roa: error: no successful run in S to measure {args.primitive}'s "
-                  "exit tube on", file=sys.stderr)  # fmt: skip
-            return 2
+        if validation.exit_tube is None:  # the table is kept (--out) before this
+            raise UnavailableError(
+                f"{args.primitive}'s exit tube", "no run started in S and succeeded"
+            )
         dataclasses.replace(result, exit_tube=validation.exit_tube).save(args.tube_out)
     doc = validation.as_dict()
     if args.json:

@@ -579,16 +579,17 @@ def exit_tube_of(
         return None
     k = len(result.feature_names)
     grid = np.asarray(TUBE_GRID_S)
-    devs = []
+    lows, highs = [], []
     for i in np.flatnonzero(labels.success & inside).tolist():
         g = max(int(np.searchsorted(grid, labels.dt_min_s[i], side="right")) - 1, 0)
         lo = np.asarray(rows["tube_low"].iloc[i], dtype=float).reshape(len(grid), k)[g]
         hi = np.asarray(rows["tube_high"].iloc[i], dtype=float).reshape(len(grid), k)[g]
-        if np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)):
-            devs.append(np.stack([lo, hi]))  # the run's two extremes stand for its samples
-    if not devs:
+        if np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)):  # NaN: the run ended first
+            lows.append(lo)
+            highs.append(hi)
+    if not lows:
         return None
-    return measure_exit_tube(result.feature_names, devs, quantile, seed)
+    return measure_exit_tube(result.feature_names, np.array(lows), np.array(highs), quantile, seed)
 
 
 def validate_roa(

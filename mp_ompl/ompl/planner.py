@@ -301,8 +301,6 @@ class FeasiblePathSearch(ob.Planner):
         self._arg_dim = [p.args.dim for p in prims]
         self._goal_prim = graph.goal_primitive
         self._goal_args = _Repeated(graph.goal_args)
-        free_set = [f for f, _ in split]
-        dep_set = [d for _, d in split]
         arg_dim = [p.args.dim for p in prims]
         max_args = max(arg_dim)
         t_lo = [p.t0_range_s[0] for p in prims]
@@ -364,7 +362,7 @@ class FeasiblePathSearch(ob.Planner):
             return False
 
         p_cheap = self._p
-        robust = self._robust
+        entry, robust = self._entry, self._robust
         rnd = self._block
         pos = self._pos
         it = 0
@@ -408,9 +406,8 @@ class FeasiblePathSearch(ob.Planner):
             pos += 5 + a
             prim = prims[k]
             x = tree.x[ns]
-            free_k, dep_k = (
-                self._entry[k][tree.producer[ns] + 1] if robust else (free_set[k], dep_set[k])
-            )
+            # Without tubes every producer's entry set is S_k: skip the lookup.
+            free_k, dep_k = entry[k][tree.producer[ns] + 1] if robust else split[k]
             if free_k is not None:
                 verdict = tree.verdicts[ns, k]
                 if verdict < 0:

@@ -264,5 +264,7 @@ def test_validate_says_when_it_has_no_run_to_measure_a_tube_on(tmp_path, capsys)
     argv = ["roa", "validate", "lie", "--samples", "4", "--seed", "5", "--workers", "1"]
     assert main([*argv, "--tube-out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()[-1]
-    assert err == "mp-ompl roa: error: no successful run in S to measure lie's exit tube on"
+    assert err == (
+        "mp-ompl roa: error: lie's exit tube unavailable: no run started in S and succeeded"
+    )
     assert not out.exists()

@@ -96,17 +96,15 @@ def test_a_coarse_primitive_cannot_hand_over_to_a_narrow_set():
 def test_the_planner_routes_through_the_primitive_that_narrows_the_tube():
     tight = graph(True)
     loose = graph(False)
-    direct = settled = 0
+    direct = 0
     for seed in range(20):
         r = plan(tight, X0, seed=seed, time_limit_s=0.5)
         assert r.status == "exact"
         names = [s.primitive for s in r.steps]
         assert names[-2:] == ["settle", "hold"], names  # only settle hands over to hold
         assert reaches_goal(tight, X0, r.steps)
-        settled += 1
         r = plan(loose, X0, seed=seed, time_limit_s=0.5)
         direct += [s.primitive for s in r.steps][-2:] == ["go", "hold"]
-    assert settled == 20
     assert direct >= 1  # without tubes the planner does take the shortcut
 
 
@@ -154,9 +152,8 @@ def test_exit_tube_fields_are_checked(args, message):
 
 def test_measure_takes_a_high_quantile_of_each_runs_extremes():
     rng = np.random.default_rng(3)
-    runs = [rng.uniform(-0.1, 0.3, size=(50, 1)) for _ in range(200)]
-    runs.append(np.empty((0, 1)))  # a run with no sample after Δt_min is skipped
-    t = measure_exit_tube(("y_m",), runs, quantile=0.95)
+    runs = rng.uniform(-0.1, 0.3, size=(200, 50, 1))  # (runs, samples, features)
+    t = measure_exit_tube(("y_m",), runs.min(axis=1), runs.max(axis=1), quantile=0.95)
     assert t.n_runs == 200
     assert 0.09 < t.below[0] <= 0.1 and 0.29 < t.above[0] <= 0.3
     assert ExitTube.from_dict(t.to_dict()) == t
