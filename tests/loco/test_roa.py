@@ -217,7 +217,10 @@ def test_an_exit_tube_in_the_data_file_reaches_the_planner(tmp_path):
     path = dataclasses.replace(walk_data, exit_tube=tube).save(tmp_path / "walk.json")
     walk = PRIMITIVES["walk"](identified=IdentifiedRoa.load(path))
     assert walk.exit_tube == tube
-    stand, land, lie = (PRIMITIVES[n]() for n in ("stand", "land", "lie"))
+    land, lie = (PRIMITIVES[n]() for n in ("land", "lie"))
+    # Stand without its tube, to check that a primitive without one yields S itself.
+    stand_data = dataclasses.replace(PRIMITIVES["stand"]().identification, exit_tube=None)
+    stand = PRIMITIVES["stand"](identified=stand_data)
     graph = MotionPrimitiveGraph(
         (lie, stand, walk, land), WeightedDistanceCost(a1_cost_weights()),
         GoalSpec("stand", goal_args("stand", {"h": 0.25})), a1_state_bounds(),
@@ -231,7 +234,7 @@ def test_an_exit_tube_in_the_data_file_reaches_the_planner(tmp_path):
     # Stand's margins: C's first, then the box's 10 faces (lower faces, then upper).
     np.testing.assert_allclose(plain[:-10], robust[:-10])
     np.testing.assert_allclose(plain[-10:] - robust[-10:], tube.faces)
-    assert graph.entry_set(i_stand, i_stand) is stand.safe_roa  # Stand has no tube
+    assert graph.entry_set(i_stand, i_stand) is stand.safe_roa  # this Stand has no tube
 
 
 @pytest.mark.slow
