@@ -1,23 +1,23 @@
 """Planning on the A1 graph with and without exit tubes: success, time, what is planned.
 
-Point-wise composition (the shipped data files) tests the next S at x* alone; with the
-exit tubes measured on fresh starts (``mp-ompl roa validate NAME --tube-out FILE``, one
-data file per primitive in ``--tubes DIR``) a prediction must keep the whole tube inside
-the next S. For each start (lying, standing, airborne, kicked: simulator states) and goal,
-it plans ``--runs`` seeds with our planner and prints the exact-solution rate, the median
-and 95th-percentile solve time, and the most common primitive sequences; the figure
-(``--out``) shows the solve times.
+Point-wise composition (the installed sets with their tubes stripped) tests the next S at
+x* alone; with exit tubes (the installed files', or those measured with ``mp-ompl roa
+validate NAME --tube-out FILE``, one data file per primitive in ``--tubes DIR``) a
+prediction must keep the whole tube inside the next S. For each start (lying, standing,
+airborne, kicked: simulator states) and goal, it plans ``--runs`` seeds with our planner
+and prints the exact-solution rate, the median and 95th-percentile solve time, and the
+most common primitive sequences; the figure (``--out``) shows the solve times.
 
-    python benchmarks/bench_exit_tubes.py --tubes docs/roa/tubes
-        [--stand docs/roa/tubes/stand-peel-seed11.json] [--runs 30] [--out DIR]
+    python benchmarks/bench_exit_tubes.py [--tubes DIR] [--stand FILE] [--runs 30] [--out DIR]
 
-``tubes+S`` is the tubes with ``--stand``'s Stand S (a tighter S the tubes are meant for).
+``tubes+S`` is the tubes with ``--stand``'s Stand data file.
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import dataclasses
 import statistics
 from pathlib import Path
 
@@ -33,11 +33,18 @@ from mp_ompl.ompl import plan
 GOALS = {"walk": {"h": 0.25, "vx": 0.2}, "stand": {"h": 0.25}}
 
 
-def graph(goal: str, tubes: Path | None, stand: Path | None = None) -> MotionPrimitiveGraph:
+def graph(
+    goal: str, tubes: Path | None, stand: Path | None = None, pointwise: bool = False
+) -> MotionPrimitiveGraph:
+    """The A1 graph: data files from ``tubes`` (None: the installed ones), Stand's from
+    ``stand`` if given; ``pointwise`` strips every tube."""
     prims = []
     for name, cls in PRIMITIVES.items():
         path = stand if name == "stand" and stand else tubes and tubes / f"{name}.json"
-        prims.append(cls(identified=IdentifiedRoa.load(path) if path else True))
+        data = IdentifiedRoa.load(path) if path else cls().identification
+        if pointwise:
+            data = dataclasses.replace(data, exit_tube=None)
+        prims.append(cls(identified=data))
     return MotionPrimitiveGraph(
         prims, WeightedDistanceCost(a1_cost_weights()),
         GoalSpec(goal, goal_args(goal, GOALS[goal])), a1_state_bounds(), projection_dims=(2, 0),
@@ -46,7 +53,9 @@ def graph(goal: str, tubes: Path | None, stand: Path | None = None) -> MotionPri
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tubes", type=Path, required=True, help="data files with tubes")
+    parser.add_argument(
+        "--tubes", type=Path, default=None, help="data files with tubes (default: installed)"
+    )
     parser.add_argument(
         "--stand", type=Path, default=None,
         help="also plan with this Stand data file (with its tube) and the other tubes",
@@ -59,11 +68,11 @@ def main() -> None:
     rows = []
     print(f"{'config':<10} {'goal':<6} {'start':<9} exact  median ms  p95 ms  sequences")
     for goal in GOALS:
-        configs = [("point", None, None), ("tubes", args.tubes, None)]
+        configs = [("point", args.tubes, None, True), ("tubes", args.tubes, None, False)]
         if args.stand:
-            configs.append(("tubes+S", args.tubes, args.stand))
-        for config, tubes, stand in configs:
-            g = graph(goal, tubes, stand)
+            configs.append(("tubes+S", args.tubes, args.stand, False))
+        for config, tubes, stand, pointwise in configs:
+            g = graph(goal, tubes, stand, pointwise)
             for start, x0 in starts.items():
                 times, seqs = [], collections.Counter()
                 for seed in range(args.runs):

@@ -30,14 +30,14 @@ from robots import QuadrupedDescription
 #: Stand that state; 219 against 224 successes on 240 paired kick-stand trials, mean recovery 0.57 s
 #: against 0.24 s). With the kick-stand-land sampler added, the same settings, fixed before the
 #: campaign ran, give a tilt face at 4.2° and 676/677 held out (seed 11, lower bound 0.993), but a
-#: joint-speed face at 1.8 rad/s (grown: 7.0) and a speed face at 0.32 m/s (0.70). It is not
-#: installed either: the planner composes transfers point-wise (Walk's x* inside Stand's S), and a
-#: trotting robot inside its tube about that x* moves its joints at 2.5-11 rad/s, so after a Walk
-#: step (planned, in trial 540) the executive waited in Walk for Stand's S until the trial ended (8
-#: of the first 550 kick-stand trials, none with the grown box). It is in
-#: ``docs/roa/stand-peel-seed11.json``. An extra face on d0 = ||W (x0 - x*)|| did not help either
-#: search: the selection split's failures include starts at d0 0.6-0.8, and peeling with it held
-#: 351/353 fresh.
+#: joint-speed face at 1.8 rad/s (grown: 7.0) and a speed face at 0.32 m/s (0.70). Composed
+#: point-wise (Walk's x* inside Stand's S) it lost 8 of the first 550 kick-stand trials: a trotting
+#: robot inside its tube about that x* moves its joints at 2.5-11 rad/s, so after a planned Walk
+#: step (trial 540) the executive waited in Walk for Stand's S until the trial ended. It is
+#: installed with the exit tubes (``mp_ompl.tube``), which keep such steps out of plans: 1200/1200
+#: on the rerun kick-stand campaign (``docs/roa/stand-peel-seed11.json`` is its estimate run).
+#: An extra face on d0 = ||W (x0 - x*)|| did not help either search: the selection split's
+#: failures include starts at d0 0.6-0.8, and peeling with it held 351/353 fresh.
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)

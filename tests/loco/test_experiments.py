@@ -3,8 +3,8 @@
 The issue asks for >= 8 of 10 seeds per experiment. Ten seeds of all five cost ~10 min of
 CI on 2 cores, so these tests run fewer seeds and ask for the same share (the full ten
 are in benchmarks/bench_executive.py). Measured there (lockstep, seeds 0-9, with the
-identified S of control/data/roa): nominal 10/10, ledge 10/10, leg-pull 8/10, kick-stand
-9/10, stones 10/10.
+grown Stand S and no exit tubes, the release before they were installed): nominal 10/10,
+ledge 10/10, leg-pull 8/10, kick-stand 9/10, stones 10/10.
 """
 
 import math
@@ -47,8 +47,11 @@ def test_ledge_toss_lands_and_walks():
 
 
 def test_kick_stand_three_kinds_of_response():
-    """The 6 and 11 N·s kicks are absorbed; the 17 N·s one is absorbed (seeds 0, 1: pushed
-    lengthwise), takes Stand out of its C into Land and back (seed 4), or, pushed sideways
+    """The 6 and 11 N·s kicks never take the robot past Land: Stand absorbs them, or, where
+    the kick leaves the trunk and legs faster than Stand's certified S admits (0.32 m/s,
+    1.76 rad/s; 6 N·s at 2 s leaves it at 0.35 m/s and 2.1 rad/s), the plan is Land → Stand.
+    The 17 N·s one goes through Land and back to Stand (seeds 0, 1, 4; Stand absorbed
+    seeds 0 and 1's lengthwise push before Stand's S was certified), or, pushed sideways
     with the capture point outside the feet, steps in place with Walk before Stand again
     (seeds 2, 3: the stepping reflex)."""
     results, ok = _rate("kick-stand", range(5))
@@ -57,9 +60,9 @@ def test_kick_stand_three_kinds_of_response():
     for r in results:
         assert len(r.responses) == 3
         small, moderate, large = r.responses
-        assert not small["transition"] and not moderate["transition"]
+        assert set(small["primitives"]) | set(moderate["primitives"]) <= {"land", "stand"}
         third.append(set(large["primitives"]))
-    assert set() in third  # absorbed
+    assert any(not r.responses[1]["transition"] for r in results)  # 11 N·s absorbed
     assert any({"land", "lie"} & k and "walk" not in k for k in third)  # through Land or Lie
     assert any("walk" in k for k in third)  # a step
     reflex = [e for r in results[2:4] for e in r.events if e["type"] == "step_reflex"]
