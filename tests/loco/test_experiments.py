@@ -49,7 +49,7 @@ def test_ledge_toss_lands_and_walks():
 def test_kick_stand_three_kinds_of_response():
     """The 6 and 11 N·s kicks never take the robot past Land: Stand absorbs them, or, where
     the kick leaves the trunk and legs faster than Stand's certified S admits (0.32 m/s,
-    1.76 rad/s; 6 N·s at 2 s leaves it at 0.35 m/s and 2.1 rad/s), the plan is Land → Stand.
+    1.76 rad/s; seed 0: 6 N·s at 2 s leaves it at 0.35 m/s, 2.05 rad/s), the plan is Land → Stand.
     The 17 N·s one goes through Land and back to Stand (seeds 0, 1, 4; Stand absorbed
     seeds 0 and 1's lengthwise push before Stand's S was certified), or, pushed sideways
     with the capture point outside the feet, steps in place with Walk before Stand again
