@@ -23,10 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from control.graph import a1_cost_weights, a1_state_bounds, goal_args
+from control.graph import a1_graph
 from control.primitives import PRIMITIVES
 from loco.problems import STARTS, a1_start
-from mp_ompl import GoalSpec, MotionPrimitiveGraph, WeightedDistanceCost
+from mp_ompl import MotionPrimitiveGraph
 from mp_ompl.identify import IdentifiedRoa
 from mp_ompl.ompl import plan
 
@@ -38,17 +38,13 @@ def graph(
 ) -> MotionPrimitiveGraph:
     """The A1 graph: data files from ``tubes`` (None: the installed ones), Stand's from
     ``stand`` if given; ``pointwise`` strips every tube."""
-    prims = []
+    data = {}
     for name, cls in PRIMITIVES.items():
         path = stand if name == "stand" and stand else tubes and tubes / f"{name}.json"
-        data = IdentifiedRoa.load(path) if path else cls().identification
+        data[name] = IdentifiedRoa.load(path) if path else cls().identification
         if pointwise:
-            data = dataclasses.replace(data, exit_tube=None)
-        prims.append(cls(identified=data))
-    return MotionPrimitiveGraph(
-        prims, WeightedDistanceCost(a1_cost_weights()),
-        GoalSpec(goal, goal_args(goal, GOALS[goal])), a1_state_bounds(), projection_dims=(2, 0),
-    )  # fmt: skip
+            data[name] = dataclasses.replace(data[name], exit_tube=None)
+    return a1_graph(goal, GOALS[goal], identified=data)
 
 
 def main() -> None:

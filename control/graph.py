@@ -16,6 +16,7 @@ from control.model import Robot, default_robot
 from control.primitives import PRIMITIVES, a1_primitives
 from mp_ompl import GoalSpec, MotionPrimitiveGraph, StateBounds, WeightedDistanceCost
 from mp_ompl.errors import UnknownNameError
+from mp_ompl.identify import IdentifiedRoa
 
 #: Bound on every position and velocity coordinate of x (m, rad, m/s, rad/s): loose, the
 #: sets do the real work; OMPL needs finite bounds.
@@ -71,16 +72,20 @@ def a1_graph(
     *,
     ground_z_m: float = 0.0,
     robot: Robot | None = None,
+    identified: Mapping[str, IdentifiedRoa] | None = None,
 ) -> MotionPrimitiveGraph:
-    """The A1 graph with goal ``goal(args)`` over flat ground at ``ground_z_m`` (m).
+    """The A1 graph with goal ``goal(args)`` over flat ground at ``ground_z_m`` (m), its
+    primitives' S, convergence and tubes from the installed data files or, for those it
+    names, from ``identified`` (see :func:`control.primitives.a1_primitives`).
 
     Raises:
-        UnknownNameError: unknown goal primitive or argument name.
+        UnknownNameError: unknown goal primitive or argument name, or an ``identified``
+            entry that names no primitive or holds another primitive's data.
         ArgumentOutOfRangeError: ξ_d outside Ξ_d.
     """
     xi = goal_args(goal, args)
     return MotionPrimitiveGraph(
-        a1_primitives(ground_z_m, robot),
+        a1_primitives(ground_z_m, robot, identified),
         WeightedDistanceCost(a1_cost_weights(robot)),
         GoalSpec(goal, xi),
         a1_state_bounds(robot),

@@ -54,3 +54,35 @@ def test_ground_height_moves_the_contact_sets():
     xi = np.array([0.25, 0.0, 0.0, 0.0])
     assert stand_low.safe_set.contains(x0, xi)
     assert not stand_high.safe_set.contains(x0, xi)  # feet 0.5 m above that ground
+
+
+def test_identified_data_replaces_the_installed_file_for_the_primitives_it_names():
+    import dataclasses
+
+    from control.primitives import PRIMITIVES
+
+    installed = PRIMITIVES["stand"]().identification
+    # Stand's S shrunk to half its size: a standing robot's state is in the installed S
+    # and, with its joints moving at 0.6 x the installed face, outside the candidate's.
+    half = dataclasses.replace(installed, region=installed.region.scaled(0.5))
+    st = initial_state("standing")
+    x = np.concatenate([st.q, st.v])  # (37,)
+    face = installed.region.upper[4]  # joint speed face (rad/s)
+    x[19 + 6 :] = 0.6 * face / np.sqrt(12)  # joint velocities: |qdot| = 0.6 x face
+    xi = np.asarray(goal_args("stand", {"h": 0.25}))
+    for data, inside in ((None, True), (half, False)):
+        graph = a1_graph("stand", {"h": 0.25}, identified={"stand": data} if data else None)
+        stand = graph.primitives[graph.index("stand")]
+        assert stand.identification is (data or stand.identification)
+        assert graph.primitives[graph.index("walk")].identification is not None
+        assert bool(stand.safe_roa.contains(x, xi)) is inside
+
+
+def test_identified_data_must_name_a_primitive_and_be_its_own():
+    from control.primitives import PRIMITIVES
+
+    walk = PRIMITIVES["walk"]().identification
+    with pytest.raises(UnknownNameError, match="trot"):
+        a1_graph("stand", {"h": 0.25}, identified={"trot": walk})
+    with pytest.raises(UnknownNameError, match=r"identified\['stand'\]\.primitive"):
+        a1_graph("stand", {"h": 0.25}, identified={"stand": walk})

@@ -205,8 +205,7 @@ def test_an_exit_tube_in_the_data_file_reaches_the_planner(tmp_path):
     entry sets shrink S's faces by it (the C part is tested at the prediction)."""
     import dataclasses
 
-    from control.graph import a1_cost_weights, a1_state_bounds, goal_args
-    from mp_ompl import GoalSpec, MotionPrimitiveGraph, WeightedDistanceCost
+    from control.graph import a1_graph
     from mp_ompl.identify import IdentifiedRoa
     from mp_ompl.tube import ExitTube
 
@@ -215,16 +214,13 @@ def test_an_exit_tube_in_the_data_file_reaches_the_planner(tmp_path):
     # A trot: the joints run up to 5 rad/s faster than Walk's x* (whose joint speed is 0).
     tube = ExitTube(names, (0.0,) * 5, (0.0, 0.0, 0.0, 0.0, 5.0), 0.95, 100, seed=1)
     path = dataclasses.replace(walk_data, exit_tube=tube).save(tmp_path / "walk.json")
-    walk = PRIMITIVES["walk"](identified=IdentifiedRoa.load(path))
-    assert walk.exit_tube == tube
-    land, lie = (PRIMITIVES[n]() for n in ("land", "lie"))
+    walk_loaded = IdentifiedRoa.load(path)
+    assert walk_loaded.exit_tube == tube
     # Stand without its tube, to check that a primitive without one yields S itself.
     stand_data = dataclasses.replace(PRIMITIVES["stand"]().identification, exit_tube=None)
-    stand = PRIMITIVES["stand"](identified=stand_data)
-    graph = MotionPrimitiveGraph(
-        (lie, stand, walk, land), WeightedDistanceCost(a1_cost_weights()),
-        GoalSpec("stand", goal_args("stand", {"h": 0.25})), a1_state_bounds(),
-    )  # fmt: skip
+    graph = a1_graph("stand", {"h": 0.25}, identified={"walk": walk_loaded, "stand": stand_data})
+    stand = graph.primitives[graph.index("stand")]
+    assert graph.primitives[graph.index("walk")].exit_tube == tube
     assert graph.has_exit_tubes
     i_walk, i_stand = graph.index("walk"), graph.index("stand")
     st = standing_state()
