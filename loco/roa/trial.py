@@ -20,6 +20,12 @@ from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
 #: How long each primitive runs after the switch in a trial (s of sim time).
 TRIAL_DURATION_S: dict[str, float] = {"stand": 4.0, "walk": 4.0, "lie": 4.0, "land": 3.0}
+#: How long (s) a start on the ground must keep its trunk, hips and thighs clear of it
+#: before a touch counts as a fall. Lifting a lying A1 (Lie, Land) makes the trunk touch
+#: and leave the ground for 60-100 ms. Counting the first touch after the first clear
+#: record called 68 of the 618 grounded starts among Lie's 3000 of seed 21 falls;
+#: replayed with this rule, none of the 68 is (``tests/loco/test_roa.py`` replays two).
+GROUND_CLEAR_S = 0.1
 
 
 class TrialRun(NamedTuple):
@@ -32,7 +38,8 @@ class TrialRun(NamedTuple):
         t_s: (n,) record times after the switch (s, from 0); x: (n, 37) states.
         in_c: (n,) whether each recorded state lies in the primitive's C.
         fell: the trunk, a hip or a thigh touched the ground after the switch (a start
-            already on the ground counts only once it has left it).
+            already on the ground counts only once it has left it for
+            :data:`GROUND_CLEAR_S`).
         qp_failures: ticks whose controller fell back to damping.
         wall_s: wall time of the trial (s).
     """
@@ -155,7 +162,11 @@ def continue_trial(
     x = np.empty((records, primitive.state_dim))
     in_c = np.empty(records, dtype=bool)
     nq = sim.q.size
-    grounded = sim.fell  # a start on the ground (lying) is not a fall until it leaves it
+    # A start on the ground (lying) is not a fall until it has left it: the trunk scrapes
+    # on and off the ground for ~0.1 s while the legs lift it, and a touch in that chatter
+    # is the lift-off, not a fall.
+    grounded = sim.fell
+    clear_since_s = None  # since when the grounded start's trunk, hips and thighs are clear
     fell = False
     r = 0
     for k in range(n + 1):
@@ -165,8 +176,14 @@ def continue_trial(
             x[r, nq:] = sim.v
             in_c[r] = primitive.safe_set.contains(x[r], xi)
             now_fell = sim.fell
-            grounded = grounded and now_fell
-            fell = fell or (now_fell and not grounded)
+            if grounded:
+                if now_fell:
+                    clear_since_s = None
+                elif clear_since_s is None:
+                    clear_since_s = t_s[r]
+                grounded = clear_since_s is None or t_s[r] - clear_since_s < GROUND_CLEAR_S
+            else:
+                fell = fell or now_fell
             r += 1
         if k == n:
             break

@@ -68,6 +68,26 @@ def test_the_rollout_continues_the_sampled_simulation():
     np.testing.assert_array_equal(again["err"], once["err"])
 
 
+@pytest.mark.slow
+def test_lifting_a_lying_robot_is_not_a_fall_but_falling_over_is():
+    """Lie lifts a robot lying on its belly to its rest height; the trunk scrapes on and
+    off the ground for ~0.1 s on the way, which the fall label must not call a fall
+    (the first touch after the first clear record did: 68 of Lie's 618 grounded starts
+    of seed 21). A robot knocked over from standing still falls."""
+    from control.primitives.lie import lie_height_m
+
+    lie = PRIMITIVES["lie"](identified=False)
+    trunk_half_m = A1.trunk_half_extents_m()[2]
+    # trial seeds of the seed-21 campaign: a collapsed start, a lying one with folded legs
+    for seed in (523021536, 1703865593):
+        run = run_trial(lie, seed)
+        assert run.x0[2] == pytest.approx(trunk_half_m, abs=2e-3)  # on its belly
+        assert not run.fell and run.safe
+        assert run.x[-1, 2] == pytest.approx(lie_height_m(lie.robot), abs=0.01)
+    fallen = run_trial(lie, 1394359247)  # a hard kick while standing: over it goes
+    assert fallen.x0[2] > 0.2 and fallen.fell
+
+
 def test_a_kick_makes_a_start_far_from_rest():
     stand = PRIMITIVES["stand"](identified=False)
     box = stand.args
