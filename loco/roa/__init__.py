@@ -38,6 +38,9 @@ from robots import QuadrupedDescription
 #: on the rerun kick-stand campaign (``docs/roa/stand-peel-seed11.json`` is its estimate run).
 #: An extra face on d0 = ||W (x0 - x*)|| did not help either search: the selection split's
 #: failures include starts at d0 0.6-0.8, and peeling with it held 351/353 fresh.
+#: Peeled with the same settings (seed 21), Walk (4000 starts) holds 551/555 held out (lower
+#: bound 0.984, coverage 0.81) and Lie (3000) 606/613 (0.979, 0.72): better than the grown
+#: files, short of the target, not installed (``docs/roa/*-peel-seed21.json``).
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)

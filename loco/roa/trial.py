@@ -22,7 +22,8 @@ from mp_ompl.errors import OutOfRangeError, UnknownNameError
 TRIAL_DURATION_S: dict[str, float] = {"stand": 4.0, "walk": 4.0, "lie": 4.0, "land": 3.0}
 #: How long (s) a start on the ground must keep its trunk, hips and thighs clear of it
 #: before a touch counts as a fall. Lifting a lying A1 (Lie, Land) makes the trunk touch
-#: and leave the ground for 60-100 ms. Counting the first touch after the first clear
+#: and leave the ground for tens of ms (30 and 63 ms in the two replays the test runs,
+#: counted at 1 kHz). Counting the first touch after the first clear
 #: record called 68 of the 618 grounded starts among Lie's 3000 of seed 21 falls;
 #: replayed with this rule, none of the 68 is (``tests/loco/test_roa.py`` replays two).
 GROUND_CLEAR_S = 0.1
@@ -163,7 +164,7 @@ def continue_trial(
     in_c = np.empty(records, dtype=bool)
     nq = sim.q.size
     # A start on the ground (lying) is not a fall until it has left it: the trunk scrapes
-    # on and off the ground for ~0.1 s while the legs lift it, and a touch in that chatter
+    # on and off the ground for tens of ms while the legs lift it, and a touch in that chatter
     # is the lift-off, not a fall.
     grounded = sim.fell
     clear_since_s = None  # since when the grounded start's trunk, hips and thighs are clear

@@ -71,7 +71,7 @@ def test_the_rollout_continues_the_sampled_simulation():
 @pytest.mark.slow
 def test_lifting_a_lying_robot_is_not_a_fall_but_falling_over_is():
     """Lie lifts a robot lying on its belly to its rest height; the trunk scrapes on and
-    off the ground for ~0.1 s on the way, which the fall label must not call a fall
+    off the ground for tens of ms on the way, which the fall label must not call a fall
     (the first touch after the first clear record did: 68 of Lie's 618 grounded starts
     of seed 21). A robot knocked over from standing still falls."""
     from control.primitives.lie import lie_height_m
