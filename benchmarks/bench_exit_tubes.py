@@ -24,7 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from control.graph import a1_graph
+from control.model import default_robot
 from control.primitives import PRIMITIVES
+from control.primitives.base import roa_data_path
 from loco.problems import STARTS, a1_start
 from mp_ompl import MotionPrimitiveGraph
 from mp_ompl.identify import IdentifiedRoa
@@ -39,9 +41,10 @@ def graph(
     """The A1 graph: data files from ``tubes`` (None: the installed ones), Stand's from
     ``stand`` if given; ``pointwise`` strips every tube."""
     data = {}
-    for name, cls in PRIMITIVES.items():
+    for name in PRIMITIVES:
         path = stand if name == "stand" and stand else tubes and tubes / f"{name}.json"
-        data[name] = IdentifiedRoa.load(path) if path else cls().identification
+        if path or pointwise:  # otherwise the graph loads the installed file itself
+            data[name] = IdentifiedRoa.load(path or roa_data_path(default_robot(), name))
         if pointwise:
             data[name] = dataclasses.replace(data[name], exit_tube=None)
     return a1_graph(goal, GOALS[goal], identified=data)

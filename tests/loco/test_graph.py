@@ -73,7 +73,7 @@ def test_identified_data_replaces_the_installed_file_for_the_primitives_it_names
     for data, inside in ((None, True), (half, False)):
         graph = a1_graph("stand", {"h": 0.25}, identified={"stand": data} if data else None)
         stand = graph.primitives[graph.index("stand")]
-        assert stand.identification is (data or stand.identification)
+        assert stand.identification == (data or installed)
         assert graph.primitives[graph.index("walk")].identification is not None
         assert bool(stand.safe_roa.contains(x, xi)) is inside
 
