@@ -48,6 +48,19 @@ def support_polygon(q: Sequence[Scalar], geom: LegGeometry, ops: Ops = NUMPY) ->
     return SupportPolygon(cx, cy, ops.atan2(dy, dx), gz)
 
 
+def stance_ground_z(q: Sequence[Scalar], geom: LegGeometry, ops: Ops = NUMPY) -> Scalar:
+    """The ground height (m) under the lower diagonal pair of configuration q (19,): that
+    pair's mean foot centre height minus the foot radius.
+
+    A trot has one pair in the air; the mean over all four feet (:func:`support_polygon`)
+    would put the ground halfway up the swinging feet.
+    """
+    feet = feet_world(q, geom, ops)
+    pair_a = 0.5 * (feet[0][2] + feet[3][2])  # FL, RR
+    pair_b = 0.5 * (feet[1][2] + feet[2][2])  # FR, RL
+    return ops.fmin(pair_a, pair_b) - geom.foot_radius_m
+
+
 class TrunkPlan(NamedTuple):
     """A cubic trunk motion from rest at (p0, rpy0) to rest at (p1, rpy1) in ``duration_s``.
 

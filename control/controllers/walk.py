@@ -14,7 +14,7 @@ from control.controllers.trunk_tracking import TrunkTracker
 from control.feet import foot_terms
 from control.kinematics import feet_world
 from control.model import Robot
-from control.plans import support_polygon
+from control.plans import stance_ground_z
 from control.qp import QPGains
 from control.spline import cubic_basis
 from mp_ompl.arguments import ArgumentBox
@@ -34,6 +34,9 @@ WALK_MAX_LEAD_M = 0.05
 WALK_EARLY_CONTACT_PHASE = 0.7
 #: Target depth of a touchdown below the ground (m), so that the foot presses on arrival.
 WALK_TOUCHDOWN_DEPTH_M = 0.005
+#: At reset, the diagonal pair whose feet sit this much higher (m, mean over the pair) than
+#: the other's is taken as mid-swing and swings first.
+WALK_SWING_DETECT_M = 0.005
 
 #: Gains for walking: a softer planar trunk position loop (the command is a velocity).
 WALK_GAINS = QPGains(
@@ -46,12 +49,14 @@ class WalkController(Controller):
     """Trots at forward/lateral speed (vx, vy) (m/s, heading frame) and yaw rate wz (rad/s)
     at trunk height h (m).
 
-    Trunk reference: level, height h over the ground found under the feet at reset,
-    yaw integrating wz, planar position integrating the commanded velocity (leading the
-    trunk by at most WALK_MAX_LEAD_M). The stance pair is held by no-slip constraints in
-    the ID-QP; each swing foot follows a smooth arc from where it lifted to a Raibert
-    target: under its hip at touchdown, plus v·T_stance/2 and
-    WALK_RAIBERT_GAIN_S·(v - v*), within the step offsets Ξ's height range allows.
+    Trunk reference: level, height h over the ground under the standing diagonal pair at
+    reset (:func:`control.plans.stance_ground_z`), yaw integrating wz, planar position
+    integrating the commanded velocity (leading the trunk by at most WALK_MAX_LEAD_M).
+    The stance pair is held by no-slip constraints in the ID-QP; each swing foot follows a
+    smooth arc from where it lifted to a Raibert target: under its hip at touchdown, plus
+    v·T_stance/2 and WALK_RAIBERT_GAIN_S·(v - v*), within the step offsets Ξ's height
+    range allows. A reset with one pair in the air (a restart mid-trot) lets that pair
+    finish its swing first.
 
     Args:
         gains: PD gains and QP weights (WALK_GAINS by default).
@@ -87,6 +92,7 @@ class WalkController(Controller):
         self._yaw_ref = 0.0
         self._z0 = 0.0
         self._ground = 0.0
+        self._phase0 = 0.0  # the schedule's phase at reset (0: pair 0 swings first)
         # A foot out of contact is pressed this far above the ground's level (m).
         self._press_offset_m = self.robot.foot_radius_m - 2 * WALK_TOUCHDOWN_DEPTH_M
 
@@ -96,13 +102,18 @@ class WalkController(Controller):
         return self._ground
 
     def _reset(self, q0, v0, xi, t0_s) -> None:
-        poly = support_polygon(q0, self.robot.geometry)
-        self._ground = float(poly.ground_z)
+        self._ground = float(stance_ground_z(q0, self.robot.geometry))
         self._z0 = float(q0[2])
         self._pos_ref[:] = q0[0:2]
         R = pin.Quaternion(q0[3:7]).toRotationMatrix()
         self._yaw_ref = math.atan2(R[1, 0], R[0, 0])
         self._lift[:] = feet_world(q0, self.robot.geometry)
+        # A restart mid-trot (a new ξ, a replan) finds one pair in the air: that pair
+        # finishes its swing first, from where it is, while the other keeps standing.
+        # Lifting the standing pair instead drops the trunk with no support.
+        pair0_z = 0.5 * (self._lift[0, 2] + self._lift[3, 2])
+        pair1_z = 0.5 * (self._lift[1, 2] + self._lift[2, 2])
+        self._phase0 = 0.5 if pair1_z > pair0_z + WALK_SWING_DETECT_M else 0.0
         self._sw_out["foot_pos"][:] = self._lift.reshape(-1)
         self._sw_in["ground"][0] = self._ground
         self._sched_prev[:] = True
@@ -139,8 +150,9 @@ class WalkController(Controller):
             (0.0, 0.0, ramp * wz_cmd),
             (0.0, 0.0, 0.0),
         )
-        # Gait schedule: pair 0 swings in the first half of the period, pair 1 in the second.
-        phase = (t / self.period_s) % 1.0
+        # Gait schedule: pair 0 swings in the first half of the period, pair 1 in the second
+        # (shifted by half a period when pair 1 was the one in the air at reset).
+        phase = (t / self.period_s + self._phase0) % 1.0
         sw = self._sw_in["sw_phase"]
         for i in range(4):
             sw[i] = 2.0 * phase - WALK_PAIR[i]

@@ -7,7 +7,7 @@ import numpy as np
 from control.controllers.walk import WALK_RAMP_S, WalkController
 from control.kinematics import leg_inverse, quat_to_rpy, rpy_rows, world_velocity_rows
 from control.model import Robot, default_robot
-from control.plans import support_polygon
+from control.plans import stance_ground_z
 from control.primitives.base import (
     A1Primitive,
     contact_set,
@@ -65,8 +65,8 @@ class WalkPrimitive(A1Primitive):
     r(t) = 3τ² - 2τ³ over WALK_RAMP_S (τ = t / 0.5 s): yaw = yaw0 + wz S(t) with
     S(t) = ∫0^t r, yaw rate r(t) wz, world velocity r(t) R(yaw) (vx, vy), planar position
     x0 + ∫ R(yaw) (vx, vy) dS (closed form); height from x0's to h above the ground under
-    x0's feet on the same cubic; level trunk; joints at the nominal stance for h (the
-    gait's mean), joint velocities 0.
+    x0's lower diagonal pair (the standing one) on the same cubic; level trunk; joints at
+    the nominal stance for h (the gait's mean), joint velocities 0.
 
     Deviation weights W (0 = not regulated by Walk, so not part of its error):
     - planar position 0: the reference leads the trunk by at most 5 cm and is pulled
@@ -139,7 +139,7 @@ class WalkPrimitive(A1Primitive):
         x = x0[0] + vx * ic - vy * is_
         y = x0[1] + vx * is_ + vy * ic
         yaw = yaw0 + wz * s_t
-        ground = support_polygon(x0, self.robot.geometry, ops).ground_z
+        ground = stance_ground_z(x0, self.robot.geometry, ops)
         z = cubic_hermite(x0[2], 0.0, ground + h, 0.0, WALK_RAMP_S, t, ops)
         cy, sy = ops.cos(yaw), ops.sin(yaw)
         vel = (ramp * (cy * vx - sy * vy), ramp * (sy * vx + cy * vy), z.vel)

@@ -168,6 +168,28 @@ def test_wrong_walk_setpoints_fail_the_comparison():
     assert "weighted" in failed and "yaw_rad" in failed, failed
 
 
+@pytest.mark.parametrize("swing_s", [0.04, 0.11])
+def test_walk_setpoint_follows_a_restart_mid_trot(swing_s):
+    """Walk restarted with a new ξ while a diagonal pair is in the air (a replan during a
+    trot), early and late in that pair's swing. The trunk height and the touchdowns must
+    come from the pair on the ground: taken from all four feet, the ground sits halfway up
+    the swinging pair, the feet land late and the trot turns into a flying trot that
+    bounces at ±0.3 m/s (so it was before the fix: settled weighted error 0.34 and 0.36
+    here, against the bound of 0.13)."""
+    from control.controllers.walk import WALK_PERIOD_S
+    from control.kinematics import feet_world
+    from control.model import default_robot
+
+    lead, _ = _run(
+        "walk", {"h": 0.25, "vx": 0.3}, _standing_start(9), 4 * WALK_PERIOD_S + swing_s, 9
+    )
+    q0, v0 = lead.log.q[-1].copy(), lead.log.v[-1].copy()
+    foot_z = np.asarray(feet_world(q0, default_robot().geometry))[:, 2]  # (4,)
+    assert 0.5 * (foot_z[0] + foot_z[3]) - 0.5 * (foot_z[1] + foot_z[2]) > 0.01  # FL, RR up
+    r, p = _run("walk", WALK_CASES[1][0], (q0, v0), 3.0, 9)
+    assert compare(_trace(r, p), WALK_TOL) == {}
+
+
 # -- Lie -----------------------------------------------------------------------------------
 
 LIE_TOL = Tolerance(
