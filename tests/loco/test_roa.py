@@ -7,6 +7,7 @@ never fall, and track x* within the identified ε after the identified Δt_min."
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -166,7 +167,8 @@ def test_only_primitives_sampled_lying_get_a_resting_mode():
         (resting,) = a1_fit(name).extra_centers
         assert resting[1] == pytest.approx(0.057, abs=1e-3)  # the trunk box's half height
         assert resting[0] == resting[2] == resting[3] == resting[4] == 0.0
-    assert a1_fit("stand") == a1_fit("walk") == A1_FIT
+    assert a1_fit("stand") == A1_FIT
+    assert a1_fit("walk") == replace(A1_FIT, epsilon_margin=2.0)
     with pytest.raises(UnknownNameError, match="primitive='fly'"):
         a1_fit("fly")
 
