@@ -48,6 +48,12 @@ def support_polygon(q: Sequence[Scalar], geom: LegGeometry, ops: Ops = NUMPY) ->
     return SupportPolygon(cx, cy, ops.atan2(dy, dx), gz)
 
 
+def diagonal_pair_heights(feet: Sequence[Sequence[Scalar]]) -> tuple[Scalar, Scalar]:
+    """Mean foot centre height (m) of each diagonal pair, (FL + RR, FR + RL) / 2, from the
+    feet's world positions (4 × 3, leg order)."""
+    return 0.5 * (feet[0][2] + feet[3][2]), 0.5 * (feet[1][2] + feet[2][2])
+
+
 def stance_ground_z(q: Sequence[Scalar], geom: LegGeometry, ops: Ops = NUMPY) -> Scalar:
     """The ground height (m) under the lower diagonal pair of configuration q (19,): that
     pair's mean foot centre height minus the foot radius.
@@ -55,9 +61,7 @@ def stance_ground_z(q: Sequence[Scalar], geom: LegGeometry, ops: Ops = NUMPY) ->
     A trot has one pair in the air; the mean over all four feet (:func:`support_polygon`)
     would put the ground halfway up the swinging feet.
     """
-    feet = feet_world(q, geom, ops)
-    pair_a = 0.5 * (feet[0][2] + feet[3][2])  # FL, RR
-    pair_b = 0.5 * (feet[1][2] + feet[2][2])  # FR, RL
+    pair_a, pair_b = diagonal_pair_heights(feet_world(q, geom, ops))
     return ops.fmin(pair_a, pair_b) - geom.foot_radius_m
 
 

@@ -14,7 +14,7 @@ from control.controllers.trunk_tracking import TrunkTracker
 from control.feet import foot_terms
 from control.kinematics import feet_world
 from control.model import Robot
-from control.plans import stance_ground_z
+from control.plans import diagonal_pair_heights, stance_ground_z
 from control.qp import QPGains
 from control.spline import cubic_basis
 from mp_ompl.arguments import ArgumentBox
@@ -111,8 +111,7 @@ class WalkController(Controller):
         # A restart mid-trot (a new ξ, a replan) finds one pair in the air: that pair
         # finishes its swing first, from where it is, while the other keeps standing.
         # Lifting the standing pair instead drops the trunk with no support.
-        pair0_z = 0.5 * (self._lift[0, 2] + self._lift[3, 2])
-        pair1_z = 0.5 * (self._lift[1, 2] + self._lift[2, 2])
+        pair0_z, pair1_z = diagonal_pair_heights(self._lift)
         self._phase0 = 0.5 if pair1_z > pair0_z + WALK_SWING_DETECT_M else 0.0
         self._sw_out["foot_pos"][:] = self._lift.reshape(-1)
         self._sw_in["ground"][0] = self._ground

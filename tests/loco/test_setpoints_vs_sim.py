@@ -179,13 +179,14 @@ def test_walk_setpoint_follows_a_restart_mid_trot(swing_s):
     from control.controllers.walk import WALK_PERIOD_S
     from control.kinematics import feet_world
     from control.model import default_robot
+    from control.plans import diagonal_pair_heights
 
     lead, _ = _run(
         "walk", {"h": 0.25, "vx": 0.3}, _standing_start(9), 4 * WALK_PERIOD_S + swing_s, 9
     )
     q0, v0 = lead.log.q[-1].copy(), lead.log.v[-1].copy()
-    foot_z = np.asarray(feet_world(q0, default_robot().geometry))[:, 2]  # (4,)
-    assert 0.5 * (foot_z[0] + foot_z[3]) - 0.5 * (foot_z[1] + foot_z[2]) > 0.01  # FL, RR up
+    pair0_z, pair1_z = diagonal_pair_heights(feet_world(q0, default_robot().geometry))
+    assert pair0_z - pair1_z > 0.01  # FL, RR in the air
     r, p = _run("walk", WALK_CASES[1][0], (q0, v0), 3.0, 9)
     assert compare(_trace(r, p), WALK_TOL) == {}
 
