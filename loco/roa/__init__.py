@@ -52,6 +52,47 @@ A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0
 #: M = 1.0, α = 1.14/s. This margin was picked after trying others on the same table, so
 #: its held-out certificate is optimistic; fresh starts measure it (README).
 WALK_EPSILON_MARGIN = 2.0
+#: The primitives that end at rest, whose exit tubes about a prediction at rest bound the
+#: states they hand the robot over in (see :func:`handover_minimums`).
+AT_REST_PRIMITIVES = ("lie", "stand", "land")
+#: How far a peeled S's upper faces reach beyond those tubes (× the widest): room for the
+#: planner to pick a producer's arguments (Stand's tilt) and still hand over inside S.
+HANDOVER_MARGIN = 1.5
+
+
+def handover_minimums(
+    primitive: str, description: QuadrupedDescription | None = None
+) -> tuple[tuple[int, float], ...]:
+    """``FitConfig.upper_minimums`` for ``primitive``: on each rest-floor feature (tilt and
+    speeds), :data:`HANDOVER_MARGIN` × the widest ``above`` of the installed exit tubes of
+    the other :data:`AT_REST_PRIMITIVES`.
+
+    A planned step into ``primitive`` tests its S shrunk by the previous primitive's tube
+    at that primitive's prediction, which ends upright and at rest; a face inside the
+    tube admits no prediction at all. Peeling Walk on its own data cut the tilt face to
+    0.15°, inside Land's and Stand's tubes (2.1°, 2.4°), so nothing could be planned into
+    it. A tube that is refitted changes these values: refit what they constrain.
+
+    Raises:
+        UnavailableError: an installed file of those primitives is missing.
+    """
+    from control.primitives.base import ROA_DATA_DIR
+    from mp_ompl.identify import IdentifiedRoa
+
+    if description is None:
+        from robots import A1
+
+        description = A1
+    widest = dict.fromkeys(REST_FLOOR_FEATURES, 0.0)
+    for name in AT_REST_PRIMITIVES:
+        if name == primitive:
+            continue
+        tube = IdentifiedRoa.load(ROA_DATA_DIR / description.name / f"{name}.json").exit_tube
+        if tube is None:
+            continue
+        for i in widest:
+            widest[i] = max(widest[i], float(tube.above[i]))
+    return tuple((i, HANDOVER_MARGIN * v) for i, v in widest.items() if v > 0.0)
 
 
 def a1_fit(
@@ -59,7 +100,9 @@ def a1_fit(
 ) -> FitConfig:
     """How ``primitive``'s S is fitted: :data:`A1_FIT` with ``search`` (one of
     :data:`mp_ompl.identify.estimate.SEARCHES`: ``"grow"`` as the shipped sets, ``"peel"``
-    with the rest floor, ``floor_features=REST_FLOOR_FEATURES``), plus, for the primitives
+    with the rest floor, ``floor_features=REST_FLOOR_FEATURES``, and upper faces that
+    admit what the primitives ending at rest hand over, :func:`handover_minimums`), plus,
+    for the primitives
     whose samplers start them lying (:data:`loco.roa.scenarios.SAMPLERS`), a second mode of
     S: the robot resting on its belly, at rest.
 
@@ -82,7 +125,12 @@ def a1_fit(
         raise UnknownNameError("search", search, SEARCHES)
     config = A1_FIT
     if search == "peel":
-        config = replace(A1_FIT, search="peel", floor_features=REST_FLOOR_FEATURES)
+        config = replace(
+            A1_FIT,
+            search="peel",
+            floor_features=REST_FLOOR_FEATURES,
+            upper_minimums=handover_minimums(primitive, description),
+        )
     if primitive == "walk":
         config = replace(config, epsilon_margin=WALK_EPSILON_MARGIN)
     if "lying" not in SAMPLERS[primitive]:

@@ -78,6 +78,14 @@ class FitConfig:
             a successful one is no harder, while cutting that face only drops the
             sampler's exactly-at-rest starts (an artefact of how they are drawn) together
             with the failures they happen to hold.
+        upper_minimums: (feature index, value) pairs (boxes only): S's upper face on that
+            feature is never below the value, whatever the search and the scale, and the
+            certificate is measured with it there; on a union, the main mode's (about
+            ``center``). For what S must admit to be of use in a graph: the states the
+            other primitives hand the robot over in (their exit tubes about a prediction
+            at rest, :mod:`mp_ompl.tube`). A peel that cuts a face inside them fits a set
+            nothing can be planned into. A value above the fit starts' range raises
+            (nothing there was tested).
         holdout_fraction: the last fraction of trials (by index), used only to certify and
             report: soundness, coverage and within-ε-at-Δt_min are measured there.
         select_fraction: the fraction before it, used only to choose S's scale (the
@@ -123,6 +131,7 @@ class FitConfig:
     search: str = "grow"
     peel_fraction: float = 0.05
     floor_features: tuple[int, ...] = ()
+    upper_minimums: tuple[tuple[int, float], ...] = ()
     holdout_fraction: float = 1.0 / 3.0
     select_fraction: float = 1.0 / 3.0
     select_target: float | None = None
@@ -165,6 +174,16 @@ class FitConfig:
             raise OutOfRangeError("floor_features", self.floor_features, "feature indices >= 0")
         if self.floor_features and self.family != "box":
             raise OutOfRangeError("family", self.family, "box (floor_features floor boxes)")
+        for pair in self.upper_minimums:
+            if not (
+                len(pair) == 2 and isinstance(pair[0], int) and pair[0] >= 0
+                and math.isfinite(pair[1])
+            ):  # fmt: skip
+                raise OutOfRangeError(
+                    "upper_minimums", self.upper_minimums, "(index >= 0, finite value) pairs"
+                )
+        if self.upper_minimums and self.family != "box":
+            raise OutOfRangeError("family", self.family, "box (upper_minimums hold box faces)")
         for c in self.extra_centers:
             if not all(math.isfinite(v) for v in c):
                 raise OutOfRangeError("extra_centers", self.extra_centers, "finite centres")
@@ -256,11 +275,13 @@ def _peeled_region(
     config: FitConfig,
     target: float,
     floors: dict,
+    upper_minimums: dict,
 ) -> tuple:
     """S by peeling (``FitConfig.search = "peel"``; phi (r, k), the masks (r,)): per mode,
     the peeling path of the fit starts nearest its centre (in units of ``scale``) and the
     largest box on it whose bound on the choosing starts nearest it reaches ``target``.
-    A mode no successful fit start is nearest to is dropped, as when growing.
+    A mode no successful fit start is nearest to is dropped, as when growing. The main
+    mode (j = 0) holds ``upper_minimums``.
 
     Returns:
         (S's region, its estimate on the choosing split).
@@ -274,7 +295,10 @@ def _peeled_region(
             continue
         if j > 0:  # as when growing: a named mode lands on its data
             centre = np.median(phi[fit_j & success], axis=0)
-        path = peel_boxes(phi[fit_j], success[fit_j], centre, config.peel_fraction, floors=floors)
+        path = peel_boxes(
+            phi[fit_j], success[fit_j], centre, config.peel_fraction, floors=floors,
+            upper_minimums=upper_minimums if j == 0 else None,
+        )  # fmt: skip
         pick = chooser & mine
         i, _, _ = choose_region(
             path, phi[pick], success[pick], target, config.confidence, config.interval_method
@@ -362,6 +386,15 @@ def fit_roa(
             "floor_features", config.floor_features, f"indices < {phi.shape[1]} features"
         )
     floors = {i: float(phi[is_fit][:, i].min()) for i in config.floor_features}
+    upper_minimums = {int(i): float(v) for i, v in config.upper_minimums}
+    for i, v in upper_minimums.items():
+        top = float(phi[is_fit][:, i].max()) if i < phi.shape[1] else math.nan
+        if not v <= top:
+            raise OutOfRangeError(
+                "upper_minimums", config.upper_minimums,
+                f"indices < {phi.shape[1]} features, values <= the fit starts' highest "
+                f"(feature {i}: {top:g})",
+            )  # fmt: skip
     center = None if config.center is None else np.asarray(config.center, dtype=float)
     if config.feature_scale is not None:
         scale = np.asarray(config.feature_scale, dtype=float)
@@ -397,7 +430,7 @@ def fit_roa(
             s = 1.0
             region, chosen = _peeled_region(
                 phi, labels.success, is_fit, chooser, centres, scale, config, select_target,
-                floors,
+                floors, upper_minimums,
             )  # fmt: skip
         else:
             members = _mode_regions(phi[is_fit], ok_fit, centres, scale, grow)
@@ -405,9 +438,9 @@ def fit_roa(
             s, chosen, _ = certify_scale(
                 shape, phi[chooser], labels.success[chooser], select_target,
                 config.confidence, config.interval_method, step=config.scale_step,
-                floors=floors,
+                floors=floors, upper_minimums=upper_minimums,
             )  # fmt: skip
-            region = shape.scaled(s).floored(floors)
+            region = shape.scaled(s).floored(floors).reaching(upper_minimums)
         inside = region.contains(phi[is_hold])
         sound = estimate(
             int((inside & ok_hold).sum()), int(inside.sum()), config.confidence,

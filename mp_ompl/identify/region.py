@@ -110,6 +110,22 @@ class FeatureRegion:
             low[i] = max(low[i], self.center[i] - float(v))
         return replace(self, extent_low=tuple(low))
 
+    def reaching(self, upper_minimums: Mapping[int, float]) -> FeatureRegion:
+        """The box with the upper face of each feature i in ``upper_minimums`` moved up to
+        ``upper_minimums[i]`` (where it is below it).
+
+        Raises:
+            OutOfRangeError: an ellipsoid (its extents are symmetric).
+        """
+        if not upper_minimums:
+            return self
+        if self.family != "box":
+            raise OutOfRangeError("reaching region family", self.family, "box")
+        high = list(self.extent_high)
+        for i, v in upper_minimums.items():
+            high[i] = max(high[i], float(v) - self.center[i])
+        return replace(self, extent_high=tuple(high))
+
     def contains(self, phi: np.ndarray) -> np.ndarray:
         """Membership (r,) bool of feature points (r, k)."""
         phi = np.atleast_2d(phi)
@@ -182,6 +198,13 @@ class RegionUnion:
     def floored(self, floors: Mapping[int, float]) -> RegionUnion:
         """Every member floored (:meth:`FeatureRegion.floored`)."""
         return replace(self, members=tuple(m.floored(floors) for m in self.members))
+
+    def reaching(self, upper_minimums: Mapping[int, float]) -> RegionUnion:
+        """The first member (the main mode, about ``FitConfig.center``: the one other
+        primitives hand the robot over to) reaching ``upper_minimums``
+        (:meth:`FeatureRegion.reaching`); the others as they are."""
+        first, *rest = self.members
+        return replace(self, members=(first.reaching(upper_minimums), *rest))
 
     def contains(self, phi: np.ndarray) -> np.ndarray:
         """Membership (r,) bool: in any member."""
@@ -341,10 +364,12 @@ def certify_scale(
     method: str,
     step: float = 0.02,
     floors: Mapping[int, float] | None = None,
+    upper_minimums: Mapping[int, float] | None = None,
 ) -> tuple[float, BinomialEstimate, bool]:
     """The largest s in {1, 1 - step, ...} whose success bound on (phi, success) is >= target.
 
-    ``floors``: lower faces held where they are whatever s (``s·region`` floored there).
+    ``floors``: lower faces held where they are whatever s (``s·region`` floored there);
+    ``upper_minimums``: upper faces never scaled below these values (``reaching``).
 
     Returns:
         (s, the estimate inside s·region, whether the target was met); when no s meets it,
@@ -353,7 +378,9 @@ def certify_scale(
     scales = [float(s) for s in np.arange(1.0, 0.0, -step)]
     if not scales:
         raise OutOfRangeError("scale step", step, "(0, 1)")
-    candidates = [region.scaled(s).floored(floors or {}) for s in scales]
+    candidates = [
+        region.scaled(s).floored(floors or {}).reaching(upper_minimums or {}) for s in scales
+    ]
     i, est, met = choose_region(candidates, phi, success, target, confidence, method)
     return scales[i], est, met
 
@@ -365,6 +392,7 @@ def peel_boxes(
     fraction: float = 0.05,
     min_support: int = 10,
     floors: Mapping[int, float] | None = None,
+    upper_minimums: Mapping[int, float] | None = None,
 ) -> list[FeatureRegion]:
     """The peeling path of boxes on the fit samples, largest first (PRIM's top-down
     peeling: Friedman and Fisher, "Bump hunting in high-dimensional data", 1999).
@@ -383,10 +411,14 @@ def peel_boxes(
     the sampled range. ``center`` (k,) is kept as each box's nominal centre, moved inside
     the box when a cut passes it. ``floors`` {feature: value}: lower faces that are never
     cut and sit at that value on every box (S's floor, e.g. a robot at rest: see
-    ``FitConfig.floor_features``).
+    ``FitConfig.floor_features``). ``upper_minimums`` {feature: value}: upper faces never
+    cut below that value (what S must admit, e.g. the states other primitives hand the
+    robot over in: see ``FitConfig.upper_minimums``); a cut there stops at the value, and
+    every sample at or below it stays.
 
     Raises:
-        OutOfRangeError: a fraction not in (0, 0.5), or no samples.
+        OutOfRangeError: a fraction not in (0, 0.5), no samples, or an upper minimum above
+            the sampled range (nothing there was tested).
     """
     if not 0.0 < fraction < 0.5:
         raise OutOfRangeError("peel fraction", fraction, "(0, 0.5)")
@@ -394,12 +426,21 @@ def peel_boxes(
         raise OutOfRangeError("fit samples", 0, ">= 1")
     k = phi.shape[1]
     floors = dict(floors or {})
+    mins = {int(i): float(v) for i, v in (upper_minimums or {}).items()}
     lo, hi = phi.min(axis=0), phi.max(axis=0)  # (k,) each
+    for i, v in mins.items():
+        if not (0 <= i < k) or not v <= hi[i]:
+            raise OutOfRangeError(
+                f"upper minimum of feature {i}", v, f"<= the samples' highest ({hi[i]:g})"
+                if 0 <= i < k else f"a feature index < {k}"
+            )  # fmt: skip
 
     def box(lo: np.ndarray, hi: np.ndarray) -> FeatureRegion:
-        lo = lo.copy()
+        lo, hi = lo.copy(), hi.copy()
         for i, v in floors.items():
             lo[i] = min(lo[i], v)
+        for i, v in mins.items():
+            hi[i] = max(hi[i], v)
         c = np.clip(center, lo, hi)
         # one ulp out, so that c - (c - lo) rounding above lo cannot drop the face's sample
         ext_lo, ext_hi = np.nextafter(c - lo, np.inf), np.nextafter(hi - c, np.inf)
@@ -415,7 +456,11 @@ def peel_boxes(
             col = phi[:, j]
             for upper in (False, True) if j not in floors else (True,):
                 cut = np.quantile(col[inside], 1.0 - fraction if upper else fraction)
-                keep = inside & ((col < cut) if upper else (col > cut))
+                if upper and j in mins and cut <= mins[j]:
+                    # the face stops at its minimum: the box keeps what lies below it
+                    keep = inside & (col <= mins[j])
+                else:
+                    keep = inside & ((col < cut) if upper else (col > cut))
                 n_keep = int(keep.sum())
                 if 0 < n_keep < n:
                     # gain in rate per start cut off: a face at a tied value (many starts

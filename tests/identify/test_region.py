@@ -208,3 +208,40 @@ def test_a_floor_keeps_its_lower_faces_at_the_rest_and_the_path_never_cuts_them(
     assert disc.floored({}) is disc
     with pytest.raises(OutOfRangeError, match="floored region family='ellipsoid' not in box"):
         disc.floored({0: 0.0})
+
+
+def test_an_upper_minimum_holds_a_face_open_and_the_peel_cuts_the_corner_elsewhere():
+    """The L's failures (x >= 0.3 and y >= 0.2) go by cutting x's upper face (to the arm
+    along y) or y's (the arm along x); with x's face held at 0.9 only y's cut is left."""
+    rng = np.random.default_rng(5)
+    pf, of = _l_shaped(rng, 1000)
+    centre = np.median(pf[of], axis=0)
+    free = peel_boxes(pf, of, centre)[-1]
+    path = peel_boxes(pf, of, centre, upper_minimums={0: 0.9})
+    for b in path:
+        assert b.upper[0] >= 0.9
+    end = path[-1]
+    assert of[end.contains(pf)].all() and end.contains(pf).sum() > 200
+    assert free.upper[0] < 0.3 < 0.9 <= end.upper[0] and end.upper[1] < 0.2 < free.upper[1]
+    # every sample inside a box is one the path kept: the held face cut no sample below it
+    kept = np.ones(len(pf), dtype=bool)
+    for b in path:
+        inside = b.contains(pf)
+        assert not (inside & ~kept).any()
+        kept = inside
+    box = FeatureRegion("box", (0.5, 0.5), (0.1, 0.2), (0.3, 0.3))
+    np.testing.assert_allclose(box.reaching({1: 0.9}).upper, [0.8, 0.9])
+    np.testing.assert_allclose(box.reaching({0: 0.6}).upper, [0.8, 0.8])  # never down
+    union = RegionUnion((box, box.scaled(0.5)))
+    np.testing.assert_allclose(union.reaching({0: 1.0}).members[1].upper, [0.65, 0.65])
+    np.testing.assert_allclose(union.reaching({0: 1.0}).members[0].upper, [1.0, 0.8])
+    wide = FeatureRegion("box", (0.1, 0.1), (0.1, 0.1), (0.9, 0.9))  # holds the corner
+    s, est, _ = certify_scale(wide, pf, of, 0.99, 0.95, "wilson", upper_minimums={1: 0.9})
+    chosen = wide.scaled(s).reaching({1: 0.9})
+    assert s < 0.3 and chosen.upper[1] == pytest.approx(0.9)  # x shrank, y's face held
+    assert est.trials == int(chosen.contains(pf).sum())
+    disc = FeatureRegion("ellipsoid", (0.0, 0.0), (1.0, 1.0), (1.0, 1.0))
+    with pytest.raises(OutOfRangeError, match="reaching region family='ellipsoid' not in box"):
+        disc.reaching({0: 2.0})
+    with pytest.raises(OutOfRangeError, match=r"^upper minimum of feature 0=1\.5 not in <= the"):
+        peel_boxes(pf, of, centre, upper_minimums={0: 1.5})

@@ -103,6 +103,12 @@ def test_bad_settings_and_tables():
     with pytest.raises(OutOfRangeError, match=r"^family='ellipsoid' not in box \(floor_"):
         FitConfig(floor_features=(0,), family="ellipsoid")
     with pytest.raises(
+        OutOfRangeError, match=r"^upper_minimums=\(\(0, nan\),\) not in \(index >= 0, finite"
+    ):
+        FitConfig(upper_minimums=((0, float("nan")),))
+    with pytest.raises(OutOfRangeError, match=r"^family='ellipsoid' not in box \(upper_min"):
+        FitConfig(upper_minimums=((0, 1.0),), family="ellipsoid")
+    with pytest.raises(
         OutOfRangeError,
         match=r"^select_fraction=0\.6 not in \[0, 1 - holdout_fraction\) = \[0, 0\.5\)$",
     ):

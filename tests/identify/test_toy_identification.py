@@ -220,6 +220,26 @@ def test_a_floor_the_basin_does_not_have_is_caught_by_the_certificate(cubic):
 
 
 @pytest.mark.slow
+def test_an_upper_face_held_beyond_the_basin_is_caught_by_the_certificate(cubic):
+    """What S must admit for the graph's sake (``upper_minimums``) is not assumed safe:
+    with x1's upper face held at 1.25, past the basin's face at 1, the held-out starts
+    between the two fail, and the certificate says so whatever the search."""
+    _, table, _ = cubic
+    from mp_ompl.identify import fit_roa
+
+    kw = dict(
+        primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
+        feature_units=("", ""), campaign_seed=SEED,
+    )  # fmt: skip
+    for search in ("grow", "peel"):
+        held = fit_roa(table, **kw, config=FitConfig(search=search, upper_minimums=((0, 1.25),)))
+        assert held.region.upper[0] >= 1.25
+        assert not held.meets_target and held.soundness.lower < 0.95
+    with pytest.raises(OutOfRangeError, match=r"^upper_minimums=\(\(0, 9\.0\),\) not in "):
+        fit_roa(table, **kw, config=FitConfig(upper_minimums=((0, 9.0),)))
+
+
+@pytest.mark.slow
 def test_refitting_the_envelope_in_s_shrinks_m_and_keeps_the_target(cubic):
     result, table, _ = cubic
     from mp_ompl.identify import fit_roa

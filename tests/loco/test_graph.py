@@ -34,7 +34,14 @@ def test_cost_weights_cover_position_and_joints_only():
 
 @pytest.mark.parametrize(
     ("goal", "args", "start"),
-    [("walk", {"h": 0.25, "vx": 0.2}, "standing"), ("stand", {"h": 0.25}, "airborne")],
+    [
+        ("walk", {"h": 0.25, "vx": 0.2}, "standing"),
+        ("stand", {"h": 0.25}, "airborne"),
+        # through Land: Walk's S must hold Land's tube about its prediction at rest (a Walk
+        # box peeled to a 0.15° tilt face held none, and these found approximate paths only)
+        ("walk", {"h": 0.25, "vx": 0.2}, "airborne"),
+        ("walk", {"h": 0.25, "vx": 0.2}, "lying"),
+    ],
 )
 def test_the_graph_plans_to_its_goal(goal, args, start):
     graph = a1_graph(goal, args)

@@ -175,7 +175,7 @@ def test_only_primitives_sampled_lying_get_a_resting_mode():
 
 def test_peeling_keeps_the_rest_floor_and_the_resting_mode():
     from control.roa_features import REST_FLOOR_FEATURES
-    from loco.roa import a1_fit
+    from loco.roa import a1_fit, handover_minimums
     from mp_ompl.errors import UnknownNameError
 
     for name in ("stand", "land"):
@@ -183,8 +183,24 @@ def test_peeling_keeps_the_rest_floor_and_the_resting_mode():
         assert (peel.search, grow.search) == ("peel", "grow")
         assert peel.floor_features == REST_FLOOR_FEATURES and grow.floor_features == ()
         assert peel.extra_centers == grow.extra_centers  # Land keeps its resting mode
+        assert peel.upper_minimums == handover_minimums(name) and grow.upper_minimums == ()
     with pytest.raises(UnknownNameError, match=r"search='prim' not in \{grow, peel\}"):
         a1_fit("stand", search="prim")
+
+
+def test_a_peeled_walk_must_admit_what_land_and_stand_hand_over():
+    from loco.roa import HANDOVER_MARGIN, handover_minimums
+
+    mins = dict(handover_minimums("walk"))
+    assert set(mins) == {0, 2, 3, 4}  # tilt and the three speeds
+    for name in ("land", "stand"):
+        above = PRIMITIVES[name]().identification.exit_tube.above
+        for i, v in mins.items():
+            assert v >= HANDOVER_MARGIN * above[i] - 1e-12
+    # Land and Stand settle within ~2.4° of upright: Walk's tilt face must reach beyond it
+    assert np.degrees(np.arccos(1.0 - mins[0])) > 2.4
+    walk = PRIMITIVES["walk"]().identification
+    assert walk.region.upper[0] >= mins[0] - 1e-12  # the installed file was fitted so
 
 
 @pytest.mark.slow
