@@ -40,7 +40,9 @@ from robots import QuadrupedDescription
 #: failures include starts at d0 0.6-0.8, and peeling with it held 351/353 fresh.
 #: Peeled with the same settings (seed 21), Lie (3000 starts) holds 606/613 held out (lower
 #: bound 0.979, coverage 0.72): better than the grown file, short of the target, not installed
-#: (``docs/roa/lie-peel-seed21.json``). Walk's seed-21 peel: see WALK_EPSILON_MARGIN.
+#: (``docs/roa/lie-peel-seed21.json``). Walk's seed-21 peel: see WALK_EPSILON_MARGIN; it is
+#: the installed Walk file (``docs/roa/walk-peel-seed21.json``, with its tube from 1000 fresh
+#: starts, seed 41: 398/398 in S succeed, lower bound 0.993, coverage 0.53).
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
@@ -50,7 +52,10 @@ A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0
 #: for up to 0.5 s while their Δt_min is about 0.3 s, and the envelope fit finds no finite
 #: rate (``mp-ompl roa estimate walk`` failed after its 4000 runs). At 2: ε = 0.204,
 #: M = 1.0, α = 1.14/s. This margin was picked after trying others on the same table, so
-#: its held-out certificate is optimistic; fresh starts measure it (README).
+#: its held-out certificate is optimistic; fresh starts measure it (README). Peeled on its
+#: own, Walk's tilt face fell to 0.15° (inside Land's and Stand's tubes: nothing could be
+#: planned into it); with :func:`handover_minimums` it stays at 2.9° and holds 535/535 held
+#: out (lower bound 0.994, coverage 0.54).
 WALK_EPSILON_MARGIN = 2.0
 #: The primitives that end at rest, whose exit tubes about a prediction at rest bound the
 #: states they hand the robot over in (see :func:`handover_minimums`).
