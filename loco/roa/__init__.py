@@ -38,9 +38,12 @@ from robots import QuadrupedDescription
 #: on the rerun kick-stand campaign (``docs/roa/stand-peel-seed11.json`` is its estimate run).
 #: An extra face on d0 = ||W (x0 - x*)|| did not help either search: the selection split's
 #: failures include starts at d0 0.6-0.8, and peeling with it held 351/353 fresh.
-#: Peeled with the same settings (seed 21), Lie (3000 starts) holds 606/613 held out (lower
-#: bound 0.979, coverage 0.72): better than the grown file, short of the target, not installed
-#: (``docs/roa/lie-peel-seed21.json``). Walk's seed-21 peel: see WALK_EPSILON_MARGIN; it is
+#: Peeled with the same settings (seed 21), Lie (3000 starts) held 606/613 held out (lower
+#: bound 0.979, coverage 0.72) with an upright tilt face at 0.8°, inside Land's and Stand's
+#: tubes. With :func:`handover_minimums` (and the fall rule's labels) it holds 464/467 held
+#: out (lower bound 0.984: short of the target) and 299/299 of 600 fresh starts (seed 41,
+#: lower bound 0.990, coverage 0.54; the grown file: 105/109, 0.918, 0.19). It is installed,
+#: with its tube from those fresh starts (``docs/roa/lie-peel-seed21.json``). Walk's seed-21 peel: see WALK_EPSILON_MARGIN; it is
 #: the installed Walk file (``docs/roa/walk-peel-seed21.json``, with its tube from 1000 fresh
 #: starts, seed 41: 398/398 in S succeed, lower bound 0.993, coverage 0.53).
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
