@@ -101,14 +101,7 @@ class FeatureRegion:
         Raises:
             OutOfRangeError: an ellipsoid (its extents are symmetric).
         """
-        if not floors:
-            return self
-        if self.family != "box":
-            raise OutOfRangeError("floored region family", self.family, "box")
-        low = list(self.extent_low)
-        for i, v in floors.items():
-            low[i] = max(low[i], self.center[i] - float(v))
-        return replace(self, extent_low=tuple(low))
+        return self._widened(floors, upper=False, what="floored")
 
     def reaching(self, upper_minimums: Mapping[int, float]) -> FeatureRegion:
         """The box with the upper face of each feature i in ``upper_minimums`` moved up to
@@ -117,14 +110,19 @@ class FeatureRegion:
         Raises:
             OutOfRangeError: an ellipsoid (its extents are symmetric).
         """
-        if not upper_minimums:
+        return self._widened(upper_minimums, upper=True, what="reaching")
+
+    def _widened(self, faces: Mapping[int, float], upper: bool, what: str) -> FeatureRegion:
+        if not faces:
             return self
         if self.family != "box":
-            raise OutOfRangeError("reaching region family", self.family, "box")
-        high = list(self.extent_high)
-        for i, v in upper_minimums.items():
-            high[i] = max(high[i], float(v) - self.center[i])
-        return replace(self, extent_high=tuple(high))
+            raise OutOfRangeError(f"{what} region family", self.family, "box")
+        ext = list(self.extent_high if upper else self.extent_low)
+        for i, v in faces.items():
+            reach = float(v) - self.center[i] if upper else self.center[i] - float(v)
+            ext[i] = max(ext[i], reach)
+        field = "extent_high" if upper else "extent_low"
+        return replace(self, **{field: tuple(ext)})
 
     def contains(self, phi: np.ndarray) -> np.ndarray:
         """Membership (r,) bool of feature points (r, k)."""

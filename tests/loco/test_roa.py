@@ -199,8 +199,13 @@ def test_a_peeled_walk_must_admit_what_land_and_stand_hand_over():
             assert v >= HANDOVER_MARGIN * above[i] - 1e-12
     # Land and Stand settle within ~2.4° of upright: Walk's tilt face must reach beyond it
     assert np.degrees(np.arccos(1.0 - mins[0])) > 2.4
-    walk = PRIMITIVES["walk"]().identification
-    assert walk.region.upper[0] >= mins[0] - 1e-12  # the installed file was fitted so
+    # every installed S (its main mode) admits what the others hand over: a file whose
+    # faces sit inside those tubes would leave its primitive out of every plan
+    for name in PRIMITIVES:
+        region = PRIMITIVES[name]().identification.region
+        main = region.members[0] if hasattr(region, "members") else region
+        for i, v in handover_minimums(name):
+            assert main.upper[i] >= v - 1e-12, (name, i)
 
 
 @pytest.mark.slow
