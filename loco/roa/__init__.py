@@ -43,9 +43,10 @@ from robots import QuadrupedDescription
 #: tubes. With :func:`handover_minimums` (and the fall rule's labels) it holds 464/467 held
 #: out (lower bound 0.984: short of the target) and 299/299 of 600 fresh starts (seed 41,
 #: lower bound 0.990, coverage 0.54; the grown file: 105/109, 0.918, 0.19). It is installed,
-#: with its tube from those fresh starts (``docs/roa/lie-peel-seed21.json``). Walk's seed-21 peel: see WALK_EPSILON_MARGIN; it is
-#: the installed Walk file (``docs/roa/walk-peel-seed21.json``, with its tube from 1000 fresh
-#: starts, seed 41: 398/398 in S succeed, lower bound 0.993, coverage 0.53).
+#: with its tube from those fresh starts (``docs/roa/lie-peel-seed21.json``). Walk's seed-21
+#: peel (see WALK_EPSILON_MARGIN) is the installed Walk file (``docs/roa/walk-peel-seed21.json``,
+#: with its tube from 1000 fresh starts, seed 41: 398/398 in S succeed, lower bound 0.993,
+#: coverage 0.53).
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
@@ -110,9 +111,8 @@ def a1_fit(
     :data:`mp_ompl.identify.estimate.SEARCHES`: ``"grow"`` as the shipped sets, ``"peel"``
     with the rest floor, ``floor_features=REST_FLOOR_FEATURES``, and upper faces that
     admit what the primitives ending at rest hand over, :func:`handover_minimums`), plus,
-    for the primitives
-    whose samplers start them lying (:data:`loco.roa.scenarios.SAMPLERS`), a second mode of
-    S: the robot resting on its belly, at rest.
+    for the primitives whose samplers start them lying (:data:`loco.roa.scenarios.SAMPLERS`),
+    a second mode of S: the robot resting on its belly, at rest.
 
     Lying starts (unactuated, the trunk on the ground) sit far from the upright ones in
     feature space, with nothing sampled between; one box about the upright centre must
