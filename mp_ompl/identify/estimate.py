@@ -84,8 +84,10 @@ class FitConfig:
             ``center``). For what S must admit to be of use in a graph: the states the
             other primitives hand the robot over in (their exit tubes about a prediction
             at rest, :mod:`mp_ompl.tube`). A peel that cuts a face inside them fits a set
-            nothing can be planned into. A value above the fit starts' range raises
-            (nothing there was tested).
+            nothing can be planned into. A value above the fit starts' range extends S
+            where no fit start was: the held-out certificate covers that part only where
+            held-out starts fall, and the samplers should reach it (a small run's
+            seldom do).
         holdout_fraction: the last fraction of trials (by index), used only to certify and
             report: soundness, coverage and within-ε-at-Δt_min are measured there.
         select_fraction: the fraction before it, used only to choose S's scale (the
@@ -387,14 +389,10 @@ def fit_roa(
         )
     floors = {i: float(phi[is_fit][:, i].min()) for i in config.floor_features}
     upper_minimums = {int(i): float(v) for i, v in config.upper_minimums}
-    for i, v in upper_minimums.items():
-        top = float(phi[is_fit][:, i].max()) if i < phi.shape[1] else math.nan
-        if not v <= top:
-            raise OutOfRangeError(
-                "upper_minimums", config.upper_minimums,
-                f"indices < {phi.shape[1]} features, values <= the fit starts' highest "
-                f"(feature {i}: {top:g})",
-            )  # fmt: skip
+    if any(i >= phi.shape[1] for i in upper_minimums):
+        raise OutOfRangeError(
+            "upper_minimums", config.upper_minimums, f"indices < {phi.shape[1]} features"
+        )
     center = None if config.center is None else np.asarray(config.center, dtype=float)
     if config.feature_scale is not None:
         scale = np.asarray(config.feature_scale, dtype=float)

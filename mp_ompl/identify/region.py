@@ -412,11 +412,12 @@ def peel_boxes(
     ``FitConfig.floor_features``). ``upper_minimums`` {feature: value}: upper faces never
     cut below that value (what S must admit, e.g. the states other primitives hand the
     robot over in: see ``FitConfig.upper_minimums``); a cut there stops at the value, and
-    every sample at or below it stays.
+    every sample at or below it stays; above the sampled range, the face sits at the
+    value on every box (S then reaches where no fit start was).
 
     Raises:
-        OutOfRangeError: a fraction not in (0, 0.5), no samples, or an upper minimum above
-            the sampled range (nothing there was tested).
+        OutOfRangeError: a fraction not in (0, 0.5), no samples, or an upper minimum on a
+            feature index not in [0, k).
     """
     if not 0.0 < fraction < 0.5:
         raise OutOfRangeError("peel fraction", fraction, "(0, 0.5)")
@@ -426,12 +427,8 @@ def peel_boxes(
     floors = dict(floors or {})
     mins = {int(i): float(v) for i, v in (upper_minimums or {}).items()}
     lo, hi = phi.min(axis=0), phi.max(axis=0)  # (k,) each
-    for i, v in mins.items():
-        if not (0 <= i < k) or not v <= hi[i]:
-            raise OutOfRangeError(
-                f"upper minimum of feature {i}", v, f"<= the samples' highest ({hi[i]:g})"
-                if 0 <= i < k else f"a feature index < {k}"
-            )  # fmt: skip
+    if any(not 0 <= i < k for i in mins):
+        raise OutOfRangeError("upper minimum feature indices", sorted(mins), f"[0, {k})")
 
     def box(lo: np.ndarray, hi: np.ndarray) -> FeatureRegion:
         lo, hi = lo.copy(), hi.copy()

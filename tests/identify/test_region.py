@@ -243,5 +243,7 @@ def test_an_upper_minimum_holds_a_face_open_and_the_peel_cuts_the_corner_elsewhe
     disc = FeatureRegion("ellipsoid", (0.0, 0.0), (1.0, 1.0), (1.0, 1.0))
     with pytest.raises(OutOfRangeError, match="reaching region family='ellipsoid' not in box"):
         disc.reaching({0: 2.0})
-    with pytest.raises(OutOfRangeError, match=r"^upper minimum of feature 0=1\.5 not in <= the"):
-        peel_boxes(pf, of, centre, upper_minimums={0: 1.5})
+    beyond = peel_boxes(pf, of, centre, upper_minimums={0: 1.5})  # past the samples (< 1)
+    assert all(b.upper[0] == pytest.approx(1.5) for b in beyond)
+    with pytest.raises(OutOfRangeError, match=r"^upper minimum feature indices=\[2\] not in"):
+        peel_boxes(pf, of, centre, upper_minimums={2: 0.5})

@@ -235,8 +235,8 @@ def test_an_upper_face_held_beyond_the_basin_is_caught_by_the_certificate(cubic)
         held = fit_roa(table, **kw, config=FitConfig(search=search, upper_minimums=((0, 1.25),)))
         assert held.region.upper[0] >= 1.25
         assert not held.meets_target and held.soundness.lower < 0.95
-    with pytest.raises(OutOfRangeError, match=r"^upper_minimums=\(\(0, 9\.0\),\) not in "):
-        fit_roa(table, **kw, config=FitConfig(upper_minimums=((0, 9.0),)))
+    with pytest.raises(OutOfRangeError, match=r"^upper_minimums=\(\(2, 1\.0\),\) not in ind"):
+        fit_roa(table, **kw, config=FitConfig(upper_minimums=((2, 1.0),)))
 
 
 @pytest.mark.slow

@@ -299,12 +299,16 @@ def test_walks_exit_tube_measured_in_the_simulator_holds_the_trots_swinging_legs
 
 @pytest.mark.slow
 def test_validate_says_when_it_has_no_run_to_measure_a_tube_on(tmp_path, capsys):
-    # Lie's S holds a fifth of its sampler's starts; seed 5's first four fall outside it.
+    # Lie's S shrunk to 1 % of its size about its centres: no sampled start lies in it.
+    import dataclasses
+
     from mp_ompl.cli import main
 
+    lie = PRIMITIVES["lie"]().identification
+    tiny = dataclasses.replace(lie, region=lie.region.scaled(0.01)).save(tmp_path / "tiny.json")
     out = tmp_path / "lie.json"
-    argv = ["roa", "validate", "lie", "--samples", "4", "--seed", "5", "--workers", "1"]
-    assert main([*argv, "--tube-out", str(out)]) == 2
+    argv = ["roa", "validate", "lie", "--data", str(tiny), "--samples", "4", "--seed", "5"]
+    assert main([*argv, "--workers", "1", "--tube-out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert err == (
         "mp-ompl roa: error: lie's exit tube unavailable: no run started in S and succeeded"
