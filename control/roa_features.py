@@ -16,6 +16,8 @@ infinite upright.
 
 from __future__ import annotations
 
+import math
+
 from control.model import Robot
 from mp_ompl.identify.features import FeatureMap
 from mp_ompl.ops import NUMPY, Ops, Vector
@@ -28,6 +30,8 @@ SMOOTH_DELTA = 1e-3
 
 FEATURE_NAMES = ("tilt_versine", "height_m", "speed_mps", "omega_radps", "joint_speed_radps")
 FEATURE_UNITS = ("1", "m", "m/s", "rad/s", "rad/s")
+#: The versine and the (smoothed) norms are never negative; the height has no bound.
+FEATURE_LOWER_BOUNDS = (0.0, -math.inf, 0.0, 0.0, 0.0)
 
 
 def _smooth_norm(values, ops: Ops):
@@ -51,7 +55,10 @@ class QuadrupedRoaFeatures(FeatureMap):
     def __init__(
         self, robot: Robot, primitive: str, ground_z_m: float, commanded_velocity: bool
     ) -> None:
-        self._init(f"{robot.description.name}.{primitive}.roa.v1", FEATURE_NAMES, FEATURE_UNITS)
+        self._init(
+            f"{robot.description.name}.{primitive}.roa.v1", FEATURE_NAMES, FEATURE_UNITS,
+            FEATURE_LOWER_BOUNDS,
+        )  # fmt: skip
         self._nq, self._nx = robot.nq, robot.nx
         self._ground = float(ground_z_m)
         self._commanded = bool(commanded_velocity)

@@ -7,7 +7,8 @@ Each tick (:meth:`Executive.tick`) the executive
    only if its first transfer applies from the current measured state);
 3. follows the current path: it moves to step k+1 when step k's Δt has elapsed and the
    measured state lies in S of step k+1; if Δt has elapsed but it does not, it keeps step
-   k's primitive and asks for a new plan;
+   k's primitive and asks for a new plan; once that hand-over has been due for
+   ``missed_handover_s``, the new plans may not start with step k's primitive;
 4. asks for a new plan when the command changes, when the state leaves the active
    primitive's safe set C (for ``c_debounce_s``; contact conditions against the highest
    recent foothold, :attr:`loco.ground.GroundEstimate.foothold_top_m`, so that uneven
@@ -121,6 +122,12 @@ class ExecutiveConfig:
             belly back to Land stands it up into the pull, and the two alternate every
             0.03-0.25 s until it flips onto its back, where no primitive reaches). None:
             never.
+        missed_handover_s: a hand-over due this long (s) with the state still outside the
+            next step's S is missed: the replans from then on, until the active primitive
+            changes, bar it from the path's first step. Planned again from where it left
+            the robot, it gets the same path from the same prediction (on the stones, Land
+            settles at 3.4-4.1° of tilt, predicts level, and hands to Walk, whose S stops
+            at 2.9°, for the rest of the trial). None: never bar.
         fallback_roll_tilt_rad: a robot tilted at least this much (rad) and slower than
             :data:`ROLL_SETTLED_SPEED_MPS` / :data:`ROLL_SETTLED_OMEGA_RADPS` drops its
             path, if any, and rolls onto its belly with Roll (uncertified: no S is
@@ -151,6 +158,7 @@ class ExecutiveConfig:
     fallback_lie_speed_mps: float | None = 1.0
     fallback_lie_after_s: float = 0.2
     fallback_roll_tilt_rad: float | None = math.radians(60.0)
+    missed_handover_s: float | None = 0.5
 
     def __post_init__(self) -> None:
         from mp_ompl.ompl import PLANNERS
@@ -172,6 +180,7 @@ class ExecutiveConfig:
             ("fallback_lie_speed_mps", lambda v: v > 0.0, "(0, inf) m/s or None"),
             ("fallback_roll_tilt_rad", lambda v: 0.0 < v <= math.pi, "(0, pi] rad or None"),
             ("step_reflex_m", lambda v: v >= 0.0, "[0, inf) m or None"),
+            ("missed_handover_s", lambda v: v >= 0.0, "[0, inf) s or None"),
         ):
             value = getattr(self, name)
             if value is not None and not (
@@ -283,6 +292,10 @@ class Executive:
         self._slow_since: float | None = None
         self._nonfinite = False
         self._waiting_next = False
+        # Since when the current step's hand-over has been due (None: not due), and whether
+        # it has been missed (replans bar the active primitive from the first step).
+        self._due_since_s: float | None = None
+        self._handover_missed = False
         self._reflex = False  # Walk in place was started by the stepping reflex
         self.replan_requested = False  # set on ticks that sent a request (for the log)
         self.requests = 0
@@ -533,6 +546,7 @@ class Executive:
         self.active = name
         self.active_xi = xi
         self.active_since_s = t
+        self._due_since_s, self._handover_missed = None, False
         self._reflex = False
         self._out_of_c_ticks = 0
         self._in_c = True
@@ -553,18 +567,41 @@ class Executive:
     def _follow(self, x: np.ndarray, t: float, prims) -> None:
         path = self._path
         step = path.steps[path.k]
-        if path.k + 1 >= len(path.steps) or t - path.step_start_s < step.dt_s:
+        if path.k + 1 >= len(path.steps):
             return
         nxt = path.steps[path.k + 1]
+        if t - path.step_start_s < step.dt_s:
+            # A replan that starts with the active primitive again (its own Δt from the
+            # state it settled in) does not restart the clock of the hand-over it missed.
+            if self._due_since_s is not None:
+                self._check_missed(t, nxt.primitive)
+            return
         if prims[nxt.primitive].safe_roa.contains(x, np.asarray(nxt.args)):
             self._waiting_next = False
+            self._due_since_s, self._handover_missed = None, False
             self._start_step(path.k + 1, x, t, prims, reason="step done")
-        elif not self._waiting_next:
+            return
+        if self._due_since_s is None:
+            self._due_since_s = t  # kept across replans that start with the same step
+        if not self._waiting_next:
             self._waiting_next = True
             self._log(t, "next_not_in_S", primitive=nxt.primitive, k=path.k + 1)
+        if not self._check_missed(t, nxt.primitive):
             self._request_new_plan(t, "next_not_in_S")
-        else:
-            self._request_new_plan(t, "next_not_in_S")
+
+    def _check_missed(self, t: float, next_primitive: str) -> bool:
+        """Whether the hand-over due since ``_due_since_s`` has just been found missed
+        (logged, and an urgent replan barring the active primitive sent)."""
+        limit = self.config.missed_handover_s
+        if self._handover_missed or limit is None or t - self._due_since_s < limit:
+            return False
+        self._handover_missed = True
+        self._log(
+            t, "missed_handover", primitive=self.active, next=next_primitive,
+            due_s=t - self._due_since_s,
+        )  # fmt: skip
+        self._request_new_plan(t, "missed_handover", urgent=True)
+        return True
 
     def _check_tube(self, x: np.ndarray, t: float, prims) -> None:
         path = self._path
@@ -727,6 +764,9 @@ class Executive:
         self._last_request_s = t
         rid = self._next_id
         self._next_id += 1
+        barred = (self.active,) if self._handover_missed else ()
+        if barred:
+            info["barred"] = list(barred)
         request = PlanRequest(
             rid,
             self._x.copy(),
@@ -737,6 +777,7 @@ class Executive:
             cfg.plan_time_limit_s,
             cfg.refine,
             planner=cfg.planner,
+            exclude_first=barred,
         )
         self.requests += 1
         self.replan_requested = True

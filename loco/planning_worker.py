@@ -67,6 +67,9 @@ class PlanRequest(NamedTuple):
             (deterministic: lockstep mode), with 25 × time_limit_s of wall time as a cap.
         planner: ``mpg`` (ours) or one of OMPL's ``rrt``, ``kpiece``, ``est`` on the same
             SimpleSetup (``mp_ompl.ompl.PLANNERS``).
+        exclude_first: primitives the path may not start with
+            (``MotionPrimitiveGraph.excluding_at_start``): the executive's answer to a
+            missed hand-over. An unknown name gives an "error" reply.
     """
 
     request_id: int
@@ -79,6 +82,7 @@ class PlanRequest(NamedTuple):
     refine: str
     max_iterations: int = 0
     planner: str = "mpg"
+    exclude_first: tuple[str, ...] = ()
 
 
 class PlanReply(NamedTuple):
@@ -207,6 +211,8 @@ def compute_replies(
             if delay > 0.0:
                 time.sleep(delay)
         graph = cache.get(request.goal, request.ground_z_m)
+        if request.exclude_first:
+            graph = graph.excluding_at_start(request.exclude_first)
         result = _plan_with_stop(graph, x, request, preempt)
         exact = result.status == "exact"
         status = result.status

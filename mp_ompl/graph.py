@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -18,6 +19,7 @@ from mp_ompl.errors import (
 )
 from mp_ompl.primitive import MotionPrimitive
 from mp_ompl.sets.base import StateSet
+from mp_ompl.sets.nowhere import Nowhere
 from mp_ompl.validation import check_finite_scalar
 
 
@@ -130,6 +132,8 @@ class MotionPrimitiveGraph:
         self.projection_dims = dims
         self.max_args = max(p.args.dim for p in primitives)
         self._entry: dict[tuple[int, int | None], StateSet] = {}
+        #: Primitives that may not take over the measured start (indices).
+        self.start_excluded: frozenset[int] = frozenset()
         for j in range(len(primitives)):  # a tube that does not fit fails here, not mid-search
             for k in range(len(primitives)):
                 self.entry_set(j, k)
@@ -152,10 +156,30 @@ class MotionPrimitiveGraph:
     def primitive(self, name: str) -> MotionPrimitive:
         return self.primitives[self.index(name)]
 
+    def excluding_at_start(self, names: Sequence[str]) -> MotionPrimitiveGraph:
+        """This graph with the primitives ``names`` barred from a path's first step.
+
+        For replanning after a missed hand-over: the primitive that has run its Δt and
+        left the state outside the next step's S would, planned again from the same
+        state, be offered the same path. Everything else (primitives, cost, goal, tubes)
+        is shared with this graph.
+
+        Raises:
+            UnknownNameError: a name that is not one of the graph's primitives.
+        """
+        excluded = frozenset(self.index(name) for name in names)
+        if excluded == self.start_excluded:
+            return self
+        view = copy.copy(self)
+        view.start_excluded = excluded
+        view._entry = {key: s for key, s in self._entry.items() if key[1] is not None}
+        return view
+
     def entry_set(self, k: int, producer: int | None) -> StateSet:
         """The set a state must lie in for primitive k to take it over: S_k for a measured
-        state (``producer`` None), else S_k robust to the exit tube of primitive
-        ``producer``, whose prediction the state is (:mod:`mp_ompl.tube`).
+        state (``producer`` None; empty if k is in :attr:`start_excluded`), else S_k
+        robust to the exit tube of primitive ``producer``, whose prediction the state is
+        (:mod:`mp_ompl.tube`).
 
         Raises:
             UnknownNameError / OutOfRangeError: the tube does not fit S_k's features.
@@ -166,6 +190,8 @@ class MotionPrimitiveGraph:
             s = self.primitives[k].safe_roa
             if producer is not None:
                 s = s.robust_to(self.primitives[producer].exit_tube)
+            elif k in self.start_excluded:
+                s = Nowhere(like=s)
             found = self._entry[key] = s
         return found
 

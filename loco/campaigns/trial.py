@@ -89,7 +89,8 @@ def cell_experiment(spec: Campaign, cell: Mapping[str, object]) -> Experiment:
 def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]:
     """Run one trial; its row: success, fell, falls, recover_s (nan if never), distance_m,
     replans, plan_ms (median, nan without plans), primitives (those used, in order),
-    switches."""
+    switches, missed_handovers (hand-overs found missed, :class:`loco.executive.ExecutiveConfig`
+    ``missed_handover_s``)."""
     from loco.run import run_experiment
 
     spec = campaign(str(params["campaign"]))
@@ -111,4 +112,5 @@ def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]
         "plan_ms": math.nan if plan is None else float(plan),
         "primitives": "+".join(used),
         "switches": len(result.timeline),
+        "missed_handovers": sum(e["type"] == "missed_handover" for e in result.events),
     }

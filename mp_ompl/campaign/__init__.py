@@ -10,7 +10,7 @@ simulator from its parameters and seed on whichever worker runs it.
 
 from mp_ompl.campaign.engine import BACKENDS, WORKER_ENV, TrialFn, run_campaign, run_trial
 from mp_ompl.campaign.seeds import trial_seed, trial_seeds
-from mp_ompl.campaign.store import read_campaign
+from mp_ompl.campaign.store import read_campaign, stack_of
 from mp_ompl.campaign.timeout import Deadline, TrialTimeout
 
 __all__ = [
@@ -22,6 +22,7 @@ __all__ = [
     "read_campaign",
     "run_campaign",
     "run_trial",
+    "stack_of",
     "trial_seed",
     "trial_seeds",
 ]

@@ -4,7 +4,9 @@ A run writes ``<out>.parts/part-NNNNNN.parquet`` every few results, so a run tha
 what it finished; the last step merges everything into ``<out>`` (written to a temporary
 name, then renamed) and removes the parts. Reading merges ``<out>`` and any parts, so a
 resumed run sees every trial that ever finished. The input column names travel in the
-Parquet schema metadata, so a table read back has the column order it was written with.
+Parquet schema metadata, so a table read back has the column order it was written with;
+the final file also records the code and the installed stack that wrote it
+(:func:`stack_of`).
 """
 
 from __future__ import annotations
@@ -21,11 +23,13 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from mp_ompl.errors import SolverError
+from mp_ompl.provenance import code_version, stack_versions
 
 #: Columns every campaign table has, besides the trial's inputs and outputs.
 TRIAL, SEED, ERROR, WALL = "trial", "seed", "error", "wall_s"
 RESERVED = (TRIAL, SEED, ERROR, WALL)
 _META_INPUTS = b"mp_ompl.campaign.inputs"
+_META_STACK = b"mp_ompl.campaign.stack"
 
 
 def parts_dir(out_path: Path) -> Path:
@@ -121,11 +125,29 @@ def write_final(out_path: Path, table: pa.Table) -> None:
     """Write the merged table atomically and remove the parts it absorbed."""
     out_path.parent.mkdir(parents=True, exist_ok=True)
     tmp = out_path.with_name(out_path.name + ".tmp")
-    pq.write_table(table, tmp)
+    meta = dict(table.schema.metadata or {})
+    stack = {"code": code_version(), "distributions": stack_versions()}
+    meta[_META_STACK] = json.dumps(stack).encode()
+    pq.write_table(table.replace_schema_metadata(meta), tmp)
     os.replace(tmp, out_path)
     folder = parts_dir(out_path)
     if folder.is_dir():
         shutil.rmtree(folder)
+
+
+def stack_of(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """{"code": ..., "distributions": {name: version}} of the run that wrote the final
+    table at ``path`` ({} for a table written before this was recorded).
+
+    Raises:
+        SolverError: a file pyarrow cannot read.
+    """
+    try:
+        meta = pq.read_schema(path).metadata or {}
+    except (OSError, pa.ArrowException) as e:
+        raise SolverError("pyarrow", f"cannot read {path}: {e}") from e
+    raw = meta.get(_META_STACK)
+    return json.loads(raw) if raw else {}
 
 
 def to_frame(table: pa.Table) -> pd.DataFrame:

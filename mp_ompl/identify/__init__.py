@@ -38,7 +38,7 @@ _LAZY: dict[str, str] = {
     "certify_scale": "mp_ompl.identify.region",
     "choose_epsilon": "mp_ompl.identify.envelope",
     "clopper_pearson_bounds": "mp_ompl.identify.binomial",
-    "code_version": "mp_ompl.identify.result",
+    "code_version": "mp_ompl.provenance",
     "dt_min_s": "mp_ompl.identify.envelope",
     "estimate_roa": "mp_ompl.identify.estimate",
     "fit_envelope": "mp_ompl.identify.envelope",

@@ -43,8 +43,9 @@ from mp_ompl.identify.region import (
     grow_region,
     peel_boxes,
 )
-from mp_ompl.identify.result import IdentifiedRoa, code_version
+from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.identify.system import SYSTEM_KEY, TUBE_GRID_S, build_system, identification_trial
+from mp_ompl.provenance import code_version
 from mp_ompl.tube import ExitTube, measure_exit_tube
 
 #: How S's shape is searched on the fit split (see :class:`FitConfig`).

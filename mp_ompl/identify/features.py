@@ -6,6 +6,7 @@ run in NumPy for the planner and in CasADi for refinement.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 
@@ -22,13 +23,23 @@ class FeatureMap(ABC):
         feature_id: names the map in data files (``"a1.stand.v1"``): a data file is only
             loaded against the map that made it.
         names, units: one per feature.
+        lower_bounds: the least value each feature can take, whatever x and ξ (-inf: no
+            such bound; a norm's is 0). A box face at or below it bounds nothing, so an
+            exit tube does not move it (:class:`mp_ompl.identify.region_set.RegionSet`).
     """
 
     feature_id: str
     names: tuple[str, ...]
     units: tuple[str, ...]
+    lower_bounds: tuple[float, ...]
 
-    def _init(self, feature_id: str, names: Sequence[str], units: Sequence[str] | None) -> None:
+    def _init(
+        self,
+        feature_id: str,
+        names: Sequence[str],
+        units: Sequence[str] | None,
+        lower_bounds: Sequence[float] | None = None,
+    ) -> None:
         if not isinstance(feature_id, str) or not feature_id:
             raise OutOfRangeError("feature_id", feature_id, "non-empty strings")
         names = tuple(names)
@@ -37,7 +48,13 @@ class FeatureMap(ABC):
             raise OutOfRangeError(
                 "feature names/units", (names, units), "k >= 1 unique names, k units"
             )
+        bounds = (-math.inf,) * len(names) if lower_bounds is None else tuple(lower_bounds)
+        if len(bounds) != len(names) or any(math.isnan(b) or b == math.inf for b in bounds):
+            raise OutOfRangeError(
+                "feature lower_bounds", bounds, f"{len(names)} values in [-inf, inf)"
+            )
         self.feature_id, self.names, self.units = feature_id, names, units
+        self.lower_bounds = tuple(float(b) for b in bounds)
 
     @property
     def dim(self) -> int:
@@ -73,11 +90,12 @@ class CoordinateFeatures(FeatureMap):
         names: Sequence[str],
         units: Sequence[str] | None = None,
         feature_id: str | None = None,
+        lower_bounds: Sequence[float] | None = None,
     ) -> None:
         self.dims = tuple(int(d) for d in dims)
         if len(self.dims) != len(tuple(names)) or any(d < 0 for d in self.dims):
             raise OutOfRangeError("dims", dims, f"{len(tuple(names))} indices >= 0")
-        self._init(feature_id or f"coords{list(self.dims)}", names, units)
+        self._init(feature_id or f"coords{list(self.dims)}", names, units, lower_bounds)
 
     def __call__(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
         if ops.symbolic:
@@ -99,10 +117,11 @@ class FunctionFeatures(FeatureMap):
         feature_id: str,
         units: Sequence[str] | None = None,
         depends_on_args: bool = True,
+        lower_bounds: Sequence[float] | None = None,
     ) -> None:
         self._fn = fn
         self._depends = bool(depends_on_args)
-        self._init(feature_id, names, units)
+        self._init(feature_id, names, units, lower_bounds)
 
     def __call__(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
         return self._fn(x, xi, ops)

@@ -212,10 +212,12 @@ class RegionUnion:
         """One margin, max over members of each member's smallest margin (>= 0 inside).
 
         Piecewise smooth (a refinement NLP sees the member its iterate is in). ``shift``:
-        every member's faces moved inward (see :meth:`FeatureRegion.margins`)."""
+        every member's faces moved inward (see :meth:`FeatureRegion.margins`), by one
+        (2k,) array for all or a sequence of one per member."""
         best = None
-        for m in self.members:
-            mm = m.margins(phi, ops, shift)
+        per_member = shift is not None and not isinstance(shift, np.ndarray)
+        for j, m in enumerate(self.members):
+            mm = m.margins(phi, ops, shift[j] if per_member else shift)
             inner = mm[0]
             for i in range(1, m.n_margins):
                 inner = ops.fmin(inner, mm[i])

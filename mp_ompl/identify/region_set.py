@@ -19,7 +19,10 @@ class RegionSet(StateSet):
         features: φ.
         region: a box, an ellipsoid, or a union of them (feature units).
         tube: None, or the exit tube a prediction entering this set must be robust to
-            (boxes and unions of boxes only).
+            (boxes and unions of boxes only). A lower face at or below the feature's
+            ``lower_bounds`` holds for every state and is not moved: a tube reaching
+            below a prediction of 0 tilt cannot leave the box there (moved, it barred
+            every level prediction of Stand, Lie and Walk from every S floored at 0).
 
     Raises:
         UnknownNameError: the tube names other features than φ.
@@ -47,7 +50,9 @@ class RegionSet(StateSet):
             members = region.members if isinstance(region, RegionUnion) else (region,)
             if any(m.family != "box" for m in members):
                 raise OutOfRangeError("region family under an exit tube", region.family, "box")
-            self._shift = tube.faces
+            self._shift = [_member_shift(m, tube.faces, features.lower_bounds) for m in members]
+            if not isinstance(region, RegionUnion):
+                self._shift = self._shift[0]
 
     def margins(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
         return self.region.margins(self.features(x, xi, ops), ops, self._shift)
@@ -61,3 +66,11 @@ class RegionSet(StateSet):
         if tube is None:
             return self
         return RegionSet(self.features, self.region, tube)
+
+
+def _member_shift(box: FeatureRegion, faces: np.ndarray, lower_bounds) -> np.ndarray:
+    """The tube's face shift (2k,) for one box, without the lower faces that bound nothing."""
+    k = len(box.center)
+    out = np.array(faces, dtype=float)
+    out[:k][np.asarray(box.lower) <= np.asarray(lower_bounds)] = 0.0
+    return out

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import subprocess
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,25 +20,6 @@ from mp_ompl.tube import ExitTube
 
 FORMAT = "mp_ompl.identify/roa"
 FORMAT_VERSION = 1
-
-
-def code_version() -> str:
-    """``mp-ompl <version>`` plus the git commit of the source tree when there is one."""
-    try:
-        from importlib.metadata import version
-
-        ver = version("mp-ompl")
-    except Exception:  # not installed (a source checkout on PYTHONPATH)
-        ver = "unknown"
-    here = Path(__file__).resolve().parent
-    try:
-        out = subprocess.run(
-            ["git", "describe", "--always", "--dirty", "--abbrev=12"],
-            cwd=here, capture_output=True, text=True, timeout=5, check=True,
-        )  # fmt: skip
-        return f"mp-ompl {ver} git {out.stdout.strip()}"
-    except (OSError, subprocess.SubprocessError):
-        return f"mp-ompl {ver}"
 
 
 def _est_to_dict(e: BinomialEstimate) -> dict[str, Any]:

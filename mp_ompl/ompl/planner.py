@@ -58,7 +58,9 @@ class FeasiblePathSearch(ob.Planner):
     Exit tubes (:mod:`mp_ompl.tube`): a node is either the start, a measured state that
     enters S itself, or primitive j's prediction, which enters S_k only if j's tube about
     it does (``MotionPrimitiveGraph.entry_set(k, j)``); every node remembers its j. A
-    graph without tubes runs exactly as before.
+    graph without tubes runs exactly as before. A graph from
+    ``MotionPrimitiveGraph.excluding_at_start`` gives the barred primitives an empty
+    entry set at the start, and OMPL's planners see the same through the propagator.
 
     It needs the space built by :class:`mp_ompl.ompl.PlanningSetup`. The inner loop works on
     NumPy arrays and calls no OMPL machinery; OMPL objects are touched only to read the
@@ -287,14 +289,17 @@ class FeasiblePathSearch(ob.Planner):
         split = [p.safe_roa.split_by_args() for p in prims]
         self._split = split
         # With exit tubes, a node's entry into S_k depends on the primitive that predicted
-        # it: entry[k][producer + 1] (producer -1, the start: S_k itself).
-        self._robust = graph.has_exit_tubes
+        # it: entry[k][producer + 1] (producer -1, the start: S_k itself, or nothing for a
+        # primitive barred from the first step, MotionPrimitiveGraph.excluding_at_start).
+        barred = graph.start_excluded
+        self._robust = graph.has_exit_tubes or bool(barred)
         self._entry = [
-            [split[k]] + [graph.entry_set(k, j).split_by_args() for j in range(n_prims)]
+            [graph.entry_set(k, None).split_by_args() if k in barred else split[k]]
+            + [graph.entry_set(k, j).split_by_args() for j in range(n_prims)]
             for k in range(n_prims)
         ]
-        goal_sets = [graph.entry_set(graph.goal_index, j) for j in range(n_prims)]
-        self._goal_sets = [graph.goal_primitive.safe_roa, *goal_sets]
+        goal_sets = [graph.entry_set(graph.goal_index, j) for j in (None, *range(n_prims))]
+        self._goal_sets = goal_sets
         self._max_args = max(p.args.dim for p in prims)
         self._arg_lo = [p.args.low_array for p in prims]
         self._arg_span = [p.args.high_array - p.args.low_array for p in prims]
@@ -321,7 +326,9 @@ class FeasiblePathSearch(ob.Planner):
         found = goal_transfer(x0)
         final = 0
 
-        if found is None and all(p.safe_roa.excludes_for_all_args(x0) for p in prims):
+        if found is None and all(
+            graph.entry_set(k, None).excludes_for_all_args(x0) for k in range(n_prims)
+        ):
             self.iterations = 0
             self.tree_size = 1
             return ob.PlannerStatus(ob.PlannerStatus.INFEASIBLE)

@@ -6,5 +6,6 @@ from mp_ompl.sets.box import Box
 from mp_ompl.sets.everywhere import Everywhere
 from mp_ompl.sets.function_set import FunctionSet
 from mp_ompl.sets.intersection import Intersection
+from mp_ompl.sets.nowhere import Nowhere
 
-__all__ = ["Ball", "Box", "Everywhere", "FunctionSet", "Intersection", "StateSet"]
+__all__ = ["Ball", "Box", "Everywhere", "FunctionSet", "Intersection", "Nowhere", "StateSet"]

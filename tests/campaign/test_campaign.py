@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mp_ompl.campaign import read_campaign, run_campaign, trial_seed, trial_seeds
+from mp_ompl.campaign import read_campaign, run_campaign, stack_of, trial_seed, trial_seeds
 from mp_ompl.campaign.store import parts_dir
 from mp_ompl.errors import DuplicateNameError, MpOmplError, OutOfRangeError, UnknownNameError
 
@@ -102,6 +102,11 @@ def test_dask_matches_serial(serial_reference, workers, tmp_path):
     _same(table, serial_reference)
     _same(read_campaign(out), serial_reference)
     assert not parts_dir(out).exists()
+    # the final file says what wrote it: the code and every installed distribution
+    stack = stack_of(out)
+    assert stack["code"].startswith("mp-ompl ")
+    assert stack["distributions"]["numpy"] == np.__version__
+    assert "ompl" in stack["distributions"] and "pyarrow" in stack["distributions"]
 
 
 def test_dask_timeout_on_a_worker(tmp_path):

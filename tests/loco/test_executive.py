@@ -12,7 +12,9 @@ from loco.planning_worker import (
     PlanReply,
     PlanRequest,
     PolicyBuffer,
+    _GraphCache,
     _plan_with_stop,
+    compute_replies,
 )
 from loco.run import FaultInjection, run_experiment
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
@@ -111,6 +113,11 @@ def test_executive_settings_are_checked_where_they_enter():
     ):
         ExecutiveConfig(fallback_roll_tilt_rad=0.0)
     assert ExecutiveConfig(fallback_roll_tilt_rad=None).fallback_roll_tilt_rad is None
+    with pytest.raises(
+        OutOfRangeError, match=r"^missed_handover_s=-1\.0 not in \[0, inf\) s or None$"
+    ):
+        ExecutiveConfig(missed_handover_s=-1.0)
+    assert ExecutiveConfig(missed_handover_s=None).missed_handover_s is None
 
 
 @pytest.mark.slow
@@ -190,3 +197,23 @@ def test_the_first_plan_starts_from_the_first_measured_state():
     stand = next(e for e in r.timeline if e["primitive"] == "stand")
     assert stand["t_s"] <= 0.05  # one lockstep latency (20 ms) after the first tick
     assert [e["primitive"] for e in r.timeline][-1] == "stand" and len(r.timeline) <= 2
+
+
+def test_a_request_can_bar_primitives_from_the_first_step():
+    """After a missed hand-over the executive asks for a path that does not start with
+    the primitive that missed it; an unknown name is an error reply, not a crash."""
+    from sim import initial_state
+
+    s = initial_state("standing")
+    x = np.concatenate([s.q, s.v])
+    cache = _GraphCache()
+    goal = ("walk", (0.25, 0.2, 0.0, 0.0))
+    free = next(compute_replies(PlanRequest(1, x, 0.0, goal, 0.0, 0, 2.0, "none"), cache))
+    assert free.status == "exact" and free.steps[0].primitive in ("walk", "land")
+    barred = PlanRequest(2, x, 0.0, goal, 0.0, 0, 2.0, "none", exclude_first=("walk", "land"))
+    replies = list(compute_replies(barred, cache))
+    assert replies[0].status == "exact"
+    assert all(r.steps[0].primitive in ("stand", "lie") for r in replies)
+    bad = PlanRequest(3, x, 0.0, goal, 0.0, 0, 2.0, "none", exclude_first=("fly",))
+    (reply,) = compute_replies(bad, cache)
+    assert reply.stage == "error" and "primitive='fly'" in reply.error

@@ -53,6 +53,21 @@ def test_the_graph_plans_to_its_goal(goal, args, start):
     assert reaches_goal(graph, x0, result.steps)
 
 
+def test_stand_and_lie_hand_over_from_level_predictions():
+    # With Walk and Land barred from the first step, the path must start with Stand or Lie
+    # and enter the next S from their predictions (level, at rest). Their tubes reach
+    # below 0 tilt and 0 ω, which no state can: moving the faces at 0 by them left no path
+    # (approximate, 5 of 5 seeds).
+    graph = a1_graph("walk", {"h": 0.25, "vx": 0.2}).excluding_at_start(["walk", "land"])
+    s = initial_state("standing")
+    x0 = np.concatenate([s.q, s.v])
+    for seed in range(5):
+        result = plan(graph, x0, seed=seed, time_limit_s=2.0)
+        assert result.status == "exact"
+        assert result.primitives[0] in ("stand", "lie") and result.primitives[-1] == "walk"
+        assert reaches_goal(graph, x0, result.steps)
+
+
 def test_ground_height_moves_the_contact_sets():
     s = initial_state("standing")
     x0 = np.concatenate([s.q, s.v])

@@ -159,3 +159,49 @@ def test_no_progress_at_all_is_a_timeout_not_an_approximate_path():
     result = plan(graph, np.array([4.0, 1.5]), time_limit_s=0.05)
     assert result.status == "timeout"
     assert result.steps == ()
+
+
+# From (0, 0.1) settle (||x|| <= 1.2) and rise (||x|| <= 0.3) both apply.
+BOTH = np.array([0.0, 0.1])
+
+
+@pytest.mark.parametrize("planner", ["mpg", "rrt", "kpiece", "est"])
+@pytest.mark.parametrize(("barred", "first"), [("rise", "settle"), ("settle", "rise")])
+def test_a_barred_primitive_never_takes_the_first_step(planner, barred, first):
+    graph = CHAIN.graph.excluding_at_start([barred])
+    firsts = set()
+    for seed in range(5):
+        result = plan(graph, BOTH, planner=planner, seed=seed, time_limit_s=1.0)
+        if result.status != "exact":
+            continue
+        firsts.add(result.primitives[0])
+        assert reaches_goal(graph, BOTH, result.steps)
+        # Later steps may use it: only the start is barred.
+    assert firsts == {first}
+
+
+def test_barring_every_primitive_that_holds_the_start_is_infeasible():
+    graph = CHAIN.graph.excluding_at_start(["settle", "rise"])
+    result = plan(graph, BOTH, time_limit_s=0.5)
+    assert result.status == "infeasible"
+    assert plan(CHAIN.graph, BOTH, time_limit_s=0.5).status == "exact"
+
+
+def test_a_barred_goal_primitive_is_not_entered_from_the_start():
+    # (2.1, 1.5) is in dock's S and in move's (1.2 <= z <= 1.8).
+    x0 = np.array([2.1, 1.5])
+    result = plan(CHAIN.graph.excluding_at_start(["dock"]), x0, time_limit_s=0.5)
+    assert result.status == "exact"
+    assert result.primitives[0] != "dock"
+    assert result.primitives[-1] == "dock"
+
+
+def test_excluding_at_start_names_are_checked_and_the_graph_is_left_alone():
+    with pytest.raises(UnknownNameError, match="walk"):
+        CHAIN.graph.excluding_at_start(["walk"])
+    view = CHAIN.graph.excluding_at_start(["rise"])
+    assert view.start_excluded == {CHAIN.graph.index("rise")}
+    assert CHAIN.graph.start_excluded == frozenset()
+    assert CHAIN.graph.entry_set(CHAIN.graph.index("rise"), None).contains(BOTH, np.array([1.0]))
+    assert not view.entry_set(view.index("rise"), None).contains(BOTH, np.array([1.0]))
+    assert CHAIN.graph.excluding_at_start([]) is CHAIN.graph

@@ -10,7 +10,7 @@ from mp_ompl.cost import WeightedDistanceCost
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.graph import GoalSpec, MotionPrimitiveGraph, StateBounds
 from mp_ompl.identify.features import CoordinateFeatures
-from mp_ompl.identify.region import FeatureRegion
+from mp_ompl.identify.region import FeatureRegion, RegionUnion
 from mp_ompl.identify.region_set import RegionSet
 from mp_ompl.ompl import plan
 from mp_ompl.ops import NUMPY
@@ -121,6 +121,33 @@ def test_a_face_at_the_floor_stays_when_the_robot_cannot_go_below_it():
     assert robust.contains(np.array([0.0]), xi)  # the lower face did not move
     assert robust.contains(np.array([0.8]), xi) and not robust.contains(np.array([0.81]), xi)
     assert s.robust_to(None) is s
+
+
+@pytest.mark.parametrize(("bound", "zero_enters"), [(0.0, True), (-np.inf, False)])
+def test_a_tube_below_a_prediction_at_the_feature_bound_leaves_that_face(bound, zero_enters):
+    # y never goes below its bound: a box face there holds for every state, so a tube
+    # reaching 0.2 below a prediction of y = 0 cannot leave the box through it.
+    feats = CoordinateFeatures((0,), ("y_m",), ("m",), feature_id="toy.y", lower_bounds=(bound,))
+    t = ExitTube(("y_m",), (0.2,), (0.2,), 0.95, 10)
+    xi = np.empty(0)
+    at_floor = RegionSet(feats, FeatureRegion("box", (0.5,), (0.5,), (0.5,))).robust_to(t)
+    assert at_floor.contains(np.array([0.0]), xi) is zero_enters
+    assert not at_floor.contains(np.array([0.81]), xi)  # the upper face moves either way
+    above = RegionSet(feats, FeatureRegion("box", (0.55,), (0.45,), (0.45,))).robust_to(t)
+    assert not above.contains(np.array([0.29]), xi) and above.contains(np.array([0.31]), xi)
+    # a union: each member's faces on their own
+    two = RegionUnion((FeatureRegion("box", (0.5,), (0.5,), (0.5,)),
+                       FeatureRegion("box", (2.5,), (0.5,), (0.5,))))  # fmt: skip
+    union = RegionSet(feats, two).robust_to(t)
+    assert union.contains(np.array([0.0]), xi) is zero_enters
+    assert not union.contains(np.array([2.19]), xi) and union.contains(np.array([2.21]), xi)
+
+
+def test_feature_lower_bounds_are_checked():
+    with pytest.raises(OutOfRangeError, match=r"^feature lower_bounds=\(0\.0, 0\.0\) not in 1 "):
+        CoordinateFeatures((0,), ("y_m",), lower_bounds=(0.0, 0.0))
+    with pytest.raises(OutOfRangeError, match="feature lower_bounds"):
+        CoordinateFeatures((0,), ("y_m",), lower_bounds=(np.nan,))
 
 
 def test_a_tube_over_other_features_is_refused_where_the_graph_is_built():
