@@ -8,6 +8,7 @@ tables can be told from a difference between two stacks.
 
 from __future__ import annotations
 
+import re
 import subprocess
 from importlib import metadata
 from pathlib import Path
@@ -30,11 +31,31 @@ def code_version() -> str:
         return f"mp-ompl {ver}"
 
 
-def stack_versions() -> dict[str, str]:
-    """{distribution name (lower case): version} of every installed distribution, sorted."""
-    found: dict[str, str] = {}
+def _normal(name: str) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def stack_versions(root: str | None = None) -> dict[str, str]:
+    """{distribution name (normalised, PEP 503: ``dm-control``): version}, sorted: of every
+    installed distribution, or with ``root`` of that distribution and everything it
+    requires, directly or not (extras left out; requirements not installed are skipped)."""
+    installed: dict[str, metadata.Distribution] = {}
     for dist in metadata.distributions():
         name = dist.metadata["Name"]
         if name:
-            found.setdefault(name.lower(), dist.version)
+            installed.setdefault(_normal(name), dist)
+    if root is None:
+        return {n: d.version for n, d in sorted(installed.items())}
+    found: dict[str, str] = {}
+    todo = [_normal(root)]
+    while todo:
+        name = todo.pop()
+        dist = installed.get(name)
+        if dist is None or name in found:
+            continue
+        found[name] = dist.version
+        for req in dist.requires or ():
+            if "extra ==" in req.replace('"', "").replace("'", ""):
+                continue
+            todo.append(_normal(re.split(r"[\s\[<>=!~;(]", req, maxsplit=1)[0]))
     return dict(sorted(found.items()))

@@ -14,8 +14,11 @@ t >= t0 + Δt_min. ``below`` and ``above`` are high quantiles of how far the rob
 feature went under and over the prediction's. A set shrunk by the tube
 (:meth:`mp_ompl.sets.base.StateSet.robust_to`) admits a prediction only if every state
 within the tube about it is admitted: a lower face by ``below``, an upper one by
-``above``. A feature the robot cannot take below its floor (a speed at rest) has
-``below`` 0 there, so a face at the floor stays where it is.
+``above``. One tube serves every prediction, so ``below`` is not 0 at a feature's floor:
+Stand's tilted setpoints give its tilt a ``below`` of 0.0024, which no level prediction
+can go under. A face at or below the feature's least value
+(:attr:`mp_ompl.identify.features.FeatureMap.lower_bounds`) holds for every state and
+stays where it is; moved, it barred every level prediction from every S floored at 0.
 """
 
 from __future__ import annotations

@@ -45,7 +45,7 @@ from mp_ompl.identify.region import (
 )
 from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.identify.system import SYSTEM_KEY, TUBE_GRID_S, build_system, identification_trial
-from mp_ompl.provenance import code_version
+from mp_ompl.provenance import code_version, stack_versions
 from mp_ompl.tube import ExitTube, measure_exit_tube
 
 #: How S's shape is searched on the fit split (see :class:`FitConfig`).
@@ -495,7 +495,7 @@ def fit_roa(
         within_eps_at_dt_min=within, meets_target=met, n_samples=n_samples, n_fit=n_fit,
         n_holdout=n_holdout, n_trial_errors=n_errors, campaign_seed=int(campaign_seed),
         system=system, system_params=dict(system_params or {}), settings=settings,
-        code_version=code_version(), n_select=n_select,
+        code_version=code_version(), n_select=n_select, stack=stack_versions("mp-ompl"),
     )  # fmt: skip
 
 

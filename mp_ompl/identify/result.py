@@ -58,6 +58,9 @@ class IdentifiedRoa:
         system: the system factory; system_params: its parameters.
         settings: the fit settings (quantiles, fractions, growth step).
         code_version: the code that made it.
+        stack: {distribution: version} of what the code ran on (mp-ompl and everything it
+            requires, :func:`mp_ompl.provenance.stack_versions`): physics moves between
+            MuJoCo releases, so S is a fact about one stack.
         exit_tube: how far the robot's features leave x* after Δt_min
             (:mod:`mp_ompl.tube`), measured by ``validate`` on fresh starts in S; None
             when not measured (the next primitive's S is then tested at x* alone).
@@ -92,6 +95,7 @@ class IdentifiedRoa:
     code_version: str = ""
     n_select: int = 0
     exit_tube: ExitTube | None = None
+    stack: dict[str, str] = field(default_factory=dict)
 
     # -- what the planner uses --------------------------------------------------------
 
@@ -139,6 +143,8 @@ class IdentifiedRoa:
         body["region"] = reg.to_dict() if isinstance(reg, RegionUnion) else asdict(reg)
         for key in ("soundness", "coverage", "within_eps_at_dt_min"):
             body[key] = _est_to_dict(getattr(self, key))
+        if not self.stack:
+            del body["stack"]  # files made before it was recorded keep their bytes
         if self.exit_tube is None:
             del body["exit_tube"]  # files without a tube keep their bytes
         else:

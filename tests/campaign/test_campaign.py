@@ -106,7 +106,7 @@ def test_dask_matches_serial(serial_reference, workers, tmp_path):
     stack = stack_of(out)
     assert stack["code"].startswith("mp-ompl ")
     assert stack["distributions"]["numpy"] == np.__version__
-    assert "ompl" in stack["distributions"] and "pyarrow" in stack["distributions"]
+    assert "ompl" in stack["distributions"] and "dm-control" in stack["distributions"]
 
 
 def test_dask_timeout_on_a_worker(tmp_path):

@@ -133,6 +133,8 @@ def test_data_file_round_trip_and_what_it_builds(cubic):
                 "campaign_seed", "soundness", "coverage", "code_version"):  # fmt: skip
         assert key in doc
     assert set(doc["soundness"]) >= {"rate", "lower95", "upper95"}
+    # what it ran on: mp-ompl and what it requires, directly (numpy) or not
+    assert doc["stack"]["numpy"] == np.__version__ and "mp-ompl" in doc["stack"]
     loaded = IdentifiedRoa.load(path)
     assert loaded == result
     # The StateSet and the convergence the primitive takes.

@@ -190,3 +190,33 @@ def test_a_robot_lying_down_for_a_drag_stays_down_until_the_drag_ends():
             if e["type"] == "switch" and e["previous"] == "lie" and "upright" in e["reason"]
         ]  # fmt: skip
         assert not back_up, back_up
+
+
+def test_a_missed_hand_over_is_not_planned_again_from_the_same_primitive():
+    """Stones layout 15 of campaign seed 0: Walk leaves C, Land catches the robot and
+    settles it at 9° of tilt on a stone, beyond Land's tube; Land → Walk is due but
+    Walk's S never holds. Half a second on, the hand-over counts as missed: every later
+    request bars Land from the first step, and no path starting with Land is taken."""
+    from loco.campaigns.definitions import campaign
+    from loco.campaigns.trial import cell_experiment
+    from mp_ompl.campaign import trial_seed
+
+    cell = {"campaign": "stones", "method": "mpg", "planner": "mpg", "stones": 1.0}
+    exp = cell_experiment(campaign("stones"), cell)
+    r = run_experiment(exp, trial_seed(0, 15) % 2**31, mode="lockstep", progress=False)
+    events = r.events
+    i = next(i for i, e in enumerate(events) if e["type"] == "missed_handover")
+    missed = events[i]
+    assert (missed["primitive"], missed["next"]) == ("land", "walk")
+    due = next(
+        e["t_s"] for e in reversed(events[:i])
+        if e["type"] == "next_not_in_S" and e["primitive"] == "walk"
+    )  # fmt: skip
+    assert missed["t_s"] - due == pytest.approx(0.5, abs=2e-3)
+    after = events[i + 1 :]
+    until = next((e["t_s"] for e in after if e["type"] == "switch"), math.inf)
+    requests = [e for e in after if e["type"] == "replan_request" and e["t_s"] < until]
+    assert requests and all(e.get("barred") == ["land"] for e in requests)
+    barred_ids = {e["request_id"] for e in requests}
+    taken = [e for e in after if e["type"] == "result" and e["request_id"] in barred_ids]
+    assert all(e["primitives"][:1] != ["land"] for e in taken)
