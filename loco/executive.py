@@ -126,8 +126,8 @@ class ExecutiveConfig:
             next step's S is missed: the replans from then on, until the active primitive
             changes, bar it from the path's first step. Planned again from where it left
             the robot, it gets the same path from the same prediction (on the stones, Land
-            settles at 3.4-4.1° of tilt, predicts level, and hands to Walk, whose S stops
-            at 2.9°, for the rest of the trial). None: never bar.
+            can settle the robot tilted on a stone, predict it level and hand it to Walk,
+            whose S stops at 2.9°, for the rest of the trial). None: never bar.
         fallback_roll_tilt_rad: a robot tilted at least this much (rad) and slower than
             :data:`ROLL_SETTLED_SPEED_MPS` / :data:`ROLL_SETTLED_OMEGA_RADPS` drops its
             path, if any, and rolls onto its belly with Roll (uncertified: no S is
