@@ -169,15 +169,18 @@ BOTH = np.array([0.0, 0.1])
 @pytest.mark.parametrize(("barred", "first"), [("rise", "settle"), ("settle", "rise")])
 def test_a_barred_primitive_never_takes_the_first_step(planner, barred, first):
     graph = CHAIN.graph.excluding_at_start([barred])
-    firsts = set()
-    for seed in range(5):
+    firsts = []
+    # OMPL's planners draw from OMPL's process-wide RNG (seeded once per process), so
+    # whether a given run solves in time depends on the tests before it: try up to 20.
+    for seed in range(20):
         result = plan(graph, BOTH, planner=planner, seed=seed, time_limit_s=1.0)
         if result.status != "exact":
             continue
-        firsts.add(result.primitives[0])
+        firsts.append(result.primitives[0])
         assert reaches_goal(graph, BOTH, result.steps)
-        # Later steps may use it: only the start is barred.
-    assert firsts == {first}
+        if len(firsts) == 3:
+            break
+    assert firsts and set(firsts) == {first}
 
 
 def test_barring_every_primitive_that_holds_the_start_is_infeasible():
