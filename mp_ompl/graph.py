@@ -156,7 +156,7 @@ class MotionPrimitiveGraph:
     def primitive(self, name: str) -> MotionPrimitive:
         return self.primitives[self.index(name)]
 
-    def excluding_at_start(self, names: Sequence[str]) -> MotionPrimitiveGraph:
+    def excluding_at_start(self, names: str | Sequence[str]) -> MotionPrimitiveGraph:
         """This graph with the primitives ``names`` barred from a path's first step.
 
         For replanning after a missed hand-over: the primitive that has run its Δt and
@@ -167,6 +167,8 @@ class MotionPrimitiveGraph:
         Raises:
             UnknownNameError: a name that is not one of the graph's primitives.
         """
+        if isinstance(names, str):  # one name, not its characters
+            names = (names,)
         excluded = frozenset(self.index(name) for name in names)
         if excluded == self.start_excluded:
             return self

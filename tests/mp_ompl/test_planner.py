@@ -208,3 +208,4 @@ def test_excluding_at_start_names_are_checked_and_the_graph_is_left_alone():
     assert CHAIN.graph.entry_set(CHAIN.graph.index("rise"), None).contains(BOTH, np.array([1.0]))
     assert not view.entry_set(view.index("rise"), None).contains(BOTH, np.array([1.0]))
     assert CHAIN.graph.excluding_at_start([]) is CHAIN.graph
+    assert CHAIN.graph.excluding_at_start("rise").start_excluded == view.start_excluded
