@@ -298,8 +298,7 @@ class FeasiblePathSearch(ob.Planner):
             + [graph.entry_set(k, j).split_by_args() for j in range(n_prims)]
             for k in range(n_prims)
         ]
-        goal_sets = [graph.entry_set(graph.goal_index, j) for j in (None, *range(n_prims))]
-        self._goal_sets = goal_sets
+        self._goal_sets = [graph.entry_set(graph.goal_index, j) for j in (None, *range(n_prims))]
         self._max_args = max(p.args.dim for p in prims)
         self._arg_lo = [p.args.low_array for p in prims]
         self._arg_span = [p.args.high_array - p.args.low_array for p in prims]
