@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from control.model import Robot
 from mp_ompl.identify.features import FeatureMap
 from mp_ompl.ops import NUMPY, Ops, Vector
@@ -32,6 +34,10 @@ FEATURE_NAMES = ("tilt_versine", "height_m", "speed_mps", "omega_radps", "joint_
 FEATURE_UNITS = ("1", "m", "m/s", "rad/s", "rad/s")
 #: The versine and the (smoothed) norms are never negative; the height has no bound.
 FEATURE_LOWER_BOUNDS = (0.0, -math.inf, 0.0, 0.0, 0.0)
+
+
+#: A ξ for evaluating the features that do not read it (Walk's (h, vx, vy, ω) size).
+_NO_COMMAND = np.zeros(4)
 
 
 def _smooth_norm(values, ops: Ops):
@@ -66,6 +72,17 @@ class QuadrupedRoaFeatures(FeatureMap):
     @property
     def depends_on_args(self) -> bool:
         return self._commanded
+
+    @property
+    def args_free(self) -> tuple[int, ...]:
+        # Only the speed about Walk's command reads ξ.
+        return (0, 1, 3, 4) if self._commanded else tuple(range(self.dim))
+
+    def values_without_args(self, x: np.ndarray) -> np.ndarray:
+        phi = self.numeric(x, _NO_COMMAND)
+        if self._commanded:
+            phi[2] = np.nan
+        return phi
 
     def __call__(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
         nq = self._nq

@@ -61,6 +61,28 @@ class RegionSet(StateSet):
     def depends_on_args(self) -> bool:
         return self.features.depends_on_args
 
+    def excludes_for_all_args(self, x: np.ndarray) -> bool:
+        """True if a face on a ξ-free feature (:attr:`FeatureMap.args_free`) excludes x in
+        every member of the region: no ξ brings x back in. Ellipsoids: unknown (False)."""
+        if not self.depends_on_args:
+            return super().excludes_for_all_args(x)
+        free = self.features.args_free
+        if not free:
+            return False
+        phi = self.features.values_without_args(x)  # (k,), NaN where φ reads ξ
+        k = len(phi)
+        faces = [*free, *(k + i for i in free)]
+        union = isinstance(self.region, RegionUnion)
+        members = self.region.members if union else (self.region,)
+        shifts = self._shift if union and self._shift is not None else [self._shift] * len(members)
+        for member, shift in zip(members, shifts, strict=True):
+            if member.family != "box":
+                return False
+            with np.errstate(invalid="ignore"):
+                if not np.any(member.margins(phi, NUMPY, shift)[faces] < 0.0):
+                    return False
+        return True
+
     def robust_to(self, tube: ExitTube | None) -> StateSet:
         """This region with its faces moved inward by ``tube`` (see :mod:`mp_ompl.tube`)."""
         if tube is None:

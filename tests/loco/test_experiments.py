@@ -196,7 +196,8 @@ def test_a_missed_hand_over_is_not_planned_again_from_the_same_primitive():
     """Stones layout 15 of campaign seed 0: Walk leaves C, Land catches the robot and
     settles it at 9° of tilt on a stone, beyond Land's tube; Land → Walk is due but
     Walk's S never holds. Half a second on, the hand-over counts as missed: every later
-    request bars Land from the first step, and no path starting with Land is taken."""
+    request bars Land from the first step, no path starting with Land is taken, and each
+    such search is proved infeasible."""
     from loco.campaigns.definitions import campaign
     from loco.campaigns.trial import cell_experiment
     from mp_ompl.campaign import trial_seed
@@ -220,3 +221,6 @@ def test_a_missed_hand_over_is_not_planned_again_from_the_same_primitive():
     barred_ids = {e["request_id"] for e in requests}
     taken = [e for e in after if e["type"] == "result" and e["request_id"] in barred_ids]
     assert all(e["primitives"][:1] != ["land"] for e in taken)
+    # Only Land's S holds the robot there; barred, every search proves it has no path
+    # (Walk's tilt face reads no ξ) rather than running to its time limit.
+    assert taken and all(e["status"] == "infeasible" for e in taken)

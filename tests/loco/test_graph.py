@@ -68,6 +68,51 @@ def test_stand_and_lie_hand_over_from_level_predictions():
         assert reaches_goal(graph, x0, result.steps)
 
 
+def _rocked_on_diagonal(tilt_deg: float) -> np.ndarray:
+    """Standing, rocked ``tilt_deg`` about the line through the FR and RL feet: those feet
+    stay where they stood (Walk's contact pair holds), FL lifts and RR sinks as into a
+    hollow between stones. The state (37,) of a robot Land left tilted on uneven ground."""
+    from control.kinematics import feet_world
+    from control.model import default_robot
+
+    geom = default_robot().geometry
+    s = initial_state("standing")
+    x = np.concatenate([s.q, s.v])
+    feet = np.array([np.asarray(f, float) for f in feet_world(x, geom)])  # (4, 3)
+    u = (feet[3] - feet[0]) / np.linalg.norm(feet[3] - feet[0])
+    for th in np.deg2rad([tilt_deg, -tilt_deg]):
+        k = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
+        rot = np.eye(3) + np.sin(th) * k + (1.0 - np.cos(th)) * k @ k
+        y = x.copy()
+        y[:3] = feet[0] + rot @ (x[:3] - feet[0])
+        v1, w1 = np.sin(th / 2) * u, np.cos(th / 2)  # the rocking, as a quaternion
+        v2, w2 = x[3:6], x[6]
+        y[3:6] = w1 * v2 + w2 * v1 + np.cross(v1, v2)
+        y[6] = w1 * w2 - v1 @ v2
+        if np.asarray(feet_world(y, geom)[1], float)[2] > feet[1, 2]:
+            return y
+    raise AssertionError("neither rocking lifts FL")
+
+
+def test_a_start_that_only_a_barred_primitive_holds_is_proved_infeasible():
+    # Stones layout 15 of the campaign: Land settles the robot at 9.3° on a stone, inside
+    # Land's S alone. With Land barred (its hand-over missed), no S can hold the start for
+    # any ξ, and the planner says so at once. Walk's S reads ξ (speed about the command),
+    # so before its tilt face counted as ξ-free every such search ran to its time limit.
+    graph = a1_graph("walk", {"h": 0.25, "vx": 0.2})
+    x0 = _rocked_on_diagonal(9.0)
+    walk = graph.primitive("walk")
+    assert walk.safe_set.contains(x0, np.array([0.25, 0.2, 0.0, 0.0]))  # C holds
+    assert graph.entry_set(graph.index("walk"), None).excludes_for_all_args(x0)
+    unbarred = plan(graph, x0, seed=0, time_limit_s=2.0)
+    assert unbarred.status == "exact" and unbarred.primitives[0] == "land"
+    barred = plan(graph.excluding_at_start(["land"]), x0, seed=0, time_limit_s=2.0)
+    assert barred.status == "infeasible" and barred.steps == ()
+    # Level again, Walk's S may hold the start for some command: nothing is claimed.
+    level = _rocked_on_diagonal(0.5)
+    assert not graph.entry_set(graph.index("walk"), None).excludes_for_all_args(level)
+
+
 def test_ground_height_moves_the_contact_sets():
     s = initial_state("standing")
     x0 = np.concatenate([s.q, s.v])
