@@ -15,6 +15,9 @@ import numpy as np
 from mp_ompl.errors import MalformedArrayError, OutOfRangeError
 from mp_ompl.ops import NUMPY, Ops, Vector
 
+#: ξ for a map that reads none.
+_NO_ARGS = np.empty(0)
+
 
 class FeatureMap(ABC):
     """φ: (x (n,), ξ (a,)) -> (k,), with names, units and a stable identifier.
@@ -94,9 +97,6 @@ class FeatureMap(ABC):
         if phi.shape != (self.dim,) or not np.all(np.isfinite(phi)):
             raise MalformedArrayError(f"features {self.feature_id}", phi, f"finite ({self.dim},)")
         return phi
-
-
-_NO_ARGS = np.empty(0)
 
 
 class CoordinateFeatures(FeatureMap):

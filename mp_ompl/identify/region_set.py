@@ -78,9 +78,9 @@ class RegionSet(StateSet):
         for member, shift in zip(members, shifts, strict=True):
             if member.family != "box":
                 return False
-            with np.errstate(invalid="ignore"):
-                if not np.any(member.margins(phi, NUMPY, shift)[faces] < 0.0):
-                    return False
+            # NaN margins (faces on features that read ξ) compare False: never claimed.
+            if not np.any(member.margins(phi, NUMPY, shift)[faces] < 0.0):
+                return False
         return True
 
     def robust_to(self, tube: ExitTube | None) -> StateSet:
