@@ -302,7 +302,10 @@ def _run_dask(
                 n_workers=n_workers or os.cpu_count() or 1,
                 threads_per_worker=1,
                 processes=True,
-                dashboard_address=None,
+                # The scheduler's HTTP server binds even without a dashboard, to :8787
+                # by default; a free local port keeps concurrent campaigns from colliding.
+                dashboard_address="127.0.0.1:0",
+                scheduler_kwargs={"dashboard": False},
                 env=WORKER_ENV,
             )
             client = Client(cluster)

@@ -109,6 +109,27 @@ def test_dask_matches_serial(serial_reference, workers, tmp_path):
     assert "ompl" in stack["distributions"] and "dm-control" in stack["distributions"]
 
 
+def test_a_local_cluster_leaves_port_8787_alone(serial_reference):
+    # Dask's scheduler serves HTTP on :8787 even without a dashboard; with two campaigns
+    # on one machine the second warned "Port 8787 is already in use" (and took another).
+    import socket
+    import warnings
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as busy:
+        try:
+            busy.bind(("127.0.0.1", 8787))
+            busy.listen()
+        except OSError:
+            pass  # already held by something else: the same situation
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            table = run_campaign(
+                noisy_trial, _params(12), seed=21, backend="dask", n_workers=1, progress=False
+            )
+    _same(table, serial_reference)
+    assert not [w for w in caught if "8787" in str(w.message)]
+
+
 def test_dask_timeout_on_a_worker(tmp_path):
     params = [{"spin_s": s} for s in (0.0, 5.0)]
     t0 = time.perf_counter()
