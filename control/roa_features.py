@@ -73,15 +73,10 @@ class QuadrupedRoaFeatures(FeatureMap):
     def depends_on_args(self) -> bool:
         return self._commanded
 
-    @property
-    def args_free(self) -> tuple[int, ...]:
-        # Only the speed about Walk's command reads ξ.
-        return (0, 1, 3, 4) if self._commanded else tuple(range(self.dim))
-
     def values_without_args(self, x: np.ndarray) -> np.ndarray:
         phi = self.numeric(x, _NO_COMMAND)
         if self._commanded:
-            phi[2] = np.nan
+            phi[2] = np.nan  # only the speed about Walk's command reads ξ
         return phi
 
     def __call__(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:

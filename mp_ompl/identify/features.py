@@ -72,17 +72,12 @@ class FeatureMap(ABC):
     def depends_on_args(self) -> bool:
         return True
 
-    @property
-    def args_free(self) -> tuple[int, ...]:
-        """Indices of the features whose value does not depend on ξ (all of them for a map
-        that does not depend on ξ, none by default for one that does)."""
-        return () if self.depends_on_args else tuple(range(self.dim))
-
     def values_without_args(self, x: np.ndarray) -> np.ndarray:
-        """φ's :attr:`args_free` features at x (k,), NaN at the others (ξ unknown).
+        """φ at x with ξ unknown (k,): the features that do not read ξ, NaN at the others.
 
-        A map with ξ-free features among ξ-dependent ones overrides both; NaN reads as
-        "unknown" to every test of a face, so a map that does not stays sound."""
+        A map that depends on ξ through some features only overrides this (Walk's speed
+        about its command); NaN reads as "unknown" to every test of a face, so a map that
+        does not stays sound."""
         if not self.depends_on_args:
             return self.numeric(x, _NO_ARGS)
         return np.full(self.dim, np.nan)

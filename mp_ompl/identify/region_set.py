@@ -62,23 +62,22 @@ class RegionSet(StateSet):
         return self.features.depends_on_args
 
     def excludes_for_all_args(self, x: np.ndarray) -> bool:
-        """True if a face on a ξ-free feature (:attr:`FeatureMap.args_free`) excludes x in
-        every member of the region: no ξ brings x back in. Ellipsoids: unknown (False)."""
+        """True if a face on a feature that reads no ξ (not NaN in
+        :meth:`FeatureMap.values_without_args`) excludes x in every member of the region:
+        no ξ brings x back in. Ellipsoids: unknown (False)."""
         if not self.depends_on_args:
             return super().excludes_for_all_args(x)
-        free = self.features.args_free
-        if not free:
-            return False
         phi = self.features.values_without_args(x)  # (k,), NaN where φ reads ξ
-        k = len(phi)
-        faces = [*free, *(k + i for i in free)]
+        free = np.flatnonzero(~np.isnan(phi))
+        if free.size == 0:
+            return False
+        faces = np.concatenate([free, free + len(phi)])
         union = isinstance(self.region, RegionUnion)
         members = self.region.members if union else (self.region,)
         shifts = self._shift if union and self._shift is not None else [self._shift] * len(members)
         for member, shift in zip(members, shifts, strict=True):
             if member.family != "box":
                 return False
-            # NaN margins (faces on features that read ξ) compare False: never claimed.
             if not np.any(member.margins(phi, NUMPY, shift)[faces] < 0.0):
                 return False
         return True

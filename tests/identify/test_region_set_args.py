@@ -26,12 +26,8 @@ class LeanAndSpeed(FeatureMap):
     def __call__(self, x: Vector, xi: Vector, ops: Ops = NUMPY) -> Vector:
         return ops.vector([x[0], x[1] - xi[0]]) if ops.symbolic else np.array([x[0], x[1] - xi[0]])
 
-    @property
-    def args_free(self) -> tuple[int, ...]:
-        return (0,) if self._lean_free else ()
-
     def values_without_args(self, x: np.ndarray) -> np.ndarray:
-        return np.array([x[0], np.nan])
+        return np.array([x[0] if self._lean_free else np.nan, np.nan])
 
 
 BOX = FeatureRegion("box", (0.0, 0.0), (0.1, 0.5), (0.2, 0.5))  # lean in [-0.1, 0.2]
@@ -89,7 +85,7 @@ def test_maps_without_free_features_claim_nothing_and_free_maps_claim_as_before(
         np.array([0.3, 0.0])
     )
     coords = CoordinateFeatures((0, 1), ("a", "b"))
-    assert coords.args_free == (0, 1)
+    np.testing.assert_array_equal(coords.values_without_args(np.array([0.3, 0.0])), [0.3, 0.0])
     s = RegionSet(coords, BOX)
     assert s.excludes_for_all_args(np.array([0.3, 0.0]))
     assert not s.excludes_for_all_args(np.array([0.0, 0.0]))
