@@ -134,6 +134,7 @@ class MotionPrimitiveGraph:
         self._entry: dict[tuple[int, int | None], StateSet] = {}
         #: Primitives that may not take over the measured start (indices).
         self.start_excluded: frozenset[int] = frozenset()
+        self._memo: dict[object, dict] = {}
         for j in range(len(primitives)):  # a tube that does not fit fails here, not mid-search
             for k in range(len(primitives)):
                 self.entry_set(j, k)
@@ -175,7 +176,21 @@ class MotionPrimitiveGraph:
         view = copy.copy(self)
         view.start_excluded = excluded
         view._entry = {key: s for key, s in self._entry.items() if key[1] is not None}
+        view._memo = {}
         return view
+
+    def memo(self, owner: object) -> dict:
+        """A dict for ``owner``'s objects derived from this graph (symbolic paths,
+        solvers), kept on the graph and freed with it.
+
+        An external cache keyed weakly by the graph would never free it, because what it
+        caches refers to the graph; held here, the two form a cycle the collector frees.
+        ``owner`` is any hashable key (an object that owns one cache).
+        """
+        found = self._memo.get(owner)
+        if found is None:
+            found = self._memo[owner] = {}
+        return found
 
     def entry_set(self, k: int, producer: int | None) -> StateSet:
         """The set a state must lie in for primitive k to take it over: S_k for a measured

@@ -15,7 +15,8 @@ T = TypeVar("T")
 
 class SequenceCache(Generic[T]):
     """``get(graph, names)`` builds ``build(graph, names)`` once and keeps the last
-    ``size`` results per graph; a graph's entries go when the graph is garbage collected.
+    ``size`` results per graph; a graph's entries go when the graph is garbage collected
+    (they are kept in :meth:`MotionPrimitiveGraph.memo`, since they refer to the graph).
 
     Raises:
         OutOfRangeError: size < 1.
@@ -26,15 +27,19 @@ class SequenceCache(Generic[T]):
             raise OutOfRangeError("cache size", size, "integers >= 1")
         self._build = build
         self.size = size
-        self._store: weakref.WeakKeyDictionary[MotionPrimitiveGraph, OrderedDict] = (
-            weakref.WeakKeyDictionary()
-        )
+        self._graphs: weakref.WeakSet[MotionPrimitiveGraph] = weakref.WeakSet()
         self.builds = 0
 
-    def get(self, graph: MotionPrimitiveGraph, names: tuple[str, ...]) -> T:
-        per_graph = self._store.get(graph)
+    def _per_graph(self, graph: MotionPrimitiveGraph) -> OrderedDict:
+        memo = graph.memo(self)
+        per_graph = memo.get("sequences")
         if per_graph is None:
-            per_graph = self._store[graph] = OrderedDict()
+            per_graph = memo["sequences"] = OrderedDict()
+            self._graphs.add(graph)
+        return per_graph
+
+    def get(self, graph: MotionPrimitiveGraph, names: tuple[str, ...]) -> T:
+        per_graph = self._per_graph(graph)
         entry = per_graph.get(names)
         if entry is not None:
             per_graph.move_to_end(names)
@@ -47,4 +52,4 @@ class SequenceCache(Generic[T]):
         return entry
 
     def __len__(self) -> int:
-        return sum(len(v) for v in self._store.values())
+        return sum(len(self._per_graph(g)) for g in list(self._graphs))

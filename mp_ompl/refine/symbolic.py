@@ -17,7 +17,6 @@ is not a variable either: :meth:`SymbolicPath.unpack` sets it in closed form.
 from __future__ import annotations
 
 import math
-import weakref
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -198,9 +197,6 @@ class SymbolicPath:
         return np.array([k for k, s in enumerate(self.free) if s.node == node], dtype=int)
 
 
-_TRANSFERS: weakref.WeakKeyDictionary[MotionPrimitiveGraph, dict] = weakref.WeakKeyDictionary()
-
-
 def transfer_functions(graph: MotionPrimitiveGraph) -> dict:
     """Per primitive, the SX Function (x (n), ξ (a), t0, Δt) -> (margins of S at x,
     Δt_min, x* at t0 + Δt, J(x, x*)), built once per graph (kept while it lives); and per
@@ -211,9 +207,9 @@ def transfer_functions(graph: MotionPrimitiveGraph) -> dict:
         SymbolicModelError: a primitive's math fails with CasADi symbols, or its setpoint
             does not have shape (n,).
     """
-    built = _TRANSFERS.get(graph)
-    if built is not None:
-        return built
+    memo = graph.memo(transfer_functions)
+    if memo:
+        return memo
     n = graph.state_dim
     built = {}
     for prim in graph.primitives:
@@ -247,8 +243,8 @@ def transfer_functions(graph: MotionPrimitiveGraph) -> dict:
             built[(before.name, prim.name)] = ca.Function(
                 f"entry_{before.name}_{prim.name}", [x, xi], [ca.vec(robust)]
             )
-    _TRANSFERS[graph] = built
-    return built
+    memo.update(built)
+    return memo
 
 
 def _slot_values(steps: Sequence[Step], slot: Slot) -> float:
