@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from mp_ompl.errors import OutOfRangeError
 from mp_ompl.ops import NUMPY, Ops, Scalar
 
@@ -42,3 +44,9 @@ class ExponentialConvergence:
         if ops.symbolic:
             return ops.log(1.0 + ratio_sq) / (2.0 * self.alpha_per_s)
         return math.log1p(float(ratio_sq)) / (2.0 * self.alpha_per_s)
+
+    def dt_min_from_sq_batch(self, dist_sq: np.ndarray) -> np.ndarray:
+        """Δt_min (B,) (s) of B squared deviations d² (B,); equals :meth:`dt_min_from_sq`
+        row by row (subclasses that change one change both)."""
+        ratio_sq = (self.m * self.m / (self.epsilon * self.epsilon)) * dist_sq
+        return np.log1p(ratio_sq) / (2.0 * self.alpha_per_s)

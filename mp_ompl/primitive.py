@@ -166,10 +166,7 @@ class MotionPrimitive(ABC):
     def dt_min_batch(self, x0: np.ndarray, xi: np.ndarray, t0: np.ndarray) -> np.ndarray:
         """Δt_min (B,) (s) of B candidates (see :meth:`setpoint_batch` for the shapes)."""
         e = x0 - self.setpoint_batch(x0, xi, t0)
-        d_sq = (e * e) @ self._w_sq
-        c = self.convergence
-        # ExponentialConvergence.dt_min_from_sq, on arrays.
-        return np.log1p((c.m * c.m / (c.epsilon * c.epsilon)) * d_sq) / (2.0 * c.alpha_per_s)
+        return self.convergence.dt_min_from_sq_batch((e * e) @ self._w_sq)
 
     #: Whether ``setpoint`` ran vectorised last time (None: not tried yet).
     _batch_ok: bool | None = None

@@ -60,6 +60,9 @@ class FlooredExponentialConvergence(ExponentialConvergence):
     def dt_min_from_sq(self, dist_sq: Scalar, ops: Ops = NUMPY) -> Scalar:
         return super().dt_min_from_sq(dist_sq + self.deviation_floor**2, ops)
 
+    def dt_min_from_sq_batch(self, dist_sq: np.ndarray) -> np.ndarray:
+        return super().dt_min_from_sq_batch(dist_sq + self.deviation_floor**2)
+
 
 def dt_min_s(
     d0: np.ndarray, m: float, alpha_per_s: float, epsilon: float, floor: float

@@ -1,9 +1,15 @@
 """Batched evaluation of sets and primitives equals the scalar one, candidate by candidate."""
 
+import copy
+
 import numpy as np
 import pytest
+from ompl import base as ob
 
 from mp_ompl import NUMPY, ArgumentBox, MotionPrimitive
+from mp_ompl.graph import MotionPrimitiveGraph
+from mp_ompl.identify.envelope import FlooredExponentialConvergence
+from mp_ompl.ompl import FeasiblePathSearch, PlanningSetup
 from mp_ompl.problems import load_problem
 from mp_ompl.sets import Ball, Box, Everywhere, FunctionSet, Intersection
 
@@ -107,3 +113,46 @@ def test_code_that_vectorises_wrongly_is_caught_on_first_use():
     got = prim.setpoint_batch(x, xi, t)
     assert prim._batch_ok is False
     np.testing.assert_allclose(got, x / np.linalg.norm(x, axis=1, keepdims=True), rtol=1e-15)
+
+
+def _floored_chain():
+    """chain with a deviation floor large enough to set every Δt_min (0.4 s at d = 0)."""
+    problem = load_problem("chain")
+    g = problem.graph
+    prims = []
+    for prim in g.primitives:
+        prim = copy.copy(prim)
+        c = prim.convergence
+        prim.convergence = FlooredExponentialConvergence(c.m, c.alpha_per_s, c.epsilon, 0.5)
+        prims.append(prim)
+    graph = MotionPrimitiveGraph(prims, g.cost, g.goal, g.state_bounds, g.projection_dims)
+    return graph, problem.start
+
+
+def test_a_deviation_floor_counts_in_the_batched_dt_min():
+    graph, _ = _floored_chain()
+    rng = np.random.default_rng(11)
+    for prim in graph.primitives:
+        x, xi, t = _candidates(graph, prim, rng)
+        x[::2] = prim.setpoint_batch(x[::2], xi[::2], t[::2])  # on the setpoint: d = floor
+        dt = prim.dt_min_batch(x, xi, t)
+        want = [prim.dt_min(x[i], xi[i], t[i]) for i in range(B)]
+        np.testing.assert_allclose(dt, want, rtol=1e-13, atol=1e-13)
+        assert min(want) > 0.1
+
+
+@pytest.mark.parametrize("batch", [1, 64])
+def test_batched_search_keeps_every_step_of_its_path(batch):
+    """A batched Δt below the scalar Δt_min is dropped when the path is decoded, and the
+    path then no longer reaches the goal (6 of these 30 seeds, batched, before the fix)."""
+    graph, start = _floored_chain()
+    outcomes = []
+    for seed in range(30):
+        setup = PlanningSetup(graph)
+        x0 = setup.set_start(start)
+        setup.simple_setup.setPlanner(FeasiblePathSearch(setup.si, seed=seed, batch=batch))
+        status = setup.simple_setup.solve(ob.timedPlannerTerminationCondition(2.0))
+        result = setup.result(status, x0, "mpg")
+        controls = setup.simple_setup.getSolutionPath().getControlCount()
+        outcomes.append((result.status, len(result.steps) - controls))
+    assert [o for o in outcomes if o[0] != "exact" or o[1] < 0] == []
