@@ -295,19 +295,25 @@ def _run_dask(
         from distributed import Client, LocalCluster, as_completed
     except ImportError as e:  # pragma: no cover - distributed is a dependency
         raise SolverError("dask", f"distributed is not importable: {e}") from e
+    import dask
+
     cluster = None
     try:
         if scheduler_address is None:
-            cluster = LocalCluster(
-                n_workers=n_workers or os.cpu_count() or 1,
-                threads_per_worker=1,
-                processes=True,
-                # The scheduler's HTTP server binds even without a dashboard, to :8787
-                # by default; a free local port keeps concurrent campaigns from colliding.
-                dashboard_address="127.0.0.1:0",
-                scheduler_kwargs={"dashboard": False},
-                env=WORKER_ENV,
-            )
+            # Workers sample their threads' stacks every 10 ms for the dashboard and keep
+            # 1000 s of those trees: ~5 MB a kick-walk trial, none of it ours (we serve no
+            # dashboard). Workers read the config when they start.
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                cluster = LocalCluster(
+                    n_workers=n_workers or os.cpu_count() or 1,
+                    threads_per_worker=1,
+                    processes=True,
+                    # The scheduler's HTTP server binds even without a dashboard, to :8787
+                    # by default; a free local port keeps concurrent campaigns from colliding.
+                    dashboard_address="127.0.0.1:0",
+                    scheduler_kwargs={"dashboard": False},
+                    env=WORKER_ENV,
+                )
             client = Client(cluster)
         else:
             client = Client(scheduler_address, timeout=30)

@@ -130,6 +130,28 @@ def test_a_local_cluster_leaves_port_8787_alone(serial_reference):
     assert not [w for w in caught if "8787" in str(w.message)]
 
 
+def profiled_trial(params, seed):
+    """Busy for 0.3 s, then how many stack samples its worker's profiler holds."""
+    from distributed import get_worker
+
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < 0.3:
+        pass
+    w = get_worker()
+    held = w.profile_recent["count"] + sum(p["count"] for _, p in w.profile_history)
+    return {"profile_samples": float(held)}
+
+
+def test_local_workers_keep_no_profile_of_the_trials():
+    # Dask's profiler samples each worker's stacks every 10 ms and keeps 1000 s of them:
+    # ~5 MB a kick-walk trial, which grew the workers until Dask paused them.
+    table = run_campaign(
+        profiled_trial, [{"k": 0}, {"k": 1}], seed=0, backend="dask", n_workers=1, progress=False
+    )
+    assert table["error"].isna().all()
+    assert table["profile_samples"].tolist() == [0.0, 0.0]
+
+
 def test_dask_timeout_on_a_worker(tmp_path):
     params = [{"spin_s": s} for s in (0.0, 5.0)]
     t0 = time.perf_counter()
