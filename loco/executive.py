@@ -14,7 +14,8 @@ Each tick (:meth:`Executive.tick`) the executive
    recent foothold, :attr:`loco.ground.GroundEstimate.foothold_top_m`, so that uneven
    ground is not read as a lifted foot), when it leaves the tracking tube
    ``||W (x - x*(t))|| <= tube_scale (M e^{-α τ} d0 + ε) + tube_floor`` around the
-   step's prediction, and every ``replan_period_s``. Leaving S is *not* a trigger: S is a
+   step's prediction (τ from the step's start plus the primitive's dead time, when the
+   envelope begins), and every ``replan_period_s``. Leaving S is *not* a trigger: S is a
    set of starting states;
 5. with no valid path: keeps the active primitive while the state is in its C; else Land
    if Land's S holds the state; else, if a primitive was running and the trunk is upright
@@ -202,8 +203,8 @@ class _ActivePath:
     """The path being followed: its steps, the current index and the step's start."""
 
     __slots__ = (
-        "d0", "k", "pred", "pred_prim", "pred_tick0", "request_id", "stage", "start_tick",
-        "step_costs", "step_start_s", "steps", "x_step0",
+        "d0", "dead_s", "k", "pred", "pred_prim", "pred_tick0", "request_id", "stage",
+        "start_tick", "step_costs", "step_start_s", "steps", "x_step0",
     )  # fmt: skip
 
     def __init__(
@@ -222,6 +223,7 @@ class _ActivePath:
         self.step_start_s = 0.0
         self.x_step0 = np.zeros(nx)
         self.d0 = 0.0
+        self.dead_s = 0.0
         self.start_tick = 0
         # The step's predictions at the next TUBE_HORIZON_CHECKS tube checks (rows), from
         # tick offset pred_tick0 on, by primitive pred_prim (None: not computed yet).
@@ -529,6 +531,7 @@ class Executive:
         p = prims[step.primitive]
         xi = np.asarray(step.args)
         path.d0 = math.sqrt(max(0.0, p.deviation_sq(x, xi, step.t0_s)))
+        path.dead_s = float(p.dead_time_s(x, xi, step.t0_s)) if p.has_dead_time else 0.0
         same = self.active == step.primitive and same_args(self.active_xi, step.args)
         if not same:
             self._switch(step.primitive, tuple(step.args), x, t, reason)
@@ -613,10 +616,11 @@ class Executive:
         e *= p.deviation_weights
         dev = math.sqrt(float(e @ e))
         conv = p.convergence
+        decay = math.exp(-conv.alpha_per_s * max(tau - path.dead_s, 0.0))
         bound = (
-            self.config.tube_scale * (conv.m * math.exp(-conv.alpha_per_s * tau) * path.d0
-            + conv.epsilon) + self.config.tube_floor
-        )  # fmt: skip
+            self.config.tube_scale * (conv.m * decay * path.d0 + conv.epsilon)
+            + self.config.tube_floor
+        )
         if dev > bound:
             self._request_new_plan(t, "tube", deviation=dev, bound=bound)
 

@@ -133,9 +133,28 @@ class MotionPrimitive(ABC):
             return ops.dot(self._w_sq, e * e)
         return float(e.dot(self._w_sq * e))
 
+    def dead_time_s(self, x0: Vector, xi: Vector, t0: Scalar = 0.0, ops: Ops = NUMPY) -> Scalar:
+        """Time (s) after t0 before the closed loop can act on its error: the envelope of
+        Proposition 1 holds from t0 + dead time (a flight before touchdown, say). 0 here;
+        a primitive that overrides it sets :attr:`has_dead_time`."""
+        return 0.0
+
+    #: Whether :meth:`dead_time_s` can be positive (it is then part of Δt_min, and
+    #: identification fits the envelope from t0 + dead time).
+    has_dead_time: bool = False
+
+    def dead_time_bound_s(self, low: np.ndarray, high: np.ndarray) -> float:
+        """An upper bound (s) on :meth:`dead_time_s` over the state box [low, high] (n,)
+        (the planner's bound on useful Δt); 0 here."""
+        return 0.0
+
     def dt_min(self, x0: Vector, xi: Vector, t0: Scalar = 0.0, ops: Ops = NUMPY) -> Scalar:
-        """Δt_min(x0, ξ, t0) (s) of Proposition 1 (smooth bound, see ExponentialConvergence)."""
-        return self.convergence.dt_min_from_sq(self.deviation_sq(x0, xi, t0, ops), ops)
+        """Δt_min(x0, ξ, t0) (s) of Proposition 1 (smooth bound, see ExponentialConvergence),
+        after the dead time."""
+        conv = self.convergence.dt_min_from_sq(self.deviation_sq(x0, xi, t0, ops), ops)
+        if not self.has_dead_time:
+            return conv
+        return self.dead_time_s(x0, xi, t0, ops) + conv
 
     # -- Batched evaluation (the planner's inner loop) ------------------------------------
 
@@ -166,10 +185,31 @@ class MotionPrimitive(ABC):
     def dt_min_batch(self, x0: np.ndarray, xi: np.ndarray, t0: np.ndarray) -> np.ndarray:
         """Δt_min (B,) (s) of B candidates (see :meth:`setpoint_batch` for the shapes)."""
         e = x0 - self.setpoint_batch(x0, xi, t0)
-        return self.convergence.dt_min_from_sq_batch((e * e) @ self._w_sq)
+        conv = self.convergence.dt_min_from_sq_batch((e * e) @ self._w_sq)
+        if not self.has_dead_time:
+            return conv
+        return self.dead_time_batch(x0, xi, t0) + conv
 
-    #: Whether ``setpoint`` ran vectorised last time (None: not tried yet).
+    def dead_time_batch(self, x0: np.ndarray, xi: np.ndarray, t0: np.ndarray) -> np.ndarray:
+        """:meth:`dead_time_s` (B,) (s) of B candidates (shapes as :meth:`setpoint_batch`)."""
+        from mp_ompl.sets.batch import BATCH, call_batched
+
+        rows = x0.shape[0]
+        if self._dead_batch_ok is False:
+            return np.array([self.dead_time_s(x0[i], xi[i], float(t0[i])) for i in range(rows)])
+        out, ok = call_batched(
+            lambda: self.dead_time_s(x0.T, xi.T, t0, BATCH),
+            lambda i: self.dead_time_s(x0[i], xi[i], float(t0[i])),
+            rows,
+            1,
+            check=self._dead_batch_ok is None,
+        )
+        self._dead_batch_ok = ok
+        return out[:, 0]
+
+    #: Whether ``setpoint`` (``dead_time_s``) ran vectorised last time (None: not tried yet).
     _batch_ok: bool | None = None
+    _dead_batch_ok: bool | None = None
 
     # -- Definition 2 -----------------------------------------------------------------------
 

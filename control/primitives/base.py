@@ -28,7 +28,7 @@ from control.kinematics import (
 from control.model import Robot
 from control.roa_features import REST_FLOOR_FEATURES, QuadrupedRoaFeatures
 from mp_ompl.convergence import ExponentialConvergence
-from mp_ompl.errors import UnavailableError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnavailableError, UnknownNameError
 from mp_ompl.identify.result import IdentifiedRoa
 from mp_ompl.ops import Ops, Scalar, Vector
 from mp_ompl.primitive import MotionPrimitive
@@ -217,6 +217,11 @@ class A1Primitive(MotionPrimitive):
         if identified is True:
             identified = IdentifiedRoa.load(self._data_file(robot, name))
         self.identification: IdentifiedRoa | None = identified or None
+        fitted_dead = self.identification is not None and self.identification.dead_time
+        if fitted_dead and not self.has_dead_time:  # Δt_min would end before the envelope
+            raise OutOfRangeError(
+                f"{name} data file dead_time", True, "False (the primitive has none)"
+            )
         if self.identification is None:
             safe_roa, convergence = safe_set, ExponentialConvergence()
         else:

@@ -339,6 +339,24 @@ class LandPrimitive(A1Primitive):
             pick(air_joints, joints_st),
         )  # fmt: skip
 
+    #: Land's dead time is its flight: the springs act on the error from touchdown.
+    has_dead_time = True
+
+    def dead_time_s(self, x0: Vector, xi: Vector, t0: Scalar = 0.0, ops: Ops = NUMPY) -> Scalar:
+        """The flight (s): x*'s touchdown time from x0 (about 0 for a robot on its feet).
+
+        The closed loop cannot shrink the error before the feet touch: Proposition 1's
+        envelope starts there, and Δt_min counts the fall (identified on the runs
+        measured from touchdown)."""
+        return self._start(x0, ops)["t_td"]
+
+    def dead_time_bound_s(self, low: np.ndarray, high: np.ndarray) -> float:
+        """The fall from the box's highest trunk at its largest speed, straight up."""
+        nq = self.robot.nq
+        speed = float(np.linalg.norm(np.maximum(np.abs(low), np.abs(high))[nq : nq + 3]))
+        floor = self.ground_z_m + self.robot.foot_radius_m
+        return float(ballistic_touchdown_s(float(high[2]), speed, floor))
+
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         st = self._start(x0, ops)
         pos, vel, rpy, rate, joints = self._motion(x0, st, t, ops)

@@ -65,19 +65,29 @@ class FlooredExponentialConvergence(ExponentialConvergence):
 
 
 def dt_min_s(
-    d0: np.ndarray, m: float, alpha_per_s: float, epsilon: float, floor: float
+    d0: np.ndarray,
+    m: float,
+    alpha_per_s: float,
+    epsilon: float,
+    floor: float,
+    dead_s: np.ndarray | float = 0.0,
 ) -> np.ndarray:
-    """The smooth Δt_min (s) of each initial deviation d0 (r,), as the planner computes it."""
+    """The smooth Δt_min (s) of each initial deviation d0 (r,) after its dead time (s),
+    as the planner computes it."""
     d_sq = np.asarray(d0, dtype=float) ** 2 + floor**2
-    return np.log1p((m / epsilon) ** 2 * d_sq) / (2.0 * alpha_per_s)
+    return np.asarray(dead_s, dtype=float) + np.log1p((m / epsilon) ** 2 * d_sq) / (
+        2.0 * alpha_per_s
+    )
 
 
 class Trace(NamedTuple):
-    """One run's error trace: τ = t - t0 (m,) s, e(t) (m,), d0 = e(t0) (the initial deviation)."""
+    """One run's error trace: τ = t - t0 (m,) s, e(t) (m,), d0 = e(t0) (the initial
+    deviation) and the primitive's dead time (s) for this start: the envelope starts then."""
 
     tau_s: np.ndarray
     err: np.ndarray
     d0: float
+    dead_s: float = 0.0
 
 
 def settled_errors(traces: Sequence[Trace], settle_fraction: float) -> np.ndarray:
@@ -141,7 +151,8 @@ class Envelope(NamedTuple):
 def fit_envelope(
     traces: Sequence[Trace], epsilon: float, floor: float, quantile: float = 1.0
 ) -> Envelope:
-    """The tightest e(t) <= M sqrt(d0² + floor²) e^{-α τ} over the points with e > ε.
+    """The tightest e(t) <= M sqrt(d0² + floor²) e^{-α (τ - dead)} over the points with
+    e > ε and τ >= dead (each trace's dead time: before it the loop cannot act).
 
     Raises:
         OutOfRangeError: quantile outside (0, 1], ε not positive.
@@ -154,11 +165,11 @@ def fit_envelope(
     hulls = []
     last = []
     for tr in traces:
-        above = tr.err > epsilon
+        above = (tr.err > epsilon) & (tr.tau_s >= tr.dead_s)
         if not np.any(above):
             continue
         d = math.sqrt(tr.d0**2 + floor**2)
-        tau, y = tr.tau_s[above], np.log(tr.err[above] / d)
+        tau, y = tr.tau_s[above] - tr.dead_s, np.log(tr.err[above] / d)
         hulls.append(_upper_hull(tau, y))
         last.append(float(tau[-1]))
     if not hulls:

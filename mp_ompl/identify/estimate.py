@@ -206,11 +206,21 @@ def _ok_rows(table: pd.DataFrame) -> pd.DataFrame:
     return table[table["error"].isna()].reset_index(drop=True)
 
 
+def dead_times(table: pd.DataFrame) -> np.ndarray:
+    """Each row's dead time (r,) (s); 0 in tables made before the column (which labels
+    conservatively: Δt_min is then no longer than the primitive's)."""
+    if "dead_s" not in table.columns:
+        return np.zeros(len(table))
+    return table["dead_s"].fillna(0.0).to_numpy(float)
+
+
 def traces_of(table: pd.DataFrame) -> list[Trace]:
     """The error traces of a campaign table's rows (trials that raised excluded)."""
     return [
-        Trace(np.asarray(t, dtype=float), np.asarray(e, dtype=float), float(d))
-        for t, e, d in zip(table["tau_s"], table["err"], table["d0"], strict=True)
+        Trace(np.asarray(t, dtype=float), np.asarray(e, dtype=float), float(d), float(z))
+        for t, e, d, z in zip(
+            table["tau_s"], table["err"], table["d0"], dead_times(table), strict=True
+        )
     ]
 
 
@@ -219,7 +229,7 @@ def label_runs(
 ) -> RunLabels:
     """Labels of the rows of ``table`` (rows whose trial raised must be removed first)."""
     traces = traces_of(table)
-    dt = dt_min_s(table["d0"].to_numpy(float), m, alpha_per_s, epsilon, floor)
+    dt = dt_min_s(table["d0"].to_numpy(float), m, alpha_per_s, epsilon, floor, dead_times(table))
     safe = (table["rollout_safe"].to_numpy(bool)) & (table["in_safe_set"].to_numpy(bool))
     conv = np.zeros(len(traces), dtype=bool)
     at = np.zeros(len(traces), dtype=bool)
@@ -496,6 +506,7 @@ def fit_roa(
         n_holdout=n_holdout, n_trial_errors=n_errors, campaign_seed=int(campaign_seed),
         system=system, system_params=dict(system_params or {}), settings=settings,
         code_version=code_version(), n_select=n_select, stack=stack_versions("mp-ompl"),
+        dead_time=bool(np.any(dead_times(table) > 0.0)),
     )  # fmt: skip
 
 

@@ -90,7 +90,8 @@ def _axis(result: IdentifiedRoa, i: int) -> str:
 def plot_envelope(
     result: IdentifiedRoa, table: pd.DataFrame, path: str | os.PathLike[str], max_traces: int = 300
 ) -> Path:
-    """e(t)/d against τ for the starts in S (log scale) with the envelope M e^{-ατ}."""
+    """e(t)/d against τ - dead (the time since the dead time, :class:`Trace`) for the
+    starts in S (log scale) with the envelope M e^{-ατ}."""
     plt = _pyplot()
     rows = _ok_rows(table)
     inside = result.region.contains(_features(rows))
@@ -100,16 +101,17 @@ def plot_envelope(
     for tr in traces:
         d = np.sqrt(tr.d0**2 + result.deviation_floor**2)
         y = tr.err / d
+        tau = tr.tau_s - tr.dead_s
         # Only samples above ε must lie under the envelope: draw the rest faintly.
-        ax.semilogy(tr.tau_s, np.maximum(y, 1e-6), lw=0.3, alpha=0.15, color="tab:gray")
-        ax.semilogy(tr.tau_s, np.where(tr.err > result.epsilon, y, np.nan), lw=0.6, alpha=0.5,
-                    color="tab:blue")  # fmt: skip
-        ax.plot(tr.tau_s[-1], result.epsilon / d, "_", color="tab:gray", ms=4)
-        tau_max = max(tau_max, float(tr.tau_s[-1]))
+        ax.semilogy(tau, np.maximum(y, 1e-6), lw=0.3, alpha=0.15, color="tab:gray")
+        bound = (tr.err > result.epsilon) & (tau >= 0.0)
+        ax.semilogy(tau, np.where(bound, y, np.nan), lw=0.6, alpha=0.5, color="tab:blue")
+        ax.plot(tau[-1], result.epsilon / d, "_", color="tab:gray", ms=4)
+        tau_max = max(tau_max, float(tau[-1]))
     t = np.linspace(0.0, tau_max or 1.0, 200)
     label = f"M exp(-alpha tau), M={result.m:.3g}, alpha={result.alpha_per_s:.3g}/s"
     ax.semilogy(t, result.m * np.exp(-result.alpha_per_s * t), "k-", lw=2, label=label)
-    ax.set_xlabel("τ = t - t0 [s]")
+    ax.set_xlabel("τ = t - t0 - dead time [s]")
     ax.set_ylabel("e(t) / d,  d = sqrt(e(t0)² + ε²)")
     ax.set_title(
         f"{result.primitive}: {len(traces)} runs from S, ε = {result.epsilon:.3g} (ticks: ε/d)",

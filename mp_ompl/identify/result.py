@@ -61,6 +61,10 @@ class IdentifiedRoa:
         stack: {distribution: version} of what the code ran on (mp-ompl and everything it
             requires, :func:`mp_ompl.provenance.stack_versions`): physics moves between
             MuJoCo releases, so S is a fact about one stack.
+        dead_time: whether the runs were labelled, and the envelope fitted, from t0 plus
+            the primitive's dead time (:meth:`MotionPrimitive.dead_time_s`). Such a file
+            is sound only for a primitive with that dead time; one without (False) stays
+            sound for a primitive with one, whose Δt_min is then only longer.
         exit_tube: how far the robot's features leave x* after Δt_min
             (:mod:`mp_ompl.tube`), measured by ``validate`` on fresh starts in S; None
             when not measured (the next primitive's S is then tested at x* alone).
@@ -96,6 +100,7 @@ class IdentifiedRoa:
     n_select: int = 0
     exit_tube: ExitTube | None = None
     stack: dict[str, str] = field(default_factory=dict)
+    dead_time: bool = False
 
     # -- what the planner uses --------------------------------------------------------
 

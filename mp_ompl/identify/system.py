@@ -173,7 +173,8 @@ def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]
 
     ``params[SYSTEM_KEY]`` names the factory; the other entries are its keyword arguments.
     Outputs: x0, xi, t0_s, features (k,), d0 (the initial deviation ||W(x0 - x*(t0))||),
-    tau_s (times since t0), err (e(t)), rollout_safe, in_safe_set (every sample in C),
+    dead_s (the primitive's dead time, s, :meth:`MotionPrimitive.dead_time_s`), tau_s
+    (times since t0), err (e(t)), rollout_safe, in_safe_set (every sample in C),
     x0_in_safe_set (the start in C: only such starts can lie in S = C ∩ region), failure,
     tube_low / tube_high (see :func:`tube_extremes`).
     """
@@ -199,6 +200,7 @@ def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]
         "t0_s": t0,
         "features": system.features.numeric(x0, xi),
         "d0": float(np.sqrt(prim.deviation_sq(x0, xi, t0))),
+        "dead_s": float(prim.dead_time_s(x0, xi, t0)) if prim.has_dead_time else 0.0,
         "tau_s": times - t0,
         "err": err,
         "rollout_safe": bool(run.safe),

@@ -10,6 +10,10 @@ Per axis i of x ∈ R²: ẋ_i = -a (x_i - c x_i³) with c ∈ {0, 1}, setpoint 
 * ``cubic=False`` (c = 0): ||x(t)|| = ||x0|| e^{-at} exactly (M = 1, α = a); C is the box
   |x_i| <= 1, so the safe RoA is C itself.
 
+With ``delay_s`` > 0 the state holds still for delay_s after t0 before the flow starts (a
+loop that cannot act yet, as a flight before touchdown): the primitive declares it as its
+dead time, and ||x(t)|| = ||x0|| e^{-a (t - t0 - delay_s)} after it (linear toy).
+
 The rollout evaluates the exact flow on a time grid and adds Gaussian sensor noise of
 standard deviation ``noise`` to each returned state (the identification sees a noisy
 tracking error, as on a robot). Starts are uniform on [-span, span]².
@@ -33,7 +37,7 @@ FACTORY = "mp_ompl.identify.toy:toy_system"
 class ToyPrimitive(MotionPrimitive):
     """The toy's primitive: x* = 0, C = the box |x_i| <= c_half (S to be identified)."""
 
-    def __init__(self, c_half: float) -> None:
+    def __init__(self, c_half: float, dead_s: float = 0.0) -> None:
         super().__init__(
             "toy",
             2,
@@ -42,9 +46,17 @@ class ToyPrimitive(MotionPrimitive):
             safe_roa=Everywhere(),
             convergence=ExponentialConvergence(),
         )
+        self.dead_s = float(dead_s)
+        self.has_dead_time = self.dead_s > 0.0
 
     def setpoint(self, x0: Vector, xi: Vector, t: float, ops: Ops = NUMPY) -> Vector:
         return ops.vector([0.0, 0.0]) if ops.symbolic else np.zeros(2)
+
+    def dead_time_s(self, x0: Vector, xi: Vector, t0: float = 0.0, ops: Ops = NUMPY) -> float:
+        return self.dead_s
+
+    def dead_time_bound_s(self, low: np.ndarray, high: np.ndarray) -> float:
+        return self.dead_s
 
 
 def flow(x0: np.ndarray, tau_s: np.ndarray, rate_per_s: float, cubic: bool) -> np.ndarray:
@@ -65,17 +77,19 @@ def toy_system(
     span: float = 1.3,
     horizon_s: float = 8.0,
     dt_s: float = 0.04,
+    delay_s: float = 0.0,
 ) -> IdentificationSystem:
     """The toy as an :class:`IdentificationSystem` (the campaign's system factory)."""
     c_half = 1.5 if cubic else 1.0
-    prim = ToyPrimitive(c_half)
+    prim = ToyPrimitive(c_half, delay_s)
     tau = np.arange(0.0, horizon_s + 0.5 * dt_s, dt_s)  # (m,)
+    flowing = np.maximum(tau - delay_s, 0.0)  # (m,) the time the flow has run
 
     def sample_start(rng: np.random.Generator) -> StartSample:
         return StartSample(rng.uniform(-span, span, size=2), np.empty(0), 0.0)
 
     def rollout(x0: np.ndarray, xi: np.ndarray, t0_s: float, rng: np.random.Generator):
-        x = flow(x0, tau, rate_per_s, cubic)
+        x = flow(x0, flowing, rate_per_s, cubic)
         x = x + noise * rng.standard_normal(x.shape)
         outside = np.flatnonzero(np.any(np.abs(x) > c_half, axis=1))
         if outside.size:  # the run stops where it leaves C (a robot would have fallen)

@@ -30,13 +30,15 @@ class DecodedControl(NamedTuple):
 
 
 def max_duration_s(graph: MotionPrimitiveGraph) -> float:
-    """An upper bound on useful Δt (s): Δt_min at the largest deviation the state bounds
-    allow, plus the primitive's sampling extent, over all primitives."""
-    span = np.subtract(graph.state_bounds.high, graph.state_bounds.low)
+    """An upper bound on useful Δt (s): Δt_min at the largest deviation and dead time the
+    state bounds allow, plus the primitive's sampling extent, over all primitives."""
+    low, high = np.asarray(graph.state_bounds.low), np.asarray(graph.state_bounds.high)
+    span = high - low
     worst = 0.0
     for p in graph.primitives:
         d_sq = float(p.deviation_weights**2 @ span**2)
-        worst = max(worst, p.convergence.dt_min_from_sq(d_sq) + p.dt_extra_max_s)
+        dead = p.dead_time_bound_s(low, high) if p.has_dead_time else 0.0
+        worst = max(worst, dead + p.convergence.dt_min_from_sq(d_sq) + p.dt_extra_max_s)
     return max(worst, 1e-3)
 
 

@@ -192,3 +192,24 @@ def test_transfer_applies_only_inside_the_safe_roa(primitives):
     np.testing.assert_allclose(out, p.setpoint(x0, XI["stand"], 5.0))
     flying = _x(airborne_state(height_m=0.5))
     np.testing.assert_allclose(p.transfer(flying, XI["stand"], 0.0, 5.0), flying)
+
+
+def test_a_data_file_fitted_after_a_dead_time_needs_a_primitive_with_one():
+    """A file whose envelope starts after a dead time (Land's flight) would let a primitive
+    without one claim convergence before the fitted envelope begins."""
+    import dataclasses
+
+    from mp_ompl.errors import OutOfRangeError
+    from mp_ompl.identify import IdentifiedRoa
+
+    land_file = LandPrimitive().identification
+    assert LandPrimitive(identified=dataclasses.replace(land_file, dead_time=True)).has_dead_time
+    stand_file = StandPrimitive().identification
+    with pytest.raises(OutOfRangeError) as info:
+        StandPrimitive(identified=dataclasses.replace(stand_file, dead_time=True))
+    assert str(info.value) == (
+        "stand data file dead_time=True not in False (the primitive has none)"
+    )
+    doc = stand_file.to_dict()
+    doc.pop("dead_time")  # files made before the field: no dead time
+    assert IdentifiedRoa.from_dict(doc).dead_time is False

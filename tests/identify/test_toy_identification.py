@@ -124,6 +124,31 @@ def test_linear_toy_gives_back_m_and_alpha():
     assert result.soundness.rate >= 0.99
 
 
+@pytest.mark.slow
+def test_a_dead_time_is_measured_from_and_counted_in_dt_min():
+    """The linear toy holding still for 1.5 s before it decays at α = 2: the envelope is
+    fitted from the dead time (M and α as without one), and Δt_min counts it."""
+    params = {"cubic": False, "rate_per_s": 2.0, "delay_s": 1.5, "horizon_s": 9.5}
+    result, table = estimate_roa(FACTORY, params, n_samples=N, seed=SEED, progress=False)
+    assert result.dead_time
+    assert np.allclose(table["dead_s"], 1.5)
+    assert result.alpha_per_s == pytest.approx(2.0, rel=0.1)
+    assert 1.0 <= result.m <= 1.6
+    assert result.soundness.rate >= 0.99 and result.within_eps_at_dt_min.rate >= 0.95
+    # The same runs labelled as if the loop acted from t0: an envelope that has to cover
+    # the 1.5 s plateau (M >= e^{1.5 α}), or runs that miss it.
+    blind = table.assign(dead_s=0.0)
+    from mp_ompl.identify.estimate import fit_roa
+
+    naive = fit_roa(
+        blind, primitive="toy", feature_id=result.feature_id,
+        feature_names=result.feature_names, feature_units=result.feature_units,
+        campaign_seed=SEED,
+    )  # fmt: skip
+    assert not naive.dead_time
+    assert naive.m > 5.0 * result.m or naive.alpha_per_s < 0.5 * result.alpha_per_s
+
+
 def test_data_file_round_trip_and_what_it_builds(cubic):
     result, _, out = cubic
     path = out / "toy.json"

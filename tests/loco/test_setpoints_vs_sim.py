@@ -217,13 +217,19 @@ LAND_TOL = Tolerance(
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_land_setpoint_follows_the_closed_loop(seed):
-    r, p = _run("land", {}, _airborne_start(seed), 2.5, seed)
+    q, v = _airborne_start(seed)
+    r, p = _run("land", {}, (q, v), 2.5, seed)
     trace = _trace(r, p)
     assert compare(trace, LAND_TOL) == {}
     # touchdown where x* puts it: the flight is ballistic to within 5 mm
     td = r.touchdown_s - r.log.t_s[0]
     flight = trace.t_s < td
     assert np.abs(trace.height_m[flight]).max() < 0.005
+    # Land's dead time (Δt_min counts it) is x*'s touchdown: never before the first
+    # contact, and at most 30 ms after it (a tilted body lands on one foot first: 5-22 ms
+    # later on seeds 0-9; a fall to the trunk's own height would be ~0.1 s late).
+    dead = p.dead_time_s(np.concatenate([q, v]), np.zeros(0))
+    assert 0.0 <= dead - td <= 0.03, (dead, td)
 
 
 # -- properties of x* that the comparison relies on ------------------------------------------

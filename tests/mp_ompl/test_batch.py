@@ -7,7 +7,8 @@ import pytest
 from ompl import base as ob
 
 from mp_ompl import NUMPY, ArgumentBox, MotionPrimitive
-from mp_ompl.graph import MotionPrimitiveGraph
+from mp_ompl.cost import WeightedDistanceCost
+from mp_ompl.graph import GoalSpec, MotionPrimitiveGraph, StateBounds
 from mp_ompl.identify.envelope import FlooredExponentialConvergence
 from mp_ompl.ompl import FeasiblePathSearch, PlanningSetup
 from mp_ompl.problems import load_problem
@@ -156,3 +157,33 @@ def test_batched_search_keeps_every_step_of_its_path(batch):
         controls = setup.simple_setup.getSolutionPath().getControlCount()
         outcomes.append((result.status, len(result.steps) - controls))
     assert [o for o in outcomes if o[0] != "exact" or o[1] < 0] == []
+
+
+def test_a_dead_time_counts_in_dt_min_in_every_backend():
+    import casadi as ca
+
+    from mp_ompl import CASADI
+    from mp_ompl.identify.toy import ToyPrimitive
+    from mp_ompl.ompl.controls import max_duration_s
+
+    held, free = ToyPrimitive(1.0, dead_s=0.7), ToyPrimitive(1.0)
+    rng = np.random.default_rng(2)
+    x = rng.uniform(-1.0, 1.0, size=(B, 2))
+    xi, t = np.zeros((B, 0)), np.zeros(B)
+    np.testing.assert_allclose(
+        held.dt_min_batch(x, xi, t), free.dt_min_batch(x, xi, t) + 0.7, rtol=0, atol=1e-12
+    )
+    assert held.dt_min(x[0], xi[0]) == pytest.approx(free.dt_min(x[0], xi[0]) + 0.7, abs=1e-12)
+    X = ca.SX.sym("x", 2)
+    f = ca.Function("dt", [X], [held.dt_min(X, ca.SX(0, 1), 0.0, CASADI)])
+    assert float(f(x[0])) == pytest.approx(held.dt_min(x[0], xi[0]), abs=1e-12)
+    # the planner's Δt bound covers it
+    graph = MotionPrimitiveGraph(
+        [held], WeightedDistanceCost((1.0, 1.0)), GoalSpec("toy"),
+        StateBounds((-1.0, -1.0), (1.0, 1.0)),
+    )  # fmt: skip
+    bare = MotionPrimitiveGraph(
+        [free], WeightedDistanceCost((1.0, 1.0)), GoalSpec("toy"),
+        StateBounds((-1.0, -1.0), (1.0, 1.0)),
+    )  # fmt: skip
+    assert max_duration_s(graph) == pytest.approx(max_duration_s(bare) + 0.7)
