@@ -248,7 +248,19 @@ class LandPrimitive(A1Primitive):
         return ballistic_touchdown_s(x0[2], v0[2], base + depth, ops)
 
     def _start(self, x0: Vector, ops: Ops) -> dict:
-        """What x* takes from x0, once per setpoint (see :meth:`_motion`)."""
+        """What x* takes from x0, once per setpoint (see :meth:`_motion`). In NumPy the
+        last x0's is kept: Δt_min reads it twice (the touchdown and the deviation), and a
+        step's predictions all start from one x0."""
+        if ops.symbolic or not isinstance(x0, np.ndarray) or x0.ndim != 1:
+            return self._compute_start(x0, ops)
+        key = x0.tobytes()
+        if self._last_start is None or self._last_start[0] != key:
+            self._last_start = (key, self._compute_start(x0, ops))
+        return self._last_start[1]
+
+    _last_start: tuple[bytes, dict] | None = None
+
+    def _compute_start(self, x0: Vector, ops: Ops) -> dict:
         NQ = self.robot.nq
         geom = self.robot.geometry
         R0 = quat_to_matrix(x0[3], x0[4], x0[5], x0[6])

@@ -213,3 +213,15 @@ def test_a_data_file_fitted_after_a_dead_time_needs_a_primitive_with_one():
     doc = stand_file.to_dict()
     doc.pop("dead_time")  # files made before the field: no dead time
     assert IdentifiedRoa.from_dict(doc).dead_time is False
+
+
+def test_land_setpoint_is_the_same_after_x0_changes_in_place():
+    """Land keeps the last x0's flight start; an x0 edited in place must not reuse it."""
+    s = airborne_state(height_m=0.5, velocity_world_mps=(0.4, 0.0, 0.2))
+    x0 = np.concatenate([s.q, s.v])
+    land, fresh = LandPrimitive(), LandPrimitive()
+    xi = np.zeros(0)
+    land.setpoint(x0, xi, 0.3)
+    x0[2] += 0.2  # higher: a later touchdown
+    np.testing.assert_array_equal(land.setpoint(x0, xi, 0.3), fresh.setpoint(x0, xi, 0.3))
+    assert land.dead_time_s(x0, xi) == fresh.dead_time_s(x0.copy(), xi) > 0.2
