@@ -52,4 +52,4 @@ class SequenceCache(Generic[T]):
         return entry
 
     def __len__(self) -> int:
-        return sum(len(self._per_graph(g)) for g in list(self._graphs))
+        return sum(len(g.memo(self).get("sequences", ())) for g in list(self._graphs))
