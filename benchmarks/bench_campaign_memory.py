@@ -47,10 +47,7 @@ def main() -> None:
     from mp_ompl.campaign import run_campaign
 
     spec = campaign(args.campaign)
-    params = [
-        {"campaign": spec.name, "method": "mpg", "planner": "mpg", **cell}
-        for cell in spec.grid(args.trials_per_cell)
-    ]
+    params = spec.trial_params(args.trials_per_cell)
     samples: dict[int, list[tuple[float, float]]] = {}
     stop = threading.Event()
     sampler = threading.Thread(target=sample_workers, args=(stop, samples), daemon=True)

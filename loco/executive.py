@@ -531,7 +531,7 @@ class Executive:
         p = prims[step.primitive]
         xi = np.asarray(step.args)
         path.d0 = math.sqrt(max(0.0, p.deviation_sq(x, xi, step.t0_s)))
-        path.dead_s = float(p.dead_time_s(x, xi, step.t0_s)) if p.has_dead_time else 0.0
+        path.dead_s = float(p.dead_time_s(x, xi, step.t0_s))
         same = self.active == step.primitive and same_args(self.active_xi, step.args)
         if not same:
             self._switch(step.primitive, tuple(step.args), x, t, reason)

@@ -136,12 +136,16 @@ class MotionPrimitive(ABC):
     def dead_time_s(self, x0: Vector, xi: Vector, t0: Scalar = 0.0, ops: Ops = NUMPY) -> Scalar:
         """Time (s) after t0 before the closed loop can act on its error: the envelope of
         Proposition 1 holds from t0 + dead time (a flight before touchdown, say). 0 here;
-        a primitive that overrides it sets :attr:`has_dead_time`."""
+        overriding it sets :attr:`has_dead_time`."""
         return 0.0
 
-    #: Whether :meth:`dead_time_s` can be positive (it is then part of Δt_min, and
-    #: identification fits the envelope from t0 + dead time).
+    #: Whether the class overrides :meth:`dead_time_s` (then it is part of Δt_min, and
+    #: identification fits the envelope from t0 + dead time); set per class, never by hand.
     has_dead_time: bool = False
+
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        cls.has_dead_time = cls.dead_time_s is not MotionPrimitive.dead_time_s
 
     def dead_time_bound_s(self, low: np.ndarray, high: np.ndarray) -> float:
         """An upper bound (s) on :meth:`dead_time_s` over the state box [low, high] (n,)
@@ -164,22 +168,31 @@ class MotionPrimitive(ABC):
         Row i equals ``setpoint(x0[i], xi[i], t[i])`` (to rounding): the ``ops`` code runs
         once on columns (:mod:`mp_ompl.sets.batch`), or row by row if it leaves ``ops``.
         """
+        return self._batched(self.setpoint, "_batch_ok", x0, xi, t, self.state_dim)
+
+    def _batched(
+        self, fn, flag: str, x0: np.ndarray, xi: np.ndarray, t: np.ndarray, width: int
+    ) -> np.ndarray:
+        """``fn(x0, ξ, t[, ops])`` on B rows (B, width): once on columns in the BATCH
+        backend, or row by row when that failed before; the attribute ``flag`` remembers
+        which (None: not tried yet, and the first call is checked against the rows)."""
         from mp_ompl.sets.batch import BATCH, call_batched
 
         rows = x0.shape[0]
-        if self._batch_ok is False:
-            out = np.empty((rows, self.state_dim))
+        known = getattr(self, flag)
+        if known is False:
+            out = np.empty((rows, width))
             for i in range(rows):
-                out[i] = self.setpoint(x0[i], xi[i], float(t[i]))
+                out[i] = fn(x0[i], xi[i], float(t[i]))
             return out
         out, ok = call_batched(
-            lambda: self.setpoint(x0.T, xi.T, t, BATCH),
-            lambda i: self.setpoint(x0[i], xi[i], float(t[i])),
+            lambda: fn(x0.T, xi.T, t, BATCH),
+            lambda i: fn(x0[i], xi[i], float(t[i])),
             rows,
-            self.state_dim,
-            check=self._batch_ok is None,
+            width,
+            check=known is None,
         )
-        self._batch_ok = ok
+        setattr(self, flag, ok)
         return out
 
     def dt_min_batch(self, x0: np.ndarray, xi: np.ndarray, t0: np.ndarray) -> np.ndarray:
@@ -192,20 +205,7 @@ class MotionPrimitive(ABC):
 
     def dead_time_batch(self, x0: np.ndarray, xi: np.ndarray, t0: np.ndarray) -> np.ndarray:
         """:meth:`dead_time_s` (B,) (s) of B candidates (shapes as :meth:`setpoint_batch`)."""
-        from mp_ompl.sets.batch import BATCH, call_batched
-
-        rows = x0.shape[0]
-        if self._dead_batch_ok is False:
-            return np.array([self.dead_time_s(x0[i], xi[i], float(t0[i])) for i in range(rows)])
-        out, ok = call_batched(
-            lambda: self.dead_time_s(x0.T, xi.T, t0, BATCH),
-            lambda i: self.dead_time_s(x0[i], xi[i], float(t0[i])),
-            rows,
-            1,
-            check=self._dead_batch_ok is None,
-        )
-        self._dead_batch_ok = ok
-        return out[:, 0]
+        return self._batched(self.dead_time_s, "_dead_batch_ok", x0, xi, t0, 1)[:, 0]
 
     #: Whether ``setpoint`` (``dead_time_s``) ran vectorised last time (None: not tried yet).
     _batch_ok: bool | None = None

@@ -351,9 +351,6 @@ class LandPrimitive(A1Primitive):
             pick(air_joints, joints_st),
         )  # fmt: skip
 
-    #: Land's dead time is its flight: the springs act on the error from touchdown.
-    has_dead_time = True
-
     def dead_time_s(self, x0: Vector, xi: Vector, t0: Scalar = 0.0, ops: Ops = NUMPY) -> Scalar:
         """The flight (s): x*'s touchdown time from x0 (about 0 for a robot on its feet).
 

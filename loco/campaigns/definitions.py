@@ -54,6 +54,14 @@ class Campaign:
             raise OutOfRangeError("trials_per_cell", trials_per_cell, "integers in [1, 1000]")
         return [dict(cell) for cell in self.cells() for _ in range(trials_per_cell)]
 
+    def trial_params(
+        self, trials_per_cell: int, method: str = "mpg", planner: str = "mpg"
+    ) -> list[dict[str, float | str]]:
+        """:meth:`grid` with the campaign, the method and the planner in every trial's
+        inputs: what :func:`loco.campaigns.trial.campaign_trial` takes."""
+        base = {"campaign": self.name, "method": method, "planner": planner}
+        return [{**base, **cell} for cell in self.grid(trials_per_cell)]
+
 
 def _kick_cells() -> list[dict[str, float | str]]:
     # 12 horizontal directions × 2–20 N·s in 2 N·s steps

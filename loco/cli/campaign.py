@@ -75,11 +75,7 @@ def run_campaign_cli(args: argparse.Namespace) -> int:
     from mp_ompl.campaign import run_campaign
 
     spec = campaign(args.name)
-    grid = spec.grid(args.trials_per_cell)
-    params = [
-        {"campaign": spec.name, "method": args.method, "planner": args.planner, **cell}
-        for cell in grid
-    ]
+    params = spec.trial_params(args.trials_per_cell, args.method, args.planner)
     args.out.mkdir(parents=True, exist_ok=True)
     path = table_path(args.out, spec.name, args.method, args.planner)
     backend = "serial" if args.workers == 1 and args.scheduler is None else "dask"

@@ -200,7 +200,7 @@ def identification_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]
         "t0_s": t0,
         "features": system.features.numeric(x0, xi),
         "d0": float(np.sqrt(prim.deviation_sq(x0, xi, t0))),
-        "dead_s": float(prim.dead_time_s(x0, xi, t0)) if prim.has_dead_time else 0.0,
+        "dead_s": float(prim.dead_time_s(x0, xi, t0)),
         "tau_s": times - t0,
         "err": err,
         "rollout_safe": bool(run.safe),

@@ -47,7 +47,6 @@ class ToyPrimitive(MotionPrimitive):
             convergence=ExponentialConvergence(),
         )
         self.dead_s = float(dead_s)
-        self.has_dead_time = self.dead_s > 0.0
 
     def setpoint(self, x0: Vector, xi: Vector, t: float, ops: Ops = NUMPY) -> Vector:
         return ops.vector([0.0, 0.0]) if ops.symbolic else np.zeros(2)

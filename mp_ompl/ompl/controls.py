@@ -37,7 +37,7 @@ def max_duration_s(graph: MotionPrimitiveGraph) -> float:
     worst = 0.0
     for p in graph.primitives:
         d_sq = float(p.deviation_weights**2 @ span**2)
-        dead = p.dead_time_bound_s(low, high) if p.has_dead_time else 0.0
+        dead = p.dead_time_bound_s(low, high)
         worst = max(worst, dead + p.convergence.dt_min_from_sq(d_sq) + p.dt_extra_max_s)
     return max(worst, 1e-3)
 
