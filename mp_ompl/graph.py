@@ -199,7 +199,7 @@ class MotionPrimitiveGraph:
         (:mod:`mp_ompl.tube`).
 
         Raises:
-            UnknownNameError / OutOfRangeError: the tube does not fit S_k's features.
+            UnknownNameError / OutOfRangeError: the tube shares no feature with S_k's.
         """
         key = (k, producer)
         found = self._entry.get(key)

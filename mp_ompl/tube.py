@@ -19,6 +19,12 @@ Stand's tilted setpoints give its tilt a ``below`` of 0.0024, which no level pre
 can go under. A face at or below the feature's least value
 (:attr:`mp_ompl.identify.features.FeatureMap.lower_bounds`) holds for every state and
 stays where it is; moved, it barred every level prediction from every S floored at 0.
+
+Primitives may fit S over different features, matched by name. A tube over more features
+than the next S applies on the ones it shares (:meth:`ExitTube.restricted_to`). A tube
+that misses one of the next S's features cannot say where the robot is on it, so that S
+admits no prediction of that primitive: the next primitive can then only start a path, from
+a measured state. A tube that shares no feature with the next S is a wiring error.
 """
 
 from __future__ import annotations
@@ -72,6 +78,20 @@ class ExitTube:
             raise OutOfRangeError("exit tube quantile", self.quantile, "(0, 1]")
         if self.n_runs < 1:
             raise OutOfRangeError("exit tube n_runs", self.n_runs, "integers >= 1")
+
+    def restricted_to(self, names: Sequence[str]) -> ExitTube | None:
+        """This tube over ``names`` only, in that order (a successor whose S uses fewer
+        features than this primitive's); None if it does not measure one of them."""
+        names = tuple(names)
+        if names == self.feature_names:
+            return self
+        index = {n: i for i, n in enumerate(self.feature_names)}
+        if any(n not in index for n in names):
+            return None
+        pick = [index[n] for n in names]
+        below = tuple(self.below[i] for i in pick)
+        above = tuple(self.above[i] for i in pick)
+        return ExitTube(names, below, above, self.quantile, self.n_runs, self.seed)
 
     @property
     def faces(self) -> np.ndarray:

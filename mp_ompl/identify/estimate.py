@@ -617,13 +617,23 @@ def exit_tube_of(
 ) -> ExitTube | None:
     """The exit tube (:mod:`mp_ompl.tube`) over the rows that start in S and succeed, each
     read after its own Δt_min (at the last grid time <= it, ``TUBE_GRID_S``); None when
-    the table has no tube columns (made before them) or no such row."""
+    the table has no tube columns (made before them) or no such row.
+
+    Raises:
+        OutOfRangeError: the tube columns were recorded over other features (their size).
+    """
     if "tube_low" not in rows.columns:
         return None
     k = len(result.feature_names)
     grid = np.asarray(TUBE_GRID_S)
     lows, highs = [], []
-    for i in np.flatnonzero(labels.success & inside).tolist():
+    picked = np.flatnonzero(labels.success & inside).tolist()
+    if picked and np.asarray(rows["tube_low"].iloc[picked[0]]).size != len(grid) * k:
+        raise OutOfRangeError(
+            "tube_low size", np.asarray(rows["tube_low"].iloc[picked[0]]).size,
+            f"{len(grid) * k} ({len(grid)} grid times x the {k} features of {result.feature_id})",
+        )  # fmt: skip
+    for i in picked:
         g = max(int(np.searchsorted(grid, labels.dt_min_s[i], side="right")) - 1, 0)
         lo = np.asarray(rows["tube_low"].iloc[i], dtype=float).reshape(len(grid), k)[g]
         hi = np.asarray(rows["tube_high"].iloc[i], dtype=float).reshape(len(grid), k)[g]

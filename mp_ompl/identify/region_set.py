@@ -9,6 +9,7 @@ from mp_ompl.identify.features import FeatureMap
 from mp_ompl.identify.region import FeatureRegion, RegionUnion
 from mp_ompl.ops import NUMPY, Ops, Vector
 from mp_ompl.sets.base import StateSet
+from mp_ompl.sets.nowhere import Nowhere
 from mp_ompl.tube import ExitTube
 
 
@@ -83,10 +84,20 @@ class RegionSet(StateSet):
         return True
 
     def robust_to(self, tube: ExitTube | None) -> StateSet:
-        """This region with its faces moved inward by ``tube`` (see :mod:`mp_ompl.tube`)."""
+        """This region with its faces moved inward by ``tube`` (see :mod:`mp_ompl.tube`):
+        on the features they share, or no state when the tube misses one of φ's.
+
+        Raises:
+            UnknownNameError: the tube shares no feature with φ.
+        """
         if tube is None:
             return self
-        return RegionSet(self.features, self.region, tube)
+        fitted = tube.restricted_to(self.features.names)
+        if fitted is None:
+            if not set(tube.feature_names) & set(self.features.names):
+                RegionSet(self.features, self.region, tube)  # raises, naming both
+            return Nowhere(like=self)
+        return RegionSet(self.features, self.region, fitted)
 
 
 def _member_shift(box: FeatureRegion, faces: np.ndarray, lower_bounds) -> np.ndarray:

@@ -21,6 +21,7 @@ from mp_ompl.identify import (
     IdentifiedRoa,
     estimate_roa,
     validate_roa,
+    validate_table,
 )
 from mp_ompl.identify.toy import FACTORY, ToyPrimitive, flow
 from mp_ompl.sets import Box
@@ -317,3 +318,13 @@ def test_the_exit_tube_is_what_the_flow_leaves_after_dt_min(cubic, cubic_fresh):
         assert 2.0 * 0.003 < r < 1.5 * result.epsilon, (tube, result.epsilon)
     # symmetric flow, symmetric noise: the two sides agree within sampling error
     np.testing.assert_allclose(tube.below, tube.above, rtol=0.5)
+
+
+def test_a_table_whose_tube_was_recorded_over_other_features_is_refused(cubic):
+    result, table, _ = cubic
+    three = table.assign(tube_low=[np.zeros(15 * 3)] * len(table))  # 15 grid times, k = 3
+    with pytest.raises(OutOfRangeError) as e:
+        validate_table(result, three)
+    assert str(e.value) == (
+        f"tube_low size=45 not in 30 (15 grid times x the 2 features of {result.feature_id})"
+    )

@@ -150,6 +150,27 @@ def test_feature_lower_bounds_are_checked():
         CoordinateFeatures((0,), ("y_m",), lower_bounds=(np.nan,))
 
 
+def test_a_tube_over_more_features_applies_on_the_shared_ones():
+    # A producer whose S has an extra feature (z) hands over to an S over y alone.
+    wide = ExitTube(("z_m", "y_m"), (0.3, 0.0), (0.3, 0.2), 0.95, 10)
+    robust = RegionSet(FEATURES, FeatureRegion("box", (0.5,), (0.5,), (0.5,))).robust_to(wide)
+    xi = np.empty(0)
+    assert robust.contains(np.array([0.79]), xi) and not robust.contains(np.array([0.81]), xi)
+    assert wide.restricted_to(("y_m",)) == ExitTube(("y_m",), (0.0,), (0.2,), 0.95, 10)
+
+
+def test_a_tube_that_misses_one_of_s_features_admits_no_prediction():
+    # The next S constrains z, which the producer never measured: no prediction of it can
+    # be certified there, and the next primitive can only start a path (a measured state).
+    yz = CoordinateFeatures((0, 1), ("y_m", "z_m"), ("m", "m"), feature_id="toy.yz")
+    s = RegionSet(yz, FeatureRegion("box", (0.5, 0.5), (0.5, 0.5), (0.5, 0.5)))
+    narrow = ExitTube(("y_m",), (0.0,), (0.01,), 0.95, 10)
+    robust = s.robust_to(narrow)
+    xi, x = np.empty(0), np.array([0.5, 0.5])
+    assert s.contains(x, xi) and not robust.contains(x, xi)
+    assert narrow.restricted_to(("y_m", "z_m")) is None
+
+
 def test_a_tube_over_other_features_is_refused_where_the_graph_is_built():
     other = ExitTube(("z_m",), (0.1,), (0.1,), 0.95, 10)
     with pytest.raises(UnknownNameError) as e:
