@@ -26,7 +26,7 @@ from control.kinematics import (
     rpy_to_quat,
 )
 from control.model import Robot
-from control.roa_features import REST_FLOOR_FEATURES, QuadrupedRoaFeatures
+from control.roa_features import LEG_FOLD_NAME, REST_FLOOR_FEATURES, QuadrupedRoaFeatures
 from mp_ompl.convergence import ExponentialConvergence
 from mp_ompl.errors import OutOfRangeError, UnavailableError, UnknownNameError
 from mp_ompl.identify.result import IdentifiedRoa
@@ -225,7 +225,8 @@ class A1Primitive(MotionPrimitive):
         if self.identification is None:
             safe_roa, convergence = safe_set, ExponentialConvergence()
         else:
-            features = QuadrupedRoaFeatures(robot, name, ground_z_m, name == "walk")
+            leg_fold = LEG_FOLD_NAME in self.identification.feature_names
+            features = QuadrupedRoaFeatures(robot, name, ground_z_m, name == "walk", leg_fold)
             region = rest_floor(self.identification).state_set(features)
             safe_roa, convergence = Intersection(safe_set, region), identified.convergence()
         super().__init__(
@@ -239,6 +240,16 @@ class A1Primitive(MotionPrimitive):
             deviation_weights=deviation_weights,
             exit_tube=None if self.identification is None else self.identification.exit_tube,
         )
+
+    def roa_features(self, leg_fold: bool | None = None) -> QuadrupedRoaFeatures:
+        """The feature map S is fitted over (Walk's speed is measured about its command):
+        with the leg fold (:mod:`control.roa_features`) if ``leg_fold``; None: as the
+        loaded data file has it (without, for an unidentified primitive)."""
+        if leg_fold is None:
+            names = () if self.identification is None else self.identification.feature_names
+            leg_fold = LEG_FOLD_NAME in names
+        name = self.name
+        return QuadrupedRoaFeatures(self.robot, name, self.ground_z_m, name == "walk", leg_fold)
 
     @staticmethod
     def _data_file(robot: Robot, name: str) -> Path:

@@ -70,6 +70,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                 "with the tilt's and speeds' lower faces held at the rest)",
             )  # fmt: skip
             q.add_argument(
+                "--leg-fold", action="store_true",
+                help="fit S over the leg fold too: the highest foot above its hip "
+                "(control.roa_features)",
+            )  # fmt: skip
+            q.add_argument(
                 "--install", action="store_true",
                 help="also copy the data file to where the primitives read it",
             )  # fmt: skip
@@ -108,9 +113,12 @@ def run_estimate(args: argparse.Namespace) -> int:
 
     kwargs = _campaign_kwargs(args)
     out = args.out or Path(f"roa-{args.primitive}")
+    params: dict[str, object] = {"primitive": args.primitive}
+    if args.leg_fold:  # recorded in the file, so validation measures the same features
+        params["leg_fold"] = True
+    config = a1_fit(args.primitive, search=args.search, leg_fold=args.leg_fold)
     result, _ = estimate_roa(
-        SYSTEM, {"primitive": args.primitive}, n_samples=args.samples, seed=args.seed,
-        config=a1_fit(args.primitive, search=args.search), out_dir=out,
+        SYSTEM, params, n_samples=args.samples, seed=args.seed, config=config, out_dir=out,
         resume=True,  # the engine skips what the table or its parts already hold
         **kwargs,
     )  # fmt: skip

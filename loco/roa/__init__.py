@@ -7,7 +7,9 @@ tested primitive's run. The robot-agnostic statistics live in :mod:`mp_ompl.iden
 
 from dataclasses import replace
 
-from control.roa_features import REST_FLOOR_FEATURES
+import numpy as np
+
+from control.roa_features import LEG_FOLD_INDEX, REST_FLOOR_FEATURES
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify.estimate import SEARCHES, FitConfig
 from robots import QuadrupedDescription
@@ -61,6 +63,17 @@ A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0
 #: planned into it); with :func:`handover_minimums` it stays at 2.9° and holds 535/535 held
 #: out (lower bound 0.994, coverage 0.54).
 WALK_EPSILON_MARGIN = 2.0
+#: Land's ε margin and envelope quantile, not A1_FIT's 1.5 and 0.9: ε = 2.5 × the 90th
+#: percentile of the settled error, and an envelope over 95 % of the safe runs. Land
+#: settles where its feet came down, and a toss or a kick that slides them leaves the
+#: joints some way from x*'s footprint for good: at 1.5 those safe, settled runs were
+#: failures that S had to leave out with the fast starts around them. Picked among six
+#: settings (margins 1.5, 2, 2.5 × quantiles 0.9, 0.95) on the seed-23 table's held-out
+#: split and the seed-43 starts, both seen; then measured once on 3000 fresh starts
+#: (seed 71): 2236/2250 = 0.9938 in S succeed (lower bound 0.9903), coverage 0.822 (the
+#: file before: 0.9769, lower 0.9703, coverage 0.657). With the leg fold (``leg_fold``).
+LAND_EPSILON_MARGIN = 2.5
+LAND_ENVELOPE_QUANTILE = 0.95
 #: The primitives that end at rest, whose exit tubes about a prediction at rest bound the
 #: states they hand the robot over in (see :func:`handover_minimums`).
 AT_REST_PRIMITIVES = ("lie", "stand", "land")
@@ -105,7 +118,10 @@ def handover_minimums(
 
 
 def a1_fit(
-    primitive: str, description: QuadrupedDescription | None = None, search: str = "grow"
+    primitive: str,
+    description: QuadrupedDescription | None = None,
+    search: str = "grow",
+    leg_fold: bool = False,
 ) -> FitConfig:
     """How ``primitive``'s S is fitted: :data:`A1_FIT` with ``search`` (one of
     :data:`mp_ompl.identify.estimate.SEARCHES`: ``"grow"`` as the shipped sets, ``"peel"``
@@ -119,7 +135,11 @@ def a1_fit(
     span that gap or leave them out, and at the certificate's common scale it leaves them
     out. The resting centre is (upright, base height = the trunk box's half height, no
     motion); its region is grown about the lying starts and certified with the other (see
-    ``FitConfig.extra_centers``). Walk's ε margin is :data:`WALK_EPSILON_MARGIN`.
+    ``FitConfig.extra_centers``). Walk's ε margin is :data:`WALK_EPSILON_MARGIN`, Land's
+    settings :data:`LAND_EPSILON_MARGIN` and :data:`LAND_ENVELOPE_QUANTILE`.
+
+    ``leg_fold``: the features include the leg fold (:mod:`control.roa_features`); the
+    resting centre takes the lying pose's, and a peel floors its lower face.
 
     Raises:
         UnknownNameError: ``primitive`` has no samplers, or ``search`` is not one of
@@ -133,19 +153,46 @@ def a1_fit(
         raise UnknownNameError("search", search, SEARCHES)
     config = A1_FIT
     if search == "peel":
+        # The leg fold's lower face is floored too: the failures it separates are all at
+        # its top (a leg over the trunk), and a peel that cut its bottom would cut away
+        # the standing poses (−0.25 m) for the failures of other features.
+        floors = (*REST_FLOOR_FEATURES, LEG_FOLD_INDEX) if leg_fold else REST_FLOOR_FEATURES
         config = replace(
             A1_FIT,
             search="peel",
-            floor_features=REST_FLOOR_FEATURES,
+            floor_features=floors,
             upper_minimums=handover_minimums(primitive, description),
         )
     if primitive == "walk":
         config = replace(config, epsilon_margin=WALK_EPSILON_MARGIN)
-    if "lying" not in SAMPLERS[primitive]:
-        return config
+    if primitive == "land":
+        config = replace(
+            config,
+            epsilon_margin=LAND_EPSILON_MARGIN,
+            envelope_quantile=LAND_ENVELOPE_QUANTILE,
+        )
     if description is None:
         from robots import A1
 
         description = A1
-    resting = (0.0, float(description.trunk_half_extents_m()[2]), 0.0, 0.0, 0.0)
-    return replace(config, extra_centers=(resting,))
+    centers: tuple[tuple[float, ...], ...] = ()
+    if "lying" in SAMPLERS[primitive]:
+        resting = (0.0, float(description.trunk_half_extents_m()[2]), 0.0, 0.0, 0.0)
+        if leg_fold:  # the feet of the description's lying pose
+            resting = (*resting, lying_leg_fold_m(description))
+        centers += (resting,)
+    return replace(config, extra_centers=centers) if centers else config
+
+
+def lying_leg_fold_m(description: QuadrupedDescription) -> float:
+    """The leg-fold feature (m, :mod:`control.roa_features`) of the robot lying with every
+    leg at ``description.lying_rad``."""
+    from control.model import Robot
+    from control.roa_features import QuadrupedRoaFeatures
+
+    robot = Robot(description)
+    x = np.zeros(robot.nx)
+    x[6] = 1.0  # the identity quaternion (x, y, z, w)
+    x[2] = description.trunk_half_extents_m()[2]
+    x[7 : 7 + robot.nj] = np.tile(description.lying_rad, description.n_legs)
+    return float(QuadrupedRoaFeatures(robot, "lying", 0.0, False, True).numeric(x, np.zeros(0))[-1])

@@ -27,11 +27,9 @@ from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify.system import ClosedLoopRun, IdentificationSystem, StartSample
 
 
-def roa_features(primitive: A1Primitive) -> QuadrupedRoaFeatures:
-    """The feature map S of ``primitive`` is fitted over."""
-    return QuadrupedRoaFeatures(
-        primitive.robot, primitive.name, primitive.ground_z_m, primitive.name == "walk"
-    )
+def roa_features(primitive: A1Primitive, leg_fold: bool = False) -> QuadrupedRoaFeatures:
+    """The feature map S of ``primitive`` is fitted over (with the leg fold if asked)."""
+    return primitive.roa_features(leg_fold)
 
 
 class _A1Trials:
@@ -75,7 +73,7 @@ class _A1Trials:
 
 @cache
 def a1_system(
-    primitive: str, duration_s: float = 0.0, record_hz: float = 100.0
+    primitive: str, duration_s: float = 0.0, record_hz: float = 100.0, leg_fold: bool = False
 ) -> IdentificationSystem:
     """The identification system of the A1 primitive ``primitive``.
 
@@ -84,6 +82,8 @@ def a1_system(
         duration_s: how long each rollout runs (s); 0 takes
             :data:`loco.roa.trial.TRIAL_DURATION_S`.
         record_hz: record rate of the rollouts (Hz).
+        leg_fold: S's features include the leg fold (:mod:`control.roa_features`). A data
+            file records it in its system parameters, so validation measures it again.
 
     Raises:
         UnknownNameError: an unknown primitive.
@@ -94,4 +94,5 @@ def a1_system(
     # S it is replacing (only C, the setpoint and W enter the labels).
     prim = PRIMITIVES[primitive](identified=False)
     trials = _A1Trials(prim, duration_s or TRIAL_DURATION_S[primitive], record_hz)
-    return IdentificationSystem(prim, trials.sample_start, trials.rollout, roa_features(prim))
+    features = roa_features(prim, bool(leg_fold))
+    return IdentificationSystem(prim, trials.sample_start, trials.rollout, features)

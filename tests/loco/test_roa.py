@@ -89,6 +89,27 @@ def test_lifting_a_lying_robot_is_not_a_fall_but_falling_over_is():
     assert fallen.x0[2] > 0.2 and fallen.fell
 
 
+@pytest.mark.slow
+def test_land_gets_up_from_the_ground_unless_a_leg_is_folded_over_the_trunk():
+    """Why Land's S reads the leg fold (:mod:`control.roa_features`): two collapsed
+    robots at rest on their bellies, one with a rear leg swung back over the trunk, one
+    with its legs beside it; and a robot lying with folded legs. Trial seeds of Land's
+    seed-23 and seed-43 campaigns."""
+    land = PRIMITIVES["land"](identified=False)
+    features = land.roa_features(leg_fold=True)
+    for seed in (1187540422, 650073178):  # collapsed, a foot 6-9 cm above its hip
+        run = run_trial(land, seed)
+        fold_m = features.numeric(run.x0, np.zeros(0))[-1]
+        assert run.x0[2] < 0.07 and fold_m > 0.05
+        assert run.fell  # Land rolls it over instead of getting up
+    for seed in (138079861, 671589040):  # collapsed and lying, the feet beside the trunk
+        run = run_trial(land, seed)
+        fold_m = features.numeric(run.x0, np.zeros(0))[-1]
+        assert run.x0[2] < 0.07 and fold_m < -0.07
+        assert run.safe and not run.fell
+        assert run.x[-1, 2] > 0.25  # standing
+
+
 def test_a_kick_makes_a_start_far_from_rest():
     stand = PRIMITIVES["stand"](identified=False)
     box = stand.args
@@ -188,6 +209,19 @@ def test_peeling_keeps_the_rest_floor_and_the_resting_mode():
         a1_fit("stand", search="prim")
 
 
+def test_a_fit_over_the_leg_fold_floors_it_and_rests_on_the_lying_pose():
+    from control.roa_features import LEG_FOLD_INDEX, REST_FLOOR_FEATURES
+    from loco.roa import a1_fit
+
+    peel = a1_fit("land", search="peel", leg_fold=True)
+    assert peel.floor_features == (*REST_FLOOR_FEATURES, LEG_FOLD_INDEX)
+    (resting,) = peel.extra_centers
+    assert len(resting) == 6 and resting[LEG_FOLD_INDEX] == pytest.approx(-0.0856, abs=1e-3)
+    assert a1_fit("land", leg_fold=True).floor_features == ()  # growing floors nothing
+    assert (peel.epsilon_margin, peel.envelope_quantile) == (2.5, 0.95)  # Land's settings
+    assert a1_fit("stand", leg_fold=True) == a1_fit("stand")  # no lying mode to move
+
+
 def test_a_peeled_walk_must_admit_what_land_and_stand_hand_over():
     from loco.roa import HANDOVER_MARGIN, handover_minimums
 
@@ -222,6 +256,14 @@ def test_roa_estimate_peels_when_asked_and_says_the_target_is_not_met(tmp_path, 
     assert summary["soundness"]["trials"] <= 3
     settings = json.loads((out / "stand.json").read_text())["settings"]
     assert settings["search"] == "peel" and settings["floor_features"] == [0, 2, 3, 4]
+    out = tmp_path / "land"
+    args = ["roa", "estimate", "land", "--samples", "9", "--workers", "1", "--json"]
+    main([*args, "--search", "peel", "--leg-fold", "--out", str(out)])
+    capsys.readouterr()
+    doc = json.loads((out / "land.json").read_text())
+    assert doc["system_params"] == {"primitive": "land", "leg_fold": True}  # validate reruns it
+    assert doc["feature_id"] == "a1.land.roa.v2" and doc["feature_names"][-1] == "foot_above_hip_m"
+    assert doc["settings"]["floor_features"] == [0, 2, 3, 4, 5]
 
 
 def test_a_relay_runs_in_order_before_the_switch():
