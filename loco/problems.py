@@ -2,8 +2,8 @@
 
 The graph is :func:`control.graph.a1_graph` with the paper's command Walk(h = 0.25 m,
 vx = 0.2 m/s); the start is a real simulator state: ``lying`` (unactuated on the ground),
-``standing``, ``airborne`` (held still 0.4 m up, then let go) or ``kicked``
-(Stand(h = 0.25) 0.1 s after a 14 N·s lateral kick, simulated).
+``standing``, ``airborne`` (0.5 m up) or ``kicked`` (Stand(h = 0.25) 0.1 s after a 14 N·s
+lateral kick, simulated).
 """
 
 from __future__ import annotations
@@ -16,9 +16,6 @@ from mp_ompl.errors import UnknownNameError
 from mp_ompl.problems.base import Problem
 
 STARTS = ("lying", "standing", "airborne", "kicked")
-#: The airborne start's base height (m). Land's identified S stops at 0.47 m: its height
-#: face was cut for the fast tosses above it, which a box cannot tell from still ones.
-AIRBORNE_HEIGHT_M = 0.4
 #: The kicked start: Stand(h = 0.25) kicked sideways with this impulse (N·s) at 0.5 s, the
 #: state 0.1 s later.
 KICK_NS = 14.0
@@ -34,11 +31,6 @@ def a1_start(start: str) -> np.ndarray:
 
     if start not in STARTS:
         raise UnknownNameError("a1 start", start, STARTS)
-    if start == "airborne":
-        from sim import airborne_state
-
-        state = airborne_state(height_m=AIRBORNE_HEIGHT_M)
-        return np.concatenate([state.q, state.v])
     if start != "kicked":
         sim = A1Sim("flat", 0, initial_state=start)
         return np.concatenate([sim.q, sim.v])

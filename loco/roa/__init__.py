@@ -71,7 +71,8 @@ WALK_EPSILON_MARGIN = 2.0
 #: settings (margins 1.5, 2, 2.5 × quantiles 0.9, 0.95) on the seed-23 table's held-out
 #: split and the seed-43 starts, both seen; then measured once on 3000 fresh starts
 #: (seed 71): 2236/2250 = 0.9938 in S succeed (lower bound 0.9903), coverage 0.822 (the
-#: file before: 0.9769, lower 0.9703, coverage 0.657). With the leg fold (``leg_fold``).
+#: installed file: 0.9769, lower 0.9703, coverage 0.657). With the leg fold (``leg_fold``).
+#: Not installed: the campaigns lose recoveries outside Land's samplers (README).
 LAND_EPSILON_MARGIN = 2.5
 LAND_ENVELOPE_QUANTILE = 0.95
 #: The primitives that end at rest, whose exit tubes about a prediction at rest bound the
@@ -171,17 +172,16 @@ def a1_fit(
             epsilon_margin=LAND_EPSILON_MARGIN,
             envelope_quantile=LAND_ENVELOPE_QUANTILE,
         )
+    if "lying" not in SAMPLERS[primitive]:
+        return config
     if description is None:
         from robots import A1
 
         description = A1
-    centers: tuple[tuple[float, ...], ...] = ()
-    if "lying" in SAMPLERS[primitive]:
-        resting = (0.0, float(description.trunk_half_extents_m()[2]), 0.0, 0.0, 0.0)
-        if leg_fold:  # the feet of the description's lying pose
-            resting = (*resting, lying_leg_fold_m(description))
-        centers += (resting,)
-    return replace(config, extra_centers=centers) if centers else config
+    resting = (0.0, float(description.trunk_half_extents_m()[2]), 0.0, 0.0, 0.0)
+    if leg_fold:  # the feet of the description's lying pose
+        resting = (*resting, lying_leg_fold_m(description))
+    return replace(config, extra_centers=(resting,))
 
 
 def lying_leg_fold_m(description: QuadrupedDescription) -> float:

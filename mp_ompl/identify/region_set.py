@@ -43,11 +43,7 @@ class RegionSet(StateSet):
         self._shift: np.ndarray | None = None
         if tube is not None:
             if tuple(tube.feature_names) != tuple(features.names):
-                raise UnknownNameError(
-                    f"exit tube features for {features.feature_id}",
-                    list(tube.feature_names),
-                    (str(list(features.names)),),
-                )
+                raise _tube_mismatch(features, tube)
             members = region.members if isinstance(region, RegionUnion) else (region,)
             if any(m.family != "box" for m in members):
                 raise OutOfRangeError("region family under an exit tube", region.family, "box")
@@ -95,9 +91,17 @@ class RegionSet(StateSet):
         fitted = tube.restricted_to(self.features.names)
         if fitted is None:
             if not set(tube.feature_names) & set(self.features.names):
-                RegionSet(self.features, self.region, tube)  # raises, naming both
+                raise _tube_mismatch(self.features, tube)
             return Nowhere(like=self)
         return RegionSet(self.features, self.region, fitted)
+
+
+def _tube_mismatch(features: FeatureMap, tube: ExitTube) -> UnknownNameError:
+    return UnknownNameError(
+        f"exit tube features for {features.feature_id}",
+        list(tube.feature_names),
+        (str(list(features.names)),),
+    )
 
 
 def _member_shift(box: FeatureRegion, faces: np.ndarray, lower_bounds) -> np.ndarray:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -12,7 +12,6 @@ from control.model import default_robot
 from control.primitives import PRIMITIVES
 from control.roa_features import LEG_FOLD_INDEX, LEG_FOLD_NAME, QuadrupedRoaFeatures
 from mp_ompl.identify import IdentifiedRoa
-from mp_ompl.identify.region import FeatureRegion, RegionUnion
 from mp_ompl.ops import CASADI
 from robots import A1
 from sim.initial_states import lying_state, standing_state
@@ -30,39 +29,29 @@ def _flat_x(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.concatenate([q, v])
 
 
-def _without_leg_fold(result: IdentifiedRoa) -> IdentifiedRoa:
-    """``result`` with the leg fold's faces dropped: a five-feature file."""
-    members = [
-        FeatureRegion("box", m.center[:-1], m.extent_low[:-1], m.extent_high[:-1])
-        for m in result.region.members
-    ]
-    return replace(
-        result,
-        feature_id="a1.land.roa.v1",
-        feature_names=result.feature_names[:-1],
-        feature_units=result.feature_units[:-1],
-        region=RegionUnion(tuple(members)),
-        exit_tube=None,
-    )
+#: The Land candidate over six features (README: measured, not installed).
+CANDIDATE = Path(__file__).parents[2] / "docs" / "roa" / "land-peel-fold-seed23.json"
 
 
 def test_the_data_file_decides_whether_s_reads_the_leg_fold():
     installed = PRIMITIVES["land"]()
-    f = installed.roa_features()
-    assert f.feature_id == "a1.land.roa.v2" and f.names.index(LEG_FOLD_NAME) == LEG_FOLD_INDEX
+    assert LEG_FOLD_NAME not in installed.roa_features().names  # the shipped file: five
     assert PRIMITIVES["land"](identified=False).roa_features().dim == 5
     assert PRIMITIVES["land"](identified=False).roa_features(True).dim == 6
-    five = PRIMITIVES["land"](identified=_without_leg_fold(installed.identification))
-    assert LEG_FOLD_NAME not in five.roa_features().names
+    folded = PRIMITIVES["land"](identified=IdentifiedRoa.load(CANDIDATE))
+    f = folded.roa_features()
+    assert f.feature_id == "a1.land.roa.v2" and f.names.index(LEG_FOLD_NAME) == LEG_FOLD_INDEX
     # A collapsed robot at rest on its belly: in S with its feet beside the trunk, out of
-    # it with a rear thigh swung back over the trunk; without the fold S cannot tell.
+    # it with a rear thigh swung back over the trunk; the five-feature S cannot tell.
     q, v = lying_state(folded_rad=A1.lying_rad)
     lying = np.concatenate([q, v])
     over = lying.copy()
     over[7 + 3 * 3 + 1] = 3.3  # RR thigh
-    assert installed.safe_roa.contains(lying, NO_ARGS)
-    assert not installed.safe_roa.contains(over, NO_ARGS)
-    assert five.safe_roa.contains(over, NO_ARGS) and five.safe_roa.contains(lying, NO_ARGS)
+    assert folded.safe_roa.contains(lying, NO_ARGS)
+    assert not folded.safe_roa.contains(over, NO_ARGS)
+    assert installed.safe_roa.contains(over, NO_ARGS) and installed.safe_roa.contains(
+        lying, NO_ARGS
+    )
 
 
 def test_the_leg_fold_is_how_high_the_highest_foot_is_above_its_hip():

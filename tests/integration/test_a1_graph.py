@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from control.graph import a1_graph as _a1_graph
-from loco.problems import AIRBORNE_HEIGHT_M
 from mp_ompl import MotionPrimitiveGraph, reaches_goal
 from mp_ompl.ompl import plan
 from mp_ompl.refine import postprocess
@@ -18,9 +17,7 @@ def a1_graph() -> MotionPrimitiveGraph:
 @pytest.mark.parametrize("start", ["standing", "airborne"])
 def test_plan_and_refine_on_the_a1_graph(start):
     graph = a1_graph()
-    # airborne: held still 0.4 m up, inside Land's S (loco.problems.AIRBORNE_HEIGHT_M)
-    kw = {"height_m": AIRBORNE_HEIGHT_M} if start == "airborne" else {}
-    s = initial_state(start, **kw)
+    s = initial_state(start)
     x0 = np.concatenate([s.q, s.v])
     result = plan(graph, x0, seed=0, time_limit_s=2.0)
     assert result.status == "exact"

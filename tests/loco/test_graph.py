@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from control.graph import a1_cost_weights, a1_graph, goal_args
-from loco.problems import AIRBORNE_HEIGHT_M
 from mp_ompl import reaches_goal
 from mp_ompl.errors import ArgumentOutOfRangeError, UnknownNameError
 from mp_ompl.ompl import plan
@@ -46,9 +45,7 @@ def test_cost_weights_cover_position_and_joints_only():
 )
 def test_the_graph_plans_to_its_goal(goal, args, start):
     graph = a1_graph(goal, args)
-    # airborne: held still 0.4 m up, inside Land's S (loco.problems.AIRBORNE_HEIGHT_M)
-    kw = {"height_m": AIRBORNE_HEIGHT_M} if start == "airborne" else {}
-    s = initial_state(start, **kw)
+    s = initial_state(start)
     x0 = np.concatenate([s.q, s.v])
     result = plan(graph, x0, seed=0, time_limit_s=2.0)
     assert result.status == "exact"

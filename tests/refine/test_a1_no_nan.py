@@ -31,11 +31,10 @@ def _a1_graph():
 def test_land_walk_refines_without_nan(capfd):
     from mp_ompl.ompl import plan
     from mp_ompl.refine import NlpRefiner, postprocess
-    from loco.problems import AIRBORNE_HEIGHT_M
     from sim import initial_state
 
     graph = _a1_graph()
-    s = initial_state("airborne", height_m=AIRBORNE_HEIGHT_M)  # inside Land's S
+    s = initial_state("airborne")
     x0 = np.concatenate([s.q, s.v])
     refiner = NlpRefiner()
     refiner.prepare(graph, [("land", "walk")])
