@@ -628,9 +628,10 @@ def exit_tube_of(
     grid = np.asarray(TUBE_GRID_S)
     lows, highs = [], []
     picked = np.flatnonzero(labels.success & inside).tolist()
-    if picked and np.asarray(rows["tube_low"].iloc[picked[0]]).size != len(grid) * k:
+    size = np.asarray(rows["tube_low"].iloc[picked[0]]).size if picked else len(grid) * k
+    if size != len(grid) * k:
         raise OutOfRangeError(
-            "tube_low size", np.asarray(rows["tube_low"].iloc[picked[0]]).size,
+            "tube_low size", size,
             f"{len(grid) * k} ({len(grid)} grid times x the {k} features of {result.feature_id})",
         )  # fmt: skip
     for i in picked:
