@@ -225,8 +225,7 @@ class A1Primitive(MotionPrimitive):
         if self.identification is None:
             safe_roa, convergence = safe_set, ExponentialConvergence()
         else:
-            leg_fold = LEG_FOLD_NAME in self.identification.feature_names
-            features = QuadrupedRoaFeatures(robot, name, ground_z_m, name == "walk", leg_fold)
+            features = self._feature_map(name, None)
             region = rest_floor(self.identification).state_set(features)
             safe_roa, convergence = Intersection(safe_set, region), identified.convergence()
         super().__init__(
@@ -245,10 +244,13 @@ class A1Primitive(MotionPrimitive):
         """The feature map S is fitted over (Walk's speed is measured about its command):
         with the leg fold (:mod:`control.roa_features`) if ``leg_fold``; None: as the
         loaded data file has it (without, for an unidentified primitive)."""
+        return self._feature_map(self.name, leg_fold)
+
+    def _feature_map(self, name: str, leg_fold: bool | None) -> QuadrupedRoaFeatures:
+        # ``name`` is passed: __init__ builds S's map before the base class sets self.name.
         if leg_fold is None:
             names = () if self.identification is None else self.identification.feature_names
             leg_fold = LEG_FOLD_NAME in names
-        name = self.name
         return QuadrupedRoaFeatures(self.robot, name, self.ground_z_m, name == "walk", leg_fold)
 
     @staticmethod

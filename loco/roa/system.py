@@ -21,15 +21,9 @@ from functools import cache
 import numpy as np
 
 from control.primitives import PRIMITIVES, A1Primitive
-from control.roa_features import QuadrupedRoaFeatures
 from loco.roa.trial import TRIAL_DURATION_S, Prepared, continue_trial, prepare_trial
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify.system import ClosedLoopRun, IdentificationSystem, StartSample
-
-
-def roa_features(primitive: A1Primitive, leg_fold: bool = False) -> QuadrupedRoaFeatures:
-    """The feature map S of ``primitive`` is fitted over (with the leg fold if asked)."""
-    return primitive.roa_features(leg_fold)
 
 
 class _A1Trials:
@@ -94,5 +88,5 @@ def a1_system(
     # S it is replacing (only C, the setpoint and W enter the labels).
     prim = PRIMITIVES[primitive](identified=False)
     trials = _A1Trials(prim, duration_s or TRIAL_DURATION_S[primitive], record_hz)
-    features = roa_features(prim, bool(leg_fold))
+    features = prim.roa_features(bool(leg_fold))
     return IdentificationSystem(prim, trials.sample_start, trials.rollout, features)

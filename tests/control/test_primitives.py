@@ -203,7 +203,11 @@ def test_a_data_file_fitted_after_a_dead_time_needs_a_primitive_with_one():
     from mp_ompl.identify import IdentifiedRoa
 
     land_file = LandPrimitive().identification
-    assert LandPrimitive(identified=dataclasses.replace(land_file, dead_time=True)).has_dead_time
+    land = LandPrimitive(identified=dataclasses.replace(land_file, dead_time=True))
+    flying = _x(airborne_state(height_m=0.5))
+    dead_s = land.dead_time_s(flying, XI["land"])
+    assert dead_s > 0.2  # a 0.5 m drop: the envelope starts at touchdown
+    assert land.dt_min(flying, XI["land"]) >= dead_s + land.convergence.dt_min_from_sq(0.0)
     stand_file = StandPrimitive().identification
     with pytest.raises(OutOfRangeError) as info:
         StandPrimitive(identified=dataclasses.replace(stand_file, dead_time=True))

@@ -14,7 +14,7 @@ import pytest
 
 from control.primitives import PRIMITIVES
 from loco.roa.scenarios import SAMPLERS, TOSS_MIN_CLEARANCE_M, draw_situation
-from loco.roa.system import a1_system, roa_features
+from loco.roa.system import a1_system
 from loco.roa.trial import prepare_trial, run_trial
 from mp_ompl.errors import OutOfRangeError
 from mp_ompl.identify.system import identification_trial, tracking_errors
@@ -129,7 +129,7 @@ def test_stand_after_a_kick_and_land_starts_where_land_left_the_robot():
     # Were the relay to Land skipped, Stand would run to the switch and every upright
     # start would be within 0.5° of level (measured: 21 of 21).
     stand = PRIMITIVES["stand"](identified=False)
-    box, features = stand.args, roa_features(stand)
+    box, features = stand.args, stand.roa_features()
     seeds = [
         s
         for s in range(300)
