@@ -198,6 +198,31 @@ def leg_pull(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
     )
 
 
+def leg_pull_land(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
+    """A pull as in :func:`leg_pull`, met as the executive meets it: Land takes over from
+    the dragged Walk during the pull or up to 1.5 s after it, half the time after Lie has
+    been dragged from 0.1–0.5 s into the pull. A long, strong pull leaves the robot
+    crouched and still sliding when it ends, which no other start reaches.
+
+    The pull ends at the switch. S is a set of states (Definition 1): what Land does
+    from the state the pull left, not how long the pull goes on, which no feature of the
+    state shows. A pull that goes on is the executive's to meet, by replanning when the
+    robot leaves the tube.
+    """
+    pulled = leg_pull(rng, low, high)
+    kind, leg, force_n, pull_start_s, pull_s = pulled.disturbances[0]
+    relay_s = pull_start_s + float(rng.uniform(0.1, 0.5))
+    lie_first = bool(rng.random() < 0.5)
+    switch_s = relay_s + float(rng.uniform(0.1, pull_start_s + pull_s + 1.5 - relay_s))
+    return replace(
+        pulled,
+        kind="leg-pull",
+        relay=(("lie", (), relay_s),) if lie_first else (),
+        switch_s=switch_s,
+        disturbances=((kind, leg, force_n, pull_start_s, min(pull_s, switch_s - pull_start_s)),),
+    )
+
+
 def lying(rng: np.random.Generator, low: tuple, high: tuple) -> Situation:
     """Lying unactuated after a random fold of the legs (hip ±0.3, thigh/calf ±0.25 rad
     about the lying pose), settled 0.3–1 s."""
@@ -323,6 +348,9 @@ SAMPLERS: dict[str, dict[str, Sampler]] = {
         # admits no moving legs.
         "walking": walking,
         "kick-walk": kick_walk,
+        # Land (and Lie before it) under a long pull, where the executive takes the
+        # dragged robot (the leg-pull campaign).
+        "leg-pull": leg_pull_land,
     },
 }
 

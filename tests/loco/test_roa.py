@@ -40,7 +40,7 @@ def test_every_toss_starts_with_its_feet_clear_of_the_ground():
     # A tilted pose hangs a foot lower: 32 of the first 573 tosses drew a height below
     # their pose's minimum, and building the simulator raised for them.
     lifted = 0
-    for seed in range(400):  # 84 tosses, 4 of them lifted
+    for seed in range(600):  # 67 tosses, 3 of them lifted
         s = draw_situation("land", seed, (), ())
         if s.kind != "airborne":
             continue
@@ -53,6 +53,26 @@ def test_every_toss_starts_with_its_feet_clear_of_the_ground():
             assert sim.foot_contacts.tolist() == [False] * 4
             assert float(sim.foot_pos_world[:, 2].min()) > A1.foot_radius_m()
     assert lifted >= 3
+
+
+def test_land_meets_a_pull_where_the_executive_does():
+    # Land takes the dragged robot from Walk, or from Lie dragged before it, during the
+    # pull or up to 1.5 s after it ends (still sliding); the pull ends at the switch.
+    drawn = (draw_situation("land", seed, (), ()) for seed in range(300))
+    pulls = [s for s in drawn if s.kind == "leg-pull"]
+    assert len(pulls) >= 25
+    via_lie = ended_before = 0
+    for s in pulls:
+        (_, leg, force_n, start_s, pull_s) = s.disturbances[0]
+        assert leg in ("RL", "RR") and 40.0 <= -force_n[0] <= 160.0
+        assert s.lead == "walk" and start_s < s.switch_s <= start_s + 2.0 + 1.5
+        assert start_s + pull_s <= s.switch_s + 1e-12
+        ended_before += start_s + pull_s < s.switch_s - 1e-9
+        if s.relay:
+            assert s.relay[0][0] == "lie" and start_s < s.relay[0][2] < s.switch_s
+            via_lie += 1
+    assert 0.3 < via_lie / len(pulls) < 0.7
+    assert 0.5 < ended_before / len(pulls) < 0.85  # most come after the pull, some during
 
 
 @pytest.mark.slow
@@ -94,15 +114,15 @@ def test_land_gets_up_from_the_ground_unless_a_leg_is_folded_over_the_trunk():
     """Why Land's S reads the leg fold (:mod:`control.roa_features`): two collapsed
     robots at rest on their bellies, one with a rear leg swung back over the trunk, one
     with its legs beside it; and a robot lying with folded legs. Trial seeds of Land's
-    seed-23 and seed-43 campaigns."""
+    seed-29 campaign."""
     land = PRIMITIVES["land"](identified=False)
     features = land.roa_features(leg_fold=True)
-    for seed in (1187540422, 650073178):  # collapsed, a foot 6-9 cm above its hip
+    for seed in (1558994911, 1937248404):  # collapsed, a foot 6-9 cm above its hip
         run = run_trial(land, seed)
         fold_m = features.numeric(run.x0, np.zeros(0))[-1]
         assert run.x0[2] < 0.07 and fold_m > 0.05
         assert run.fell  # Land rolls it over instead of getting up
-    for seed in (138079861, 671589040):  # collapsed and lying, the feet beside the trunk
+    for seed in (1009229541, 704085181):  # collapsed and lying, the feet beside the trunk
         run = run_trial(land, seed)
         fold_m = features.numeric(run.x0, np.zeros(0))[-1]
         assert run.x0[2] < 0.07 and fold_m < -0.07
