@@ -8,7 +8,9 @@ Each tick (:meth:`Executive.tick`) the executive
 3. follows the current path: it moves to step k+1 when step k's Δt has elapsed and the
    measured state lies in S of step k+1; if Δt has elapsed but it does not, it keeps step
    k's primitive and asks for a new plan; once that hand-over has been due for
-   ``missed_handover_s``, the new plans may not start with step k's primitive;
+   ``missed_handover_s``, the new plans may not start with step k's primitive, and if
+   none has replaced it ``forced_handover_s`` later, with the robot at rest and in step
+   k+1's C, step k+1 starts outside its S (uncertified, logged);
 4. asks for a new plan when the command changes, when the state leaves the active
    primitive's safe set C (for ``c_debounce_s``; contact conditions against the highest
    recent foothold, :attr:`loco.ground.GroundEstimate.foothold_top_m`, so that uneven
@@ -26,8 +28,8 @@ Each tick (:meth:`Executive.tick`) the executive
    reaches, drops its path and rolls onto its belly with Roll
    (:mod:`control.controllers.roll`, not a graph primitive) and plans again from there;
 6. while Stand runs, steps in place with Walk when the capture point leaves the feet
-   (:mod:`loco.step_reflex`, ``step_reflex_m``): the one move outside the certificate,
-   logged as ``step_reflex``;
+   (:mod:`loco.step_reflex`, ``step_reflex_m``): outside the certificate, logged as
+   ``step_reflex``;
 7. runs the active primitive's controller (an exception or a non-finite torque sends
    damping, logged). No exception leaves :meth:`tick`.
 
@@ -61,6 +63,10 @@ DAMPING = "damping"
 #: rad/s): Roll's profile starts at rest, and a robot still tumbling lands elsewhere.
 ROLL_SETTLED_SPEED_MPS = 0.3
 ROLL_SETTLED_OMEGA_RADPS = 1.0
+#: A missed hand-over is made anyway (``forced_handover_s``) only with the robot slower
+#: than these (m/s, rad/s): settled where the active primitive left it.
+FORCED_HANDOVER_SPEED_MPS = 0.05
+FORCED_HANDOVER_OMEGA_RADPS = 0.2
 
 
 #: Arguments equal within this count as the same (they pass through OMPL's normalised
@@ -129,14 +135,22 @@ class ExecutiveConfig:
             the robot, it gets the same path from the same prediction (on the stones, Land
             can settle the robot tilted on a stone, predict it level and hand it to Walk,
             whose S stops at 2.9°, for the rest of the trial). None: never bar.
+        forced_handover_s: a missed hand-over that no replan has replaced this long (s)
+            after it was found missed, with the robot at rest (slower than
+            :data:`FORCED_HANDOVER_SPEED_MPS` / :data:`FORCED_HANDOVER_OMEGA_RADPS`) and in
+            the next step's C, is made anyway: the next step starts outside its S
+            (uncertified, logged ``forced_handover``). On the stones Land settles the robot
+            up to 5° tilted on a stone, which no identified S holds (Walk's tilt face is
+            2.9°, Stand's 4.2°), and the robot stood in Land to the end of the trial.
+            None: never.
         fallback_roll_tilt_rad: a robot tilted at least this much (rad) and slower than
             :data:`ROLL_SETTLED_SPEED_MPS` / :data:`ROLL_SETTLED_OMEGA_RADPS` drops its
             path, if any, and rolls onto its belly with Roll (uncertified: no S is
             identified for it), which then holds Lie's folded pose until a plan takes
             over; if it is still past the tilt when its profile ends, it rolls again.
             60° (unitree_guide's passive tilt) is past every identified S (the widest,
-            Land's, admits 45°) and catches a robot that one roll left on its side (87°
-            in 1 of 16 seeded starts, tests/loco/test_roll.py); Roll rights robots at
+            Land's resting box, admits 29°) and catches a robot that one roll left on its
+            side (87° in 1 of 16 seeded starts, tests/loco/test_roll.py); Roll rights robots at
             rest from 45° to 180°. None: never (the robot stays in damping).
     """
 
@@ -160,6 +174,7 @@ class ExecutiveConfig:
     fallback_lie_after_s: float = 0.2
     fallback_roll_tilt_rad: float | None = math.radians(60.0)
     missed_handover_s: float | None = 0.5
+    forced_handover_s: float | None = 1.5
 
     def __post_init__(self) -> None:
         from mp_ompl.ompl import PLANNERS
@@ -182,6 +197,7 @@ class ExecutiveConfig:
             ("fallback_roll_tilt_rad", lambda v: 0.0 < v <= math.pi, "(0, pi] rad or None"),
             ("step_reflex_m", lambda v: v >= 0.0, "[0, inf) m or None"),
             ("missed_handover_s", lambda v: v >= 0.0, "[0, inf) s or None"),
+            ("forced_handover_s", lambda v: v >= 0.0, "[0, inf) s or None"),
         ):
             value = getattr(self, name)
             if value is not None and not (
@@ -589,8 +605,33 @@ class Executive:
         if not self._waiting_next:
             self._waiting_next = True
             self._log(t, "next_not_in_S", primitive=nxt.primitive, k=path.k + 1)
+        if self._forced_handover_due(x, t, nxt):
+            self._log(
+                t, "forced_handover", primitive=self.active, next=nxt.primitive,
+                due_s=t - self._due_since_s,
+            )  # fmt: skip
+            reason = f"fallback: hand-over missed, at rest: {nxt.primitive} outside S"
+            self._start_step(path.k + 1, x, t, prims, reason=reason)
+            return
         if not self._check_missed(t, nxt.primitive):
             self._request_new_plan(t, "next_not_in_S")
+
+    def _forced_handover_due(self, x: np.ndarray, t: float, nxt) -> bool:
+        """Whether the missed hand-over to step ``nxt`` is to be made anyway
+        (``ExecutiveConfig.forced_handover_s``)."""
+        cfg = self.config
+        if not self._handover_missed or cfg.forced_handover_s is None:
+            return False
+        if t - self._due_since_s < cfg.missed_handover_s + cfg.forced_handover_s:
+            return False
+        nq = self._nq
+        v, w = x[nq : nq + 3], x[nq + 3 : nq + 6]
+        if float(v @ v) >= FORCED_HANDOVER_SPEED_MPS**2:
+            return False
+        if float(w @ w) >= FORCED_HANDOVER_OMEGA_RADPS**2:
+            return False
+        p = self._primitives(self.ground.foothold_top_m)[nxt.primitive]
+        return bool(p.safe_set.contains(x, np.asarray(nxt.args)))
 
     def _check_missed(self, t: float, next_primitive: str) -> bool:
         """Whether the hand-over due since ``_due_since_s`` has just been found missed

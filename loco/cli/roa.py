@@ -87,6 +87,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                 help="write the data file with the exit tube measured here (what the robot's "
                 "features do about x* after Δt_min) to FILE",
             )  # fmt: skip
+            q.add_argument(
+                "--leg-fold", action="store_true",
+                help="record the leg fold too, so that the exit tube covers it (the sets of "
+                "the primitives that follow may read it); S is measured over its own features",
+            )  # fmt: skip
             q.set_defaults(run=run_validate)
 
 
@@ -150,7 +155,10 @@ def run_validate(args: argparse.Namespace) -> int:
     kwargs = _campaign_kwargs(args)
     path = args.data or roa_data_path(default_robot(), args.primitive)
     result = IdentifiedRoa.load(path)
-    validation, table = validate_roa(result, n_samples=args.samples, seed=args.seed, **kwargs)
+    record = {"leg_fold": True} if args.leg_fold else None
+    validation, table = validate_roa(
+        result, n_samples=args.samples, seed=args.seed, record_params=record, **kwargs
+    )
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         table.to_parquet(args.out / f"{args.primitive}-validate.parquet")

@@ -75,6 +75,15 @@ WALK_EPSILON_MARGIN = 2.0
 #: Not installed: the campaigns lose recoveries outside Land's samplers (README).
 LAND_EPSILON_MARGIN = 2.5
 LAND_ENVELOPE_QUANTILE = 0.95
+#: A third mode of Land's six-feature S (features as :mod:`control.roa_features`): crouched
+#: at rest, the trunk 0.12 m up and the highest foot 0.12 m under its hip, where a robot
+#: dragged by a long leg pull comes to rest (campaign trial 190: 0.13 m, sliding at
+#: 0.07–0.38 m/s). Without it that robot is in Stand's S only, whose slow Δt_min brings
+#: Walk too late. Chosen among 21 centres (0.12–0.18 m × 0.10–0.14 m) on the seed-29
+#: estimate's held-out split: the highest lower bound whose upright box keeps its height
+#: face at 0.58 m (airborne starts in S); several others cut it to 0.27 m. Then measured
+#: once on fresh starts (README).
+LAND_CROUCHED_CENTER = (0.0, 0.12, 0.0, 0.0, 0.0, -0.12)
 #: The primitives that end at rest, whose exit tubes about a prediction at rest bound the
 #: states they hand the robot over in (see :func:`handover_minimums`).
 AT_REST_PRIMITIVES = ("lie", "stand", "land")
@@ -140,7 +149,8 @@ def a1_fit(
     settings :data:`LAND_EPSILON_MARGIN` and :data:`LAND_ENVELOPE_QUANTILE`.
 
     ``leg_fold``: the features include the leg fold (:mod:`control.roa_features`); the
-    resting centre takes the lying pose's, and a peel floors its lower face.
+    resting centre takes the lying pose's, a peel floors its lower face, and Land gains a
+    third mode, :data:`LAND_CROUCHED_CENTER`.
 
     Raises:
         UnknownNameError: ``primitive`` has no samplers, or ``search`` is not one of
@@ -179,8 +189,11 @@ def a1_fit(
 
         description = A1
     resting = (0.0, float(description.trunk_half_extents_m()[2]), 0.0, 0.0, 0.0)
-    if leg_fold:  # the feet of the description's lying pose
-        resting = (*resting, lying_leg_fold_m(description))
+    if not leg_fold:
+        return replace(config, extra_centers=(resting,))
+    resting = (*resting, lying_leg_fold_m(description))  # the feet of the lying pose
+    if primitive == "land":
+        return replace(config, extra_centers=(resting, LAND_CROUCHED_CENTER))
     return replace(config, extra_centers=(resting,))
 
 

@@ -582,29 +582,62 @@ class Validation(NamedTuple):
 
 
 def validate_table(
-    result: IdentifiedRoa, table: pd.DataFrame, tube_quantile: float = 0.95, seed: int = -1
+    result: IdentifiedRoa,
+    table: pd.DataFrame,
+    tube_quantile: float = 0.95,
+    seed: int = -1,
+    tube_feature_names: tuple[str, ...] | None = None,
 ) -> Validation:
     """Soundness, coverage and within-ε-at-Δt_min of ``result`` on a fresh campaign table.
 
     Trials that raised have no features to place in or out of S: they are counted
     (``n_trial_errors``) and left out of the rates. S = C ∩ region, as in :func:`fit_roa`:
     a start outside C (``x0_in_safe_set`` false) is outside S whatever its features.
+
+    ``tube_feature_names``: the table's features when it recorded more than S reads (see
+    :func:`validate_roa`'s ``record_params``): S reads the first ``len(result.feature_names)``
+    columns and the exit tube covers them all. None: the table's features are S's.
+
+    Raises:
+        OutOfRangeError: ``tube_feature_names`` does not start with S's, or the table's
+            features are not as many as named.
     """
+    names = _tube_names(result, tube_feature_names)
     rows = _ok_rows(table)
     if rows.empty:
         raise SolverError("identify", "every validation trial raised")
+    phi = _features(rows)  # (r, k') with k' >= S's k
+    if phi.shape[1] != len(names):
+        raise OutOfRangeError("features size", phi.shape[1], f"{len(names)} ({', '.join(names)})")
     lab = label_runs(rows, result.m, result.alpha_per_s, result.epsilon, result.deviation_floor)
-    inside = result.region.contains(_features(rows))
+    inside = result.region.contains(phi[:, : len(result.feature_names)])
     if "x0_in_safe_set" in rows.columns:
         inside = inside & rows["x0_in_safe_set"].fillna(False).to_numpy(bool)
     conf, meth = result.confidence, result.interval_method
     sound = estimate(int((lab.success & inside).sum()), int(inside.sum()), conf, meth)
     cover = estimate(int((lab.success & inside).sum()), int(lab.success.sum()), conf, meth)
     within = estimate(int((lab.within_eps_at_dt_min & inside).sum()), int(inside.sum()), conf, meth)
-    tube = exit_tube_of(result, rows, lab, inside, quantile=tube_quantile, seed=seed)
+    tube = exit_tube_of(
+        result, rows, lab, inside, quantile=tube_quantile, seed=seed, feature_names=names
+    )
     return Validation(
         result.primitive, len(table), sound, cover, within, len(table) - len(rows), tube
     )
+
+
+def _tube_names(
+    result: IdentifiedRoa, names: tuple[str, ...] | None, field: str = "tube_feature_names"
+) -> tuple[str, ...]:
+    """The exit tube's feature names: S's, or ``names`` when they extend S's (else
+    OutOfRangeError naming ``field``)."""
+    if names is None:
+        return tuple(result.feature_names)
+    names, k = tuple(names), len(result.feature_names)
+    if names[:k] != tuple(result.feature_names):
+        raise OutOfRangeError(
+            field, names, f"features starting with S's {tuple(result.feature_names)}"
+        )
+    return names
 
 
 def exit_tube_of(
@@ -614,17 +647,20 @@ def exit_tube_of(
     inside: np.ndarray,
     quantile: float = 0.95,
     seed: int = -1,
+    feature_names: tuple[str, ...] | None = None,
 ) -> ExitTube | None:
     """The exit tube (:mod:`mp_ompl.tube`) over the rows that start in S and succeed, each
     read after its own Δt_min (at the last grid time <= it, ``TUBE_GRID_S``); None when
-    the table has no tube columns (made before them) or no such row.
+    the table has no tube columns (made before them) or no such row. ``feature_names``:
+    the tube columns' features (default S's; see :func:`validate_table`).
 
     Raises:
         OutOfRangeError: the tube columns were recorded over other features (their size).
     """
     if "tube_low" not in rows.columns:
         return None
-    k = len(result.feature_names)
+    names = tuple(result.feature_names) if feature_names is None else tuple(feature_names)
+    k = len(names)
     grid = np.asarray(TUBE_GRID_S)
     lows, highs = [], []
     picked = np.flatnonzero(labels.success & inside).tolist()
@@ -643,20 +679,36 @@ def exit_tube_of(
             highs.append(hi)
     if not lows:
         return None
-    return measure_exit_tube(result.feature_names, np.array(lows), np.array(highs), quantile, seed)
+    return measure_exit_tube(names, np.array(lows), np.array(highs), quantile, seed)
 
 
 def validate_roa(
-    result: IdentifiedRoa, *, n_samples: int, seed: int, **campaign: Any
+    result: IdentifiedRoa,
+    *,
+    n_samples: int,
+    seed: int,
+    record_params: Mapping[str, Any] | None = None,
+    **campaign: Any,
 ) -> tuple[Validation, pd.DataFrame]:
     """Run ``n_samples`` fresh trials (use a seed other than the estimate's) and measure.
 
+    ``record_params``: system parameters over the file's, for runs that record more
+    features than S reads, appended after S's (an A1 primitive's ``leg_fold``). S is
+    measured over its own features; the exit tube covers them all, so that the next
+    primitives' sets over the extra features can read this primitive's predictions.
+
     Raises:
-        OutOfRangeError: ``seed`` equal to the campaign seed that made ``result``.
+        OutOfRangeError: ``seed`` equal to the campaign seed that made ``result``;
+            ``record_params`` whose features do not extend S's.
     """
     if seed == result.campaign_seed:
         raise OutOfRangeError("seed", seed, f"any seed but the estimate's ({result.campaign_seed})")
+    params, names = dict(result.system_params), None
+    if record_params:
+        params.update(record_params)
+        recorded = build_system(result.system, params).features.names
+        names = _tube_names(result, recorded, f"record_params={dict(record_params)} features")
     table = run_identification_campaign(
-        result.system, result.system_params, n_samples=n_samples, seed=seed, **campaign
+        result.system, params, n_samples=n_samples, seed=seed, **campaign
     )
-    return validate_table(result, table, seed=seed), table
+    return validate_table(result, table, seed=seed, tube_feature_names=names), table

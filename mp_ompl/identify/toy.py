@@ -17,6 +17,9 @@ dead time, and ||x(t)|| = ||x0|| e^{-a (t - t0 - delay_s)} after it (linear toy)
 The rollout evaluates the exact flow on a time grid and adds Gaussian sensor noise of
 standard deviation ``noise`` to each returned state (the identification sees a noisy
 tracking error, as on a robot). Starts are uniform on [-span, span]².
+
+With ``radius_feature`` the features are (x1, x2, |x|): a third one after the two that S
+is fitted over, as a run may record for the next primitives' sets (the exit tube).
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ import numpy as np
 
 from mp_ompl.arguments import EMPTY
 from mp_ompl.convergence import ExponentialConvergence
-from mp_ompl.identify.features import CoordinateFeatures
+from mp_ompl.identify.features import CoordinateFeatures, FunctionFeatures
 from mp_ompl.identify.system import ClosedLoopRun, IdentificationSystem, StartSample
 from mp_ompl.ops import NUMPY, Ops, Vector
 from mp_ompl.primitive import MotionPrimitive
@@ -77,6 +80,7 @@ def toy_system(
     horizon_s: float = 8.0,
     dt_s: float = 0.04,
     delay_s: float = 0.0,
+    radius_feature: bool = False,
 ) -> IdentificationSystem:
     """The toy as an :class:`IdentificationSystem` (the campaign's system factory)."""
     c_half = 1.5 if cubic else 1.0
@@ -97,6 +101,10 @@ def toy_system(
             return ClosedLoopRun(t0_s + tau[:end], x, False, f"left C at {tau[end - 1]:.2f} s")
         return ClosedLoopRun(t0_s + tau, x, True, "")
 
-    return IdentificationSystem(
-        prim, sample_start, rollout, CoordinateFeatures((0, 1), ("x1", "x2"))
-    )
+    features = CoordinateFeatures((0, 1), ("x1", "x2"))
+    if radius_feature:
+        features = FunctionFeatures(
+            lambda x, xi, ops: ops.vector([x[0], x[1], ops.sumsqr(x[:2]) ** 0.5]),
+            ("x1", "x2", "radius"), "toy.coords+radius", depends_on_args=False,
+        )  # fmt: skip
+    return IdentificationSystem(prim, sample_start, rollout, features)

@@ -29,16 +29,16 @@ def _flat_x(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.concatenate([q, v])
 
 
-#: The Land candidate over six features (README: measured, not installed).
-CANDIDATE = Path(__file__).parents[2] / "docs" / "roa" / "land-peel-fold-seed23.json"
+#: The five-feature Land file installed before the six-feature one (README).
+FIVE = Path(__file__).parents[2] / "docs" / "roa" / "land-grow-seed1.json"
 
 
 def test_the_data_file_decides_whether_s_reads_the_leg_fold():
-    installed = PRIMITIVES["land"]()
-    assert LEG_FOLD_NAME not in installed.roa_features().names  # the shipped file: five
+    folded = PRIMITIVES["land"]()  # the installed file: six features
     assert PRIMITIVES["land"](identified=False).roa_features().dim == 5
     assert PRIMITIVES["land"](identified=False).roa_features(True).dim == 6
-    folded = PRIMITIVES["land"](identified=IdentifiedRoa.load(CANDIDATE))
+    five = PRIMITIVES["land"](identified=IdentifiedRoa.load(FIVE))
+    assert LEG_FOLD_NAME not in five.roa_features().names
     f = folded.roa_features()
     assert f.feature_id == "a1.land.roa.v2" and f.names.index(LEG_FOLD_NAME) == LEG_FOLD_INDEX
     # A collapsed robot at rest on its belly: in S with its feet beside the trunk, out of
@@ -49,9 +49,7 @@ def test_the_data_file_decides_whether_s_reads_the_leg_fold():
     over[7 + 3 * 3 + 1] = 3.3  # RR thigh
     assert folded.safe_roa.contains(lying, NO_ARGS)
     assert not folded.safe_roa.contains(over, NO_ARGS)
-    assert installed.safe_roa.contains(over, NO_ARGS) and installed.safe_roa.contains(
-        lying, NO_ARGS
-    )
+    assert five.safe_roa.contains(over, NO_ARGS) and five.safe_roa.contains(lying, NO_ARGS)
 
 
 def test_the_leg_fold_is_how_high_the_highest_foot_is_above_its_hip():

@@ -7,6 +7,7 @@ linear toy ẋ = -2x has ||x(t)|| = ||x0|| e^{-2t} (M = 1, α = 2). Both return 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -327,4 +328,34 @@ def test_a_table_whose_tube_was_recorded_over_other_features_is_refused(cubic):
         validate_table(result, three)
     assert str(e.value) == (
         f"tube_low size=45 not in 30 (15 grid times x the 2 features of {result.feature_id})"
+    )
+
+
+def test_a_tube_recorded_over_more_features_extends_the_tube_and_leaves_s_alone(cubic, cubic_fresh):
+    """Recording |x| too (the toy's ``radius_feature``) changes neither the runs nor what S
+    reads: the rates and the tube's (x1, x2) columns are the two-feature validation's. The
+    radius of a run's state is at least each |x_i|, and never under x*'s (0), so its
+    column is at least the others' and 0 below."""
+    result = cubic[0]
+    wide, table = validate_roa(
+        result, n_samples=1000, seed=SEED + 1, progress=False,
+        record_params={"radius_feature": True},
+    )  # fmt: skip
+    assert np.stack(table.features).shape == (1000, 3)
+    assert wide.soundness == cubic_fresh.soundness
+    assert wide.coverage == cubic_fresh.coverage
+    tube, narrow = wide.exit_tube, cubic_fresh.exit_tube
+    assert tube.feature_names == ("x1", "x2", "radius") and tube.n_runs == narrow.n_runs
+    assert tube.below[:2] == narrow.below and tube.above[:2] == narrow.above
+    assert tube.below[2] == 0.0
+    assert max(*narrow.below, *narrow.above) <= tube.above[2] < 1.5 * np.sqrt(2) * result.epsilon
+
+
+def test_recording_features_that_do_not_extend_s_is_refused_before_any_run(cubic):
+    other = dataclasses.replace(cubic[0], feature_names=("y1", "y2"))
+    with pytest.raises(OutOfRangeError) as e:
+        validate_roa(other, n_samples=10, seed=SEED + 1, record_params={"radius_feature": True})
+    assert str(e.value) == (
+        "record_params={'radius_feature': True} features=('x1', 'x2', 'radius') not in "
+        "features starting with S's ('y1', 'y2')"
     )

@@ -55,9 +55,11 @@ def test_kick_stand_three_kinds_of_response():
     with the capture point outside the feet, steps in place with Walk before Stand again
     (seeds 2, 3: the stepping reflex).
 
-    Anything else may only flicker: the search's first path can be a detour that its
-    refinement replaces one latency later (seed 1's 11 N·s kick: Lie → Land → Stand for
-    20 ms, then Land → Stand), which the robot must not get to act out."""
+    Anything else may only flicker, or be a planned step: the search's first path can be a
+    detour that its refinement replaces one latency later. Seed 1's 11 N·s kick got Lie →
+    Land → Stand for 20 ms, then Land → Stand; with this release's Lie file and tubes the
+    refinement does not shorten it, Lie runs for 1 s (the robot was in Lie's S) and the
+    periodic replan goes to Stand. A fallback (outside every S) would fail this."""
     results, ok = _rate("kick-stand", range(5))
     assert ok >= SHARE * 5, [r.timeline for r in results]
     third = []
@@ -65,12 +67,18 @@ def test_kick_stand_three_kinds_of_response():
         assert len(r.responses) == 3
         small, moderate, large = r.responses
         ran_s = {}  # (switch time, primitive) -> how long it ran (s)
+        reasons = {
+            e["t_s"]: e["reason"] for e in r.events
+            if e["type"] == "switch" and e["primitive"] != "damping"
+        }  # fmt: skip
         for e, nxt in zip(r.timeline, [*r.timeline[1:], None], strict=True):
             ran_s[(e["t_s"], e["primitive"])] = (nxt["t_s"] if nxt else math.inf) - e["t_s"]
         for resp, end in ((small, moderate["t_s"]), (moderate, large["t_s"])):
             for (t, name), dt in ran_s.items():
                 if resp["t_s"] <= t < end and name not in ("land", "stand"):
-                    assert dt < 0.05, (r.seed, name, t, dt)
+                    # a flicker, or a planned step (the executive starts one only from
+                    # inside its S), never a fallback
+                    assert dt < 0.05 or reasons[t].startswith("plan "), (r.seed, name, t, dt)
         third.append(set(large["primitives"]))
     assert any(not r.responses[1]["transition"] for r in results)  # 11 N·s absorbed
     assert any({"land", "lie"} & k and "walk" not in k for k in third)  # through Land or Lie
@@ -130,7 +138,9 @@ def test_a_short_pull_is_caught_by_land_instead_of_dropped_by_damping():
     """60 N for 0.5 s on a rear foot (campaign leg-pull, trials 40-42 at 10 per cell):
     the lifted foot takes Walk out of its C where no S holds the state. Joint damping drops
     the robot and Land, once its S holds, leaves its C (0 of 3); Land at once, outside its
-    S while the trunk is upright, catches it and a plan takes it back to Walk."""
+    S while the trunk is upright, catches it and a plan takes it back to Walk. (With the
+    six-feature Land file, trial 42's state is in Land's S, and a plan catches it with
+    damping as the fallback too: 2 of 3 fall.)"""
     from loco.campaigns.definitions import campaign
     from loco.campaigns.trial import cell_experiment
     from loco.executive import ExecutiveConfig
@@ -148,7 +158,8 @@ def test_a_short_pull_is_caught_by_land_instead_of_dropped_by_damping():
         run_experiment(exp, s, mode="lockstep", config=damping, progress=False) for s in seeds
     ]
     assert sum(r.success for r in dropped) <= 1, [r.timeline for r in dropped]
-    assert all(r.fell for r in dropped)
+    # Trial 42's pulled walker is in the six-feature Land's S: a plan catches it either way.
+    assert sum(r.fell for r in dropped) >= 2, [r.timeline for r in dropped]
 
 
 def test_a_long_drag_is_ended_by_lying_down_instead_of_held_upright_by_land():
@@ -207,7 +218,8 @@ def test_a_missed_hand_over_is_not_planned_again_from_the_same_primitive():
     settles it at 9° of tilt on a stone, beyond Land's tube; Land → Walk is due but
     Walk's S never holds. Half a second on, the hand-over counts as missed: every later
     request bars Land from the first step, no path starting with Land is taken, and each
-    such search is proved infeasible."""
+    such search is proved infeasible. Without a path, the robot at rest, Walk takes over
+    1.5 s later outside its S (it had stood in Land to the end of the trial)."""
     from loco.campaigns.definitions import campaign
     from loco.campaigns.trial import cell_experiment
     from mp_ompl.campaign import trial_seed
@@ -234,3 +246,10 @@ def test_a_missed_hand_over_is_not_planned_again_from_the_same_primitive():
     # Only Land's S holds the robot there; barred, every search proves it has no path
     # (Walk's tilt face reads no ξ) rather than running to its time limit.
     assert taken and all(e["status"] == "infeasible" for e in taken)
+    # At rest, in Walk's C, with no path for 1.5 s more, the hand-over is made anyway
+    # (uncertified, ExecutiveConfig.forced_handover_s), and Walk carries the robot on.
+    forced = next(e for e in after if e["type"] == "forced_handover")
+    assert forced["t_s"] == pytest.approx(until) and forced["t_s"] - due >= 2.0 - 2e-3
+    switch = next(e for e in after if e["type"] == "switch")
+    assert switch["primitive"] == "walk" and "outside S" in switch["reason"]
+    assert r.success, r.timeline

@@ -231,12 +231,13 @@ def test_peeling_keeps_the_rest_floor_and_the_resting_mode():
 
 def test_a_fit_over_the_leg_fold_floors_it_and_rests_on_the_lying_pose():
     from control.roa_features import LEG_FOLD_INDEX, REST_FLOOR_FEATURES
-    from loco.roa import a1_fit
+    from loco.roa import LAND_CROUCHED_CENTER, a1_fit
 
     peel = a1_fit("land", search="peel", leg_fold=True)
     assert peel.floor_features == (*REST_FLOOR_FEATURES, LEG_FOLD_INDEX)
-    (resting,) = peel.extra_centers
+    resting, crouched = peel.extra_centers
     assert len(resting) == 6 and resting[LEG_FOLD_INDEX] == pytest.approx(-0.0856, abs=1e-3)
+    assert crouched == LAND_CROUCHED_CENTER and len(crouched) == 6
     assert a1_fit("land", leg_fold=True).floor_features == ()  # growing floors nothing
     assert (peel.epsilon_margin, peel.envelope_quantile) == (2.5, 0.95)  # Land's settings
     assert a1_fit("stand", leg_fold=True) == a1_fit("stand")  # no lying mode to move
@@ -376,3 +377,40 @@ def test_validate_says_when_it_has_no_run_to_measure_a_tube_on(tmp_path, capsys)
         "mp-ompl roa: error: lie's exit tube unavailable: no run started in S and succeeded"
     )
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_roa_validate_records_the_leg_fold_for_the_tube_and_measures_s_over_its_own(tmp_path):
+    """``--leg-fold`` on a five-feature file: the same runs, S read over its five features,
+    and a tube with the fold appended (what Land's six-feature S reads of a prediction)."""
+    from mp_ompl.cli import main
+    from mp_ompl.identify import IdentifiedRoa
+
+    args = ["roa", "validate", "stand", "--samples", "8", "--seed", "5", "--workers", "1"]
+    tubes = {}
+    for extra in ((), ("--leg-fold",)):
+        out = tmp_path / f"stand{len(extra)}.json"
+        main([*args, *extra, "--tube-out", str(out), "--out", str(tmp_path / f"t{len(extra)}")])
+        tubes[extra] = IdentifiedRoa.load(out).exit_tube
+    five, six = tubes[()], tubes[("--leg-fold",)]
+    assert six.feature_names == (*five.feature_names, "foot_above_hip_m")
+    assert six.n_runs == five.n_runs >= 1
+    assert six.below[:5] == five.below and six.above[:5] == five.above
+    # a standing robot's feet stay about 0.25 m under the hips: the fold moves by mm
+    assert 0.0 <= six.above[5] < 0.02 and 0.0 <= six.below[5] < 0.02
+
+
+def test_the_tubes_before_land_read_every_feature_of_its_set():
+    """A prediction enters the next S through the producer's tube over that S's features
+    (``ExitTube.restricted_to``). Stand's and Lie's tubes once lacked the leg fold that
+    Land's six-feature S reads, so Land's S was ``Nowhere`` from them and no path went
+    Stand → Land or Lie → Land (the planner then chained Stand steps for 0.9–2 s). Walk's
+    tube is over five features: Walk → Land is not planned (README)."""
+    land = PRIMITIVES["land"]().identification
+    for name in ("stand", "lie", "land"):
+        tube = PRIMITIVES[name]().identification.exit_tube
+        restricted = tube.restricted_to(land.feature_names)
+        assert restricted is not None, (name, tube.feature_names)
+        # the fold moves by millimetres about a prediction at rest: Land's fold face
+        # (-0.12 m upright) is not eaten by it
+        assert restricted.above[-1] < 0.02 and restricted.below[-1] < 0.02, name
