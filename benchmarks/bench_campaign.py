@@ -93,8 +93,9 @@ def main() -> None:
     b = run_identification_campaign(
         FACTORY, {}, n_samples=40, seed=3, backend="dask", n_workers=2, progress=False
     )
+    # NaN-aware: the tube columns hold NaN where a run ended before a grid time.
     same = all(
-        np.array_equal(np.asarray(u, dtype=object), np.asarray(v, dtype=object))
+        np.array_equal(np.asarray(u, dtype=float), np.asarray(v, dtype=float), equal_nan=True)
         if isinstance(u, np.ndarray) else (u == v or (u != u and v != v))
         for c in a.columns if c != "wall_s" for u, v in zip(a[c], b[c], strict=True)
     )  # fmt: skip

@@ -71,8 +71,9 @@ WALK_EPSILON_MARGIN = 2.0
 #: settings (margins 1.5, 2, 2.5 × quantiles 0.9, 0.95) on the seed-23 table's held-out
 #: split and the seed-43 starts, both seen; then measured once on 3000 fresh starts
 #: (seed 71): 2236/2250 = 0.9938 in S succeed (lower bound 0.9903), coverage 0.822 (the
-#: installed file: 0.9769, lower 0.9703, coverage 0.657). With the leg fold (``leg_fold``).
-#: Not installed: the campaigns lose recoveries outside Land's samplers (README).
+#: five-feature file then installed: 0.9769, lower 0.9703, coverage 0.657). With the leg
+#: fold (``leg_fold``). The installed Land file (seed 29, with Land's leg pulls in its
+#: samplers and :data:`LAND_CROUCHED_CENTER`) is fitted with these settings (README).
 LAND_EPSILON_MARGIN = 2.5
 LAND_ENVELOPE_QUANTILE = 0.95
 #: A third mode of Land's six-feature S (features as :mod:`control.roa_features`): crouched
