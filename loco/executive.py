@@ -596,9 +596,7 @@ class Executive:
                 self._check_missed(t, nxt.primitive)
             return
         if prims[nxt.primitive].safe_roa.contains(x, np.asarray(nxt.args)):
-            self._waiting_next = False
-            self._due_since_s, self._handover_missed = None, False
-            self._start_step(path.k + 1, x, t, prims, reason="step done")
+            self._next_step(x, t, prims, reason="step done")
             return
         if self._due_since_s is None:
             self._due_since_s = t  # kept across replans that start with the same step
@@ -611,10 +609,16 @@ class Executive:
                 due_s=t - self._due_since_s,
             )  # fmt: skip
             reason = f"fallback: hand-over missed, at rest: {nxt.primitive} outside S"
-            self._start_step(path.k + 1, x, t, prims, reason=reason)
+            self._next_step(x, t, prims, reason=reason)
             return
         if not self._check_missed(t, nxt.primitive):
             self._request_new_plan(t, "next_not_in_S")
+
+    def _next_step(self, x: np.ndarray, t: float, prims, reason: str) -> None:
+        """Start the path's next step; the hand-over it ends is no longer awaited."""
+        self._waiting_next = False
+        self._due_since_s, self._handover_missed = None, False
+        self._start_step(self._path.k + 1, x, t, prims, reason=reason)
 
     def _forced_handover_due(self, x: np.ndarray, t: float, nxt) -> bool:
         """Whether the missed hand-over to step ``nxt`` is to be made anyway
@@ -624,11 +628,7 @@ class Executive:
             return False
         if t - self._due_since_s < cfg.missed_handover_s + cfg.forced_handover_s:
             return False
-        nq = self._nq
-        v, w = x[nq : nq + 3], x[nq + 3 : nq + 6]
-        if float(v @ v) >= FORCED_HANDOVER_SPEED_MPS**2:
-            return False
-        if float(w @ w) >= FORCED_HANDOVER_OMEGA_RADPS**2:
+        if not self._slower_than(x, FORCED_HANDOVER_SPEED_MPS, FORCED_HANDOVER_OMEGA_RADPS):
             return False
         p = self._primitives(self.ground.foothold_top_m)[nxt.primitive]
         return bool(p.safe_set.contains(x, np.asarray(nxt.args)))
@@ -758,10 +758,14 @@ class Executive:
         nq = self._nq
         if limit is None or step_reflex.tilt_rad(x[:nq]) < limit:
             return False
+        return self._slower_than(x, ROLL_SETTLED_SPEED_MPS, ROLL_SETTLED_OMEGA_RADPS)
+
+    def _slower_than(self, x: np.ndarray, speed_mps: float, omega_radps: float) -> bool:
+        """Whether the base moves slower than ``speed_mps`` and turns slower than
+        ``omega_radps``."""
+        nq = self._nq
         v, w = x[nq : nq + 3], x[nq + 3 : nq + 6]
-        return (
-            float(v @ v) < ROLL_SETTLED_SPEED_MPS**2 and float(w @ w) < ROLL_SETTLED_OMEGA_RADPS**2
-        )
+        return float(v @ v) < speed_mps**2 and float(w @ w) < omega_radps**2
 
     def _dragged(self, x: np.ndarray, t: float) -> bool:
         """Whether an upright robot is being dragged: with no path, its planar base speed

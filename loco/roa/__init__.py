@@ -193,9 +193,8 @@ def a1_fit(
     if not leg_fold:
         return replace(config, extra_centers=(resting,))
     resting = (*resting, lying_leg_fold_m(description))  # the feet of the lying pose
-    if primitive == "land":
-        return replace(config, extra_centers=(resting, LAND_CROUCHED_CENTER))
-    return replace(config, extra_centers=(resting,))
+    crouched = (LAND_CROUCHED_CENTER,) if primitive == "land" else ()
+    return replace(config, extra_centers=(resting, *crouched))
 
 
 def lying_leg_fold_m(description: QuadrupedDescription) -> float:

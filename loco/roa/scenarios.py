@@ -210,7 +210,7 @@ def leg_pull_land(rng: np.random.Generator, low: tuple, high: tuple) -> Situatio
     robot leaves the tube.
     """
     pulled = leg_pull(rng, low, high)
-    kind, leg, force_n, pull_start_s, pull_s = pulled.disturbances[0]
+    pull_kind, leg, force_n, pull_start_s, pull_s = pulled.disturbances[0]
     relay_s = pull_start_s + float(rng.uniform(0.1, 0.5))
     lie_first = bool(rng.random() < 0.5)
     switch_s = relay_s + float(rng.uniform(0.1, pull_start_s + pull_s + 1.5 - relay_s))
@@ -219,7 +219,9 @@ def leg_pull_land(rng: np.random.Generator, low: tuple, high: tuple) -> Situatio
         kind="leg-pull",
         relay=(("lie", (), relay_s),) if lie_first else (),
         switch_s=switch_s,
-        disturbances=((kind, leg, force_n, pull_start_s, min(pull_s, switch_s - pull_start_s)),),
+        disturbances=(
+            (pull_kind, leg, force_n, pull_start_s, min(pull_s, switch_s - pull_start_s)),
+        ),
     )
 
 

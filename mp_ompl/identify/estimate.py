@@ -659,7 +659,7 @@ def exit_tube_of(
     """
     if "tube_low" not in rows.columns:
         return None
-    names = tuple(result.feature_names) if feature_names is None else tuple(feature_names)
+    names = _tube_names(result, feature_names)
     k = len(names)
     grid = np.asarray(TUBE_GRID_S)
     lows, highs = [], []
