@@ -6,11 +6,14 @@ site_dir: site
 strict: true
 
 # Data artifacts under docs/ are read by docs/gen_results.py at build time; they are not pages.
+# The results pages, the changelog page and the API reference pages are generated at build
+# time (mkdocs-gen-files: docs/gen_results.py, docs/gen_reference.py).
 exclude_docs: |
   *.parquet
   *.jsonl
   *.txt
   gen_results.py
+  gen_reference.py
   campaigns/report.md
 
 # Internal links to pages or anchors that do not exist are warnings, and --strict fails on them.
@@ -47,6 +50,7 @@ plugins:
   - gen-files:
       scripts:
         - docs/gen_results.py
+        - docs/gen_reference.py
   - mkdocstrings:
       default_handler: python
       handlers:
