@@ -84,6 +84,7 @@ nav:
       - The OMPL encoding: concepts/ompl-encoding.md
       - The certificate's statistics: concepts/certificate.md
       - The executive and its fallbacks: concepts/executive.md
+      - The simulated A1 and its primitives: concepts/a1.md
   - Tutorials:
       - Write your own primitive: tutorials/own-primitive.md
       - Add your own robot: tutorials/own-robot.md
