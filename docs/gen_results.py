@@ -14,7 +14,8 @@ the file.
 - ``results/handovers.md``: ``docs/handovers/handovers.jsonl`` (``bench_handovers.py``).
 - ``changelog.md``: ``CHANGELOG.md`` at the repo root, as is.
 
-A data file that cannot be read fails the build.
+A data file that cannot be read, or data that is not where this script looks, fails the
+build.
 """
 
 from __future__ import annotations
@@ -92,6 +93,8 @@ def campaigns_page() -> str:
 
     src = DOCS / "campaigns"
     tables = sorted(src.glob("*.parquet"))
+    if not tables:
+        raise FileNotFoundError(f"no campaign tables in {src}")
     lines = [
         "# Campaigns",
         "",
@@ -212,6 +215,8 @@ def roa_page() -> str:
         *_DATA_HEADER,
     ]
     installed = sorted((ROOT / "control" / "data" / "roa").glob("*/*.json"))
+    if not installed:  # the data moved: say so rather than print an empty table
+        raise FileNotFoundError("no installed RoA data files under control/data/roa/*/")
     for path in installed:
         doc = json.loads(path.read_text())
         lines.append(_data_row(path, doc, f"`{_rel(path)}`"))
