@@ -147,10 +147,9 @@ class Robot:
     def _read_geometry(self) -> LegGeometry:
         m = self.model
         hips, abd, thighs, calves = [], [], [], []
-        for i, leg in enumerate(self.description.leg_names):
-            j_hip = m.getJointId(f"{leg}_hip_joint")
-            j_thigh = m.getJointId(f"{leg}_thigh_joint")
-            j_calf = m.getJointId(f"{leg}_calf_joint")
+        names = self.description.joint_names
+        for i in range(self.description.n_legs):
+            j_hip, j_thigh, j_calf = (m.getJointId(n) for n in names[3 * i : 3 * i + 3])
             hips.append(tuple(float(c) for c in m.jointPlacements[j_hip].translation))
             abd.append(float(m.jointPlacements[j_thigh].translation[1]))
             thighs.append(-float(m.jointPlacements[j_calf].translation[2]))

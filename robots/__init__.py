@@ -7,6 +7,19 @@ needs the other. A second quadruped is a new description (plus the control param
 """
 
 from robots.a1 import A1
-from robots.description import JointLimits, QuadrupedDescription, robot_description
+from robots.description import (
+    JointLimits,
+    QuadrupedDescription,
+    describe_urdf,
+    robot_description,
+    robots_dir,
+)
 
-__all__ = ["A1", "JointLimits", "QuadrupedDescription", "robot_description"]
+__all__ = [
+    "A1",
+    "JointLimits",
+    "QuadrupedDescription",
+    "describe_urdf",
+    "robot_description",
+    "robots_dir",
+]

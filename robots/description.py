@@ -19,7 +19,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mp_ompl.errors import UnavailableError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnavailableError, UnknownNameError
+from robots.urdf import Urdf, mesh_vertices, origin_pose
 
 _ROBOTS_DIR = Path("cmeel.prefix/share/example-robot-data/robots")
 
@@ -38,8 +39,10 @@ class QuadrupedDescription:
     """A quadruped with 3-DOF legs (hip abduction, thigh, calf) and a free-floating trunk.
 
     Joint order everywhere (pinocchio, MuJoCo, torques) is ``joint_names``: legs in
-    ``leg_names`` order, per leg ``hip, thigh, calf``; the URDF names them
-    ``{leg}_{part}_joint`` and the feet ``{leg}_foot``.
+    ``leg_names`` order, per leg (abduction, hip flexion, knee) ``joint_parts``; the URDF
+    names them ``joint_format.format(leg=..., part=...)`` (the A1: ``{leg}_{part}_joint``
+    with parts hip, thigh, calf) and the feet ``foot_format.format(leg=...)``. Links are
+    ``{leg}_{part}``. :func:`describe_urdf` builds a description from a URDF's structure.
 
     Attributes:
         name: registry name (``"a1"``).
@@ -53,6 +56,9 @@ class QuadrupedDescription:
         nominal_stance_rad: one leg's (hip, thigh, calf) standing pose, rad.
         lying_rad: one left leg's (hip, thigh, calf) folded pose for lying, rad (right
             legs mirror the hip).
+        joint_parts: the three joints' part names in ``joint_format``.
+        joint_format: a joint's URDF name from ``leg`` and ``part``.
+        foot_format: a foot link's (pinocchio frame's) URDF name from ``leg``.
     """
 
     name: str
@@ -65,16 +71,22 @@ class QuadrupedDescription:
     armature_kgm2: float = 0.0
     nominal_stance_rad: tuple[float, float, float] = (0.0, 0.9, -1.8)
     lying_rad: tuple[float, float, float] = (0.5, 1.6, -2.69)
+    joint_parts: tuple[str, str, str] = ("hip", "thigh", "calf")
+    joint_format: str = "{leg}_{part}_joint"
+    foot_format: str = "{leg}_foot"
 
     # -- names and sizes ---------------------------------------------------------------
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        return tuple(f"{leg}_{p}_joint" for leg in self.leg_names for p in ("hip", "thigh", "calf"))
+        fmt = self.joint_format
+        return tuple(
+            fmt.format(leg=leg, part=p) for leg in self.leg_names for p in self.joint_parts
+        )
 
     @property
     def foot_frames(self) -> tuple[str, ...]:
-        return tuple(f"{leg}_foot" for leg in self.leg_names)
+        return tuple(self.foot_format.format(leg=leg) for leg in self.leg_names)
 
     @property
     def fall_bodies(self) -> tuple[str, ...]:
@@ -118,16 +130,43 @@ class QuadrupedDescription:
         """The parsed URDF (shared: do not modify it)."""
         return _urdf_root(self.urdf_relative)
 
+    def urdf(self) -> Urdf:
+        """The URDF's kinematic tree (shared: do not modify it).
+
+        Raises:
+            UnavailableError: the URDF is missing or not XML.
+            OutOfRangeError, UnknownNameError: not a tree of links and joints.
+        """
+        return _urdf(self.urdf_relative)
+
     def joint_limits(self) -> JointLimits:
-        """Position, velocity and effort limits of the joints, read from the URDF."""
+        """Position, velocity and effort limits of the joints, read from the URDF's
+        ``<joint>`` elements (not those of ``<transmission>`` blocks).
+
+        Raises:
+            UnknownNameError: a joint of ``joint_names`` is not in the URDF.
+            OutOfRangeError: its ``<limit>`` is missing or incomplete.
+        """
         return _joint_limits(self)
 
     def foot_radius_m(self) -> float:
-        """Radius of the URDF's foot collision spheres, m (the foot frame is the centre)."""
+        """Radius of the foot, m: the first foot's collision sphere (its centre is the
+        foot frame). A foot whose collision is a mesh: the depth of the mesh's lowest point
+        below the foot frame along the frame's z axis (the sphere's radius for a sphere
+        centred on the frame).
+
+        Raises:
+            OutOfRangeError: the foot link has no sphere or mesh collision.
+            UnavailableError: its mesh cannot be read.
+        """
         return _foot_radius_m(self)
 
     def trunk_half_extents_m(self) -> tuple[float, float, float]:
-        """Half sizes (x, y, z) of the URDF's trunk collision box, m."""
+        """Half sizes (x, y, z) of the URDF's trunk collision box, m.
+
+        Raises:
+            OutOfRangeError: the trunk link has no box collision.
+        """
         return _trunk_half_extents_m(self)
 
 
@@ -147,6 +186,38 @@ def robot_description(name: str) -> QuadrupedDescription:
         raise UnknownNameError("robot", name, ROBOTS)
     module, attr = ROBOTS[name].split(":")
     return getattr(importlib.import_module(module), attr)
+
+
+def robots_dir() -> Path:
+    """example-robot-data's ``robots`` folder.
+
+    Raises:
+        UnavailableError: example-robot-data is not installed where Python looks.
+    """
+    return _robots_dir()
+
+
+@cache
+def _robots_dir() -> Path:
+    roots = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"], *sys.path]
+    searched = []
+    for root in dict.fromkeys(roots):
+        if not root:
+            continue
+        candidate = Path(root) / _ROBOTS_DIR
+        searched.append(str(candidate))
+        if candidate.is_dir():
+            return candidate.resolve()
+    raise UnavailableError(
+        "example-robot-data",
+        f"not found under {', '.join(searched) or '(no site-packages)'}; "
+        "install it with `pip install example-robot-data`",
+    )
+
+
+@cache
+def _urdf(relative: str) -> Urdf:
+    return Urdf(_urdf_root(relative), relative, _urdf_path(relative))
 
 
 @cache
@@ -173,16 +244,16 @@ def _urdf_root(relative: str) -> ET.Element:
 
 
 def _link(robot: QuadrupedDescription, name: str) -> ET.Element:
-    return next(link for link in robot.urdf_root().iter("link") if link.get("name") == name)
+    urdf = robot.urdf()
+    if name not in urdf.links:
+        raise UnknownNameError(f"{robot.name}: link", name, urdf.links)
+    return urdf.links[name]
 
 
 @cache
 def _joint_limits(robot: QuadrupedDescription) -> JointLimits:
-    joints = {j.get("name"): j for j in robot.urdf_root().iter("joint")}
-    rows = []
-    for name in robot.joint_names:
-        limit = joints[name].find("limit")
-        rows.append([float(limit.get(key)) for key in ("lower", "upper", "velocity", "effort")])
+    urdf = robot.urdf()
+    rows = [urdf.limit(name) for name in robot.joint_names]
     table = np.array(rows, dtype=np.float64)  # (n_joints, 4)
     columns = [np.ascontiguousarray(table[:, i]) for i in range(4)]
     for column in columns:
@@ -192,11 +263,85 @@ def _joint_limits(robot: QuadrupedDescription) -> JointLimits:
 
 @cache
 def _foot_radius_m(robot: QuadrupedDescription) -> float:
-    sphere = _link(robot, robot.foot_frames[0]).find("collision/geometry/sphere")
-    return float(sphere.get("radius"))
+    foot = robot.foot_frames[0]
+    link = _link(robot, foot)
+    sphere = link.find("collision/geometry/sphere")
+    if sphere is not None:
+        return float(sphere.get("radius", "nan"))
+    for collision in link.findall("collision"):
+        mesh = collision.find("geometry/mesh")
+        if mesh is None:
+            continue
+        urdf = robot.urdf()
+        points = mesh_vertices(urdf.resolve_mesh(mesh.get("filename", "")))
+        scale = np.array([float(s) for s in mesh.get("scale", "1 1 1").split()])
+        pose = origin_pose(collision, f"{robot.name}: link {foot!r} collision")
+        in_foot = (points * scale) @ pose[:3, :3].T + pose[:3, 3]
+        return float(-in_foot[:, 2].min())
+    raise OutOfRangeError(f"{robot.name}: link {foot!r} collision", None, "a sphere or a mesh")
 
 
 @cache
 def _trunk_half_extents_m(robot: QuadrupedDescription) -> tuple[float, float, float]:
-    size = _link(robot, robot.trunk_body).find("collision/geometry/box").get("size").split()
+    box = _link(robot, robot.trunk_body).find("collision/geometry/box")
+    if box is None:
+        raise OutOfRangeError(f"{robot.name}: link {robot.trunk_body!r} collision", None, "a box")
+    size = box.get("size", "").split()
     return tuple(0.5 * float(s) for s in size)  # type: ignore[return-value]
+
+
+def describe_urdf(name: str, urdf_relative: str) -> QuadrupedDescription:
+    """A description of the quadruped in ``urdf_relative``, read from its structure.
+
+    The free body is :meth:`robots.urdf.Urdf.free_body`; the legs are the four chains of
+    three moving joints below it, in pinocchio's order. Names are split at their first
+    ``_``: the leg (``FL``, ``lf``, ``HR`` ...) and the part (``hip_joint``, ``HAA`` ...);
+    every leg must use the same parts, and its foot (the one link named ``*foot*`` below
+    its last joint) the same suffix. Poses and armature keep the defaults (the A1's): a
+    description for control still needs its own.
+
+    Raises:
+        OutOfRangeError: not four legs of three moving joints, no foot, or names that do
+            not share one ``{leg}_{part}`` pattern (the message names which).
+        UnavailableError: the URDF is missing.
+    """
+    urdf = _urdf(urdf_relative)
+    field = f"{urdf_relative}"
+    moving = urdf.moving_joints()
+    if len(moving) != 12:
+        raise OutOfRangeError(f"{field}: moving joints", len(moving), "12 (4 legs x 3)")
+    legs = urdf.legs()
+    shape = tuple(len(leg.joints) for leg in legs)
+    if shape != (3, 3, 3, 3):
+        raise OutOfRangeError(f"{field}: joints per chain below the trunk", shape, "(3, 3, 3, 3)")
+    leg_names, parts, feet, link_parts = [], None, set(), None
+    for leg in legs:
+        if leg.foot is None:
+            raise OutOfRangeError(
+                f"{field}: foot below {leg.joints[-1]!r}", None, "one *foot* link"
+            )
+        prefix = leg.joints[0].split("_", 1)[0]
+        names = (*leg.joints, leg.foot, *leg.links[:2])
+        if not all(n.startswith(prefix + "_") for n in names):
+            raise OutOfRangeError(f"{field}: leg names", names, f"all '{prefix}_*'")
+        strip = tuple(n[len(prefix) + 1 :] for n in names)
+        if parts is None:
+            parts, link_parts = strip[:3], strip[4:]
+        if strip[:3] != parts or strip[4:] != link_parts:
+            raise OutOfRangeError(f"{field}: leg {prefix} parts", strip, f"{parts + link_parts}")
+        leg_names.append(prefix)
+        feet.add(strip[3])
+    if len(feet) != 1:
+        raise OutOfRangeError(f"{field}: foot names", tuple(sorted(feet)), "one suffix")
+    free, _ = urdf.free_body()
+    return QuadrupedDescription(
+        name=name,
+        urdf_relative=urdf_relative,
+        leg_names=tuple(leg_names),
+        trunk_body=free,
+        leg_link_parts=(),
+        fall_link_parts=tuple(link_parts),  # type: ignore[arg-type]
+        joint_parts=tuple(parts),  # type: ignore[arg-type]
+        joint_format="{leg}_{part}",
+        foot_format="{leg}_" + feet.pop(),
+    )

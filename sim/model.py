@@ -22,14 +22,14 @@ Joint velocity limits (URDF ``velocity``) are not enforced by MuJoCo; they are e
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import cache
 
 import mujoco
 
-from mp_ompl.errors import OutOfRangeError
+from mp_ompl.errors import OutOfRangeError, SolverError
 from robots import A1, QuadrupedDescription
+from robots.urdf import mujoco_urdf
 
 #: The free-floating body of the A1; its frame is pinocchio's free-flyer frame.
 TRUNK_BODY = A1.trunk_body
@@ -120,42 +120,67 @@ class A1Params:
             raise OutOfRangeError("impratio", self.impratio, "[1, 1000]")
 
 
-def _leg_index(robot: QuadrupedDescription, element: ET.Element) -> int:
-    name = element.get("name", "")
-    for index, leg in enumerate(robot.leg_names):
-        if name.startswith(f"{leg}_"):
-            return index
-    return -1
+def _leg_link_order(robot: QuadrupedDescription) -> dict[str, int]:
+    """Every link below each leg's first joint -> that leg's index in ``leg_names``."""
+    urdf = robot.urdf()
+    order: dict[str, int] = {}
+    joints = robot.joint_names
+    for leg in urdf.legs():
+        if leg.joints[0] not in joints:
+            continue
+        index = joints.index(leg.joints[0]) // 3
+        order.update((link, index) for link in urdf.subtree(leg.links[0]))
+    return order
 
 
 @cache
 def _urdf_in_pinocchio_order(robot: QuadrupedDescription) -> str:
-    """The URDF text with the legs' links and joints moved into ``leg_names`` order.
+    """The URDF text MuJoCo parses (:func:`robots.urdf.mujoco_urdf`), with the legs' links
+    and joints moved into ``leg_names`` order.
 
     MuJoCo builds its body tree in the order the URDF lists the joints (the A1's: FR, FL,
-    RR, RL); pinocchio's is alphabetical (FL, FR, RL, RR). The move is stable, so each
+    RR, RL); pinocchio's is by joint name (FL, FR, RL, RR). The move is stable, so each
     leg's own elements keep their relative order.
     """
-    root = ET.fromstring(ET.tostring(robot.urdf_root()))
-    legs = [element for element in root if _leg_index(robot, element) >= 0]
-    for element in legs:
-        root.remove(element)
-    for element in sorted(legs, key=lambda e: _leg_index(robot, e)):
-        root.append(element)
-    return ET.tostring(root, encoding="unicode")
+    return mujoco_urdf(robot.urdf(), _leg_link_order(robot))
+
+
+def _leg_part(robot: QuadrupedDescription, body: str) -> str:
+    for leg in robot.leg_names:
+        if body.startswith(f"{leg}_"):
+            return body[len(leg) + 1 :]
+    return body
 
 
 def _name_robot_geoms(spec: mujoco.MjSpec, robot: QuadrupedDescription) -> None:
+    """Name every robot geom after its body (``{body}_{k}`` where a body has several), the
+    foot's contact geom (its sphere, else its only geom) after the foot frame."""
     for body in robot.extra_geom_bodies:  # the A1's imu_link: a 1 mm box inside the trunk
-        spec.delete(spec.body(body).geoms[0])
-    (trunk_geom,) = spec.body(robot.trunk_body).geoms
-    trunk_geom.name = robot.trunk_body
-    trunk_geom.rgba = _ROBOT_RGBA["trunk"]
-    for leg in robot.leg_names:
-        for part in robot.leg_link_parts:
-            (geom,) = spec.body(f"{leg}_{part}").geoms
-            geom.name = f"{leg}_{part}"
-            geom.rgba = _ROBOT_RGBA.get(part, _ROBOT_RGBA["thigh"])
+        for geom in list(spec.body(body).geoms):
+            spec.delete(geom)
+    feet = set(robot.foot_frames)
+    for body in spec.bodies:
+        name = body.name
+        geoms = list(body.geoms)
+        if body == spec.worldbody or not geoms:
+            continue
+        contact = None
+        if name in feet:
+            spheres = [g for g in geoms if g.type == mujoco.mjtGeom.mjGEOM_SPHERE]
+            contact = spheres[0] if len(spheres) == 1 else geoms[0] if len(geoms) == 1 else None
+            if contact is None:
+                raise SolverError("mujoco", f"foot {name!r}: {len(geoms)} geoms, no single sphere")
+        if name == robot.trunk_body:
+            rgba = _ROBOT_RGBA["trunk"]
+        else:
+            rgba = _ROBOT_RGBA.get(_leg_part(robot, name), _ROBOT_RGBA["thigh"])
+        others = [g for g in geoms if g is not contact]
+        for k, geom in enumerate(others):
+            geom.name = name if len(geoms) == 1 else f"{name}_{k}"
+            geom.rgba = rgba
+        if contact is not None:
+            contact.name = name
+            contact.rgba = rgba
 
 
 def build_a1_spec(
@@ -165,10 +190,24 @@ def build_a1_spec(
     arena to add to.
 
     Raises:
-        mp_ompl.errors.UnavailableError: example-robot-data is not installed.
+        mp_ompl.errors.UnavailableError: example-robot-data, or a collision mesh, is not
+            installed.
+        mp_ompl.errors.OutOfRangeError: ``robot.trunk_body`` is not the URDF's free body
+            (its first link with mass), or the URDF is malformed.
+        mp_ompl.errors.SolverError: MuJoCo rejects the URDF.
     """
     params = params or A1Params()
-    spec = mujoco.MjSpec.from_string(_urdf_in_pinocchio_order(robot))
+    free, _ = robot.urdf().free_body()
+    if robot.trunk_body != free:
+        raise OutOfRangeError(
+            f"{robot.name}: trunk_body",
+            robot.trunk_body,
+            f"{{{free!r}}} (the first link with mass)",
+        )
+    try:
+        spec = mujoco.MjSpec.from_string(_urdf_in_pinocchio_order(robot))
+    except ValueError as exc:
+        raise SolverError("mujoco", f"{robot.urdf_relative}: {exc}") from exc
     spec.modelname = robot.name
     spec.compiler.alignfree = False  # keep the trunk frame = pinocchio's free-flyer frame
     spec.compiler.fusestatic = True  # base, imu, shoulders, feet merge into their parents
@@ -195,10 +234,12 @@ def build_a1_spec(
             geom.contype = ROBOT_CONTYPE
             geom.conaffinity = 0
             geom.friction = [params.body_friction, 0.005, 0.0001]
-    for leg, site in zip(robot.leg_names, robot.foot_frames, strict=True):
-        foot = spec.body(f"{leg}_foot")
+    for site in robot.foot_frames:
+        foot = spec.body(site)
+        if foot is None or spec.geom(site) is None:
+            raise SolverError("mujoco", f"foot {site!r}: no such body with a collision geom")
         foot.add_site(name=site, size=[0.005, 0.0, 0.0], rgba=[1.0, 0.2, 0.2, 1.0])
-        (geom,) = foot.geoms
+        geom = spec.geom(site)
         geom.condim = 6
         geom.priority = 1
         geom.friction = list(params.foot_friction)
