@@ -121,15 +121,25 @@ class A1Params:
 
 
 def _leg_link_order(robot: QuadrupedDescription) -> dict[str, int]:
-    """Every link below each leg's first joint -> that leg's index in ``leg_names``."""
+    """Every link of each leg -> that leg's index in ``leg_names``.
+
+    A leg's links: the subtree of its first joint's child, and of the fixed links above
+    it up to the free body that carry nothing else (ANYmal's hip mounts)."""
     urdf = robot.urdf()
+    free, _ = urdf.free_body()
     order: dict[str, int] = {}
     joints = robot.joint_names
     for leg in urdf.legs():
         if leg.joints[0] not in joints:
             continue
+        top = leg.links[0]
+        while True:
+            parent = urdf.parent(urdf.parent_of[top])
+            if parent == free or parent not in urdf.parent_of or len(urdf.children_of[parent]) != 1:
+                break
+            top = parent
         index = joints.index(leg.joints[0]) // 3
-        order.update((link, index) for link in urdf.subtree(leg.links[0]))
+        order.update((link, index) for link in urdf.subtree(top))
     return order
 
 
