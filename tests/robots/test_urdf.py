@@ -178,6 +178,21 @@ def test_degenerate_fixed_link_inertia_moves_to_its_parent() -> None:
     np.testing.assert_allclose(data.xipos[1], np.array([1e-6, 0, 1e-6]) / 2.000001, atol=1e-15)
 
 
+def test_a_link_without_inertial_stays_massless() -> None:
+    """URDF: no <inertial> means no mass (pinocchio agrees); MuJoCo alone would give the
+    link the mass of its collision box at water density (25 kg here)."""
+    text = """<robot name="r">
+      <link name="a"><inertial><mass value="2"/>
+        <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+      <link name="cover"><collision><geometry><box size="0.5 0.5 0.1"/></geometry></collision></link>
+      <joint name="f" type="fixed"><parent link="a"/><child link="cover"/></joint>
+    </robot>"""
+    for urdf_text, mass_kg in ((text, 27.0), (mujoco_urdf(_urdf(text)), 2.0)):
+        spec = mujoco.MjSpec.from_string(urdf_text)
+        spec.body("a").add_freejoint()
+        assert float(spec.compile().body_mass.sum()) == pytest.approx(mass_kg, rel=1e-12)
+
+
 # -- bad input ------------------------------------------------------------------------------
 
 
