@@ -49,7 +49,8 @@ class QuadrupedDescription:
         urdf_relative: the URDF's path under example-robot-data's ``robots`` folder.
         leg_names: legs in pinocchio's (the URDF's alphabetical) order.
         trunk_body: the free-floating link (pinocchio's free-flyer frame).
-        leg_link_parts: each leg's links with one collision geom, ``{leg}_{part}``.
+        leg_link_parts: each leg's links that carry collision geoms, ``{leg}_{part}``
+            (documentation: the MuJoCo builder names every geom after its body).
         fall_link_parts: leg links whose contact with the environment means a fall.
         extra_geom_bodies: bodies whose (tiny, internal) collision geoms are dropped.
         armature_kgm2: reflected rotor inertia per joint, kg·m² (the URDF has none).
@@ -217,7 +218,7 @@ def _robots_dir() -> Path:
 
 @cache
 def _urdf(relative: str) -> Urdf:
-    return Urdf(_urdf_root(relative), relative, _urdf_path(relative))
+    return Urdf.from_file(_urdf_path(relative), relative)
 
 
 @cache
@@ -238,9 +239,8 @@ def _urdf_path(relative: str) -> Path:
     )
 
 
-@cache
 def _urdf_root(relative: str) -> ET.Element:
-    return ET.parse(_urdf_path(relative)).getroot()
+    return _urdf(relative).element
 
 
 def _link(robot: QuadrupedDescription, name: str) -> ET.Element:

@@ -264,17 +264,22 @@ class Urdf:
             )
 
     @classmethod
-    def from_file(cls, path: Path) -> Urdf:
-        """Parse a URDF file.
+    def from_file(cls, path: Path, source: str | None = None) -> Urdf:
+        """Parse a URDF file (``source``: its name in messages, the file name by default).
 
         Raises:
-            UnavailableError: the file cannot be read or is not XML.
+            UnavailableError: the file cannot be read.
+            OutOfRangeError: it is not well-formed XML, or (see the class) not a tree.
         """
         try:
             root = ET.parse(path).getroot()
-        except (OSError, ET.ParseError) as exc:
+        except OSError as exc:
             raise UnavailableError(str(path), f"cannot read the URDF: {exc}") from exc
-        return cls(root, path.name, path)
+        except ET.ParseError as exc:
+            raise OutOfRangeError(
+                f"{source or path.name}: XML", str(exc), "well-formed XML"
+            ) from exc
+        return cls(root, source or path.name, path)
 
     # -- structure ----------------------------------------------------------------------
 

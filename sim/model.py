@@ -1,18 +1,24 @@
-"""The Unitree A1 as a MuJoCo model, built at run time from example-robot-data's URDF.
+"""A quadruped (the Unitree A1 by default) as a MuJoCo model, built at run time from
+example-robot-data's URDF.
 
-MuJoCo parses the URDF itself (collision primitives only: the visual meshes are ``.dae``,
-which MuJoCo cannot read, and URDF import discards visuals anyway); :func:`build_a1_spec`
-then edits the resulting :class:`mujoco.MjSpec`:
+MuJoCo parses a copy of the URDF that :func:`robots.urdf.mujoco_urdf` prepares (only the
+robot's links and joints; dummy root links and inertias MuJoCo rejects merged into real
+bodies; collision meshes resolved to files, COLLADA ones replaced by bounding boxes;
+visuals dropped; the A1's needs none of these edits); :func:`build_a1_spec` then edits the
+resulting :class:`mujoco.MjSpec`:
 
-- the legs' URDF elements are reordered to FL, FR, RL, RR before parsing, so MuJoCo's joint,
-  dof and actuator order is pinocchio's (``robots.QuadrupedDescription.joint_names``) and the joint
-  part of ``qpos``/``qvel`` maps one to one onto pinocchio's ``q[7:]``/``v[6:]``;
-- a free joint on ``trunk`` (the URDF's ``base`` link is an empty frame fixed at the trunk
-  origin, which is also pinocchio's free-flyer frame);
+- the legs' URDF elements are reordered to the description's leg order before parsing, so
+  MuJoCo's joint, dof and actuator order is pinocchio's
+  (``robots.QuadrupedDescription.joint_names``) and the joint part of ``qpos``/``qvel``
+  maps one to one onto pinocchio's ``q[7:]``/``v[6:]``;
+- a free joint on ``trunk_body``, the URDF's first link with mass (for the A1 ``trunk``:
+  the URDF's ``base`` link is an empty frame fixed at the trunk origin, which is also
+  pinocchio's free-flyer frame);
+- fixed links (feet, rotors, IMU, cameras) merge into their parents (``fusestatic``);
 - 12 torque motors, limits from the URDF (``effort``), joint ranges from the URDF;
 - joint damping, rotor armature and friction loss, foot friction (sources below);
-- names for the collision geoms, a site on each foot frame, contact sensors for the feet
-  and for the "fall" bodies (trunk, hips, thighs), a tracking camera;
+- names for the collision geoms (their body's name), a site on each foot frame, contact
+  sensors for the feet and for the "fall" bodies (trunk, hips, thighs), a tracking camera;
 - robot geoms collide with the environment only, never with each other (``contype=1``,
   ``conaffinity=0``): the URDF's boxes overlap at every joint.
 

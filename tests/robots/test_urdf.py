@@ -142,7 +142,8 @@ def test_collada_collision_becomes_the_box_around_its_vertices(tmp_path: Path) -
     np.testing.assert_allclose(vertices, [[0.05, 0, 0], [0.15, 0.04, 0.02]])
     (tmp_path / "r.urdf").write_text(
         '<robot name="r"><link name="a"><inertial><mass value="1"/>'
-        '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial><collision><origin xyz="1 0 0"/>'
+        '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>'
+        '<collision><origin xyz="1 0 0"/>'
         '<geometry><mesh filename="part.dae" scale="2 1 1"/></geometry></collision></link></robot>'
     )
     spec = mujoco.MjSpec.from_string(mujoco_urdf(Urdf.from_file(tmp_path / "r.urdf")))
@@ -158,7 +159,8 @@ def test_collada_collision_becomes_the_box_around_its_vertices(tmp_path: Path) -
 
 def test_degenerate_fixed_link_inertia_moves_to_its_parent() -> None:
     text = """<robot name="r">
-      <link name="a"><inertial><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+      <link name="a"><inertial><mass value="2"/>
+        <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
       <link name="s"><inertial><origin xyz="0 0 1"/><mass value="1e-6"/>
         <inertia ixx="1e-6" ixy="1e-6" ixz="1e-6" iyy="1e-6" iyz="1e-6" izz="1e-6"/></inertial>
         <collision><geometry><sphere radius="0.1"/></geometry></collision></link>
@@ -184,7 +186,8 @@ def test_a_link_without_inertial_stays_massless() -> None:
     text = """<robot name="r">
       <link name="a"><inertial><mass value="2"/>
         <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
-      <link name="cover"><collision><geometry><box size="0.5 0.5 0.1"/></geometry></collision></link>
+      <link name="cover">
+        <collision><geometry><box size="0.5 0.5 0.1"/></geometry></collision></link>
       <joint name="f" type="fixed"><parent link="a"/><child link="cover"/></joint>
     </robot>"""
     for urdf_text, mass_kg in ((text, 27.0), (mujoco_urdf(_urdf(text)), 2.0)):
