@@ -163,10 +163,13 @@ class QuadrupedDescription:
         return _foot_radius_m(self)
 
     def trunk_half_extents_m(self) -> tuple[float, float, float]:
-        """Half sizes (x, y, z) of the URDF's trunk collision box, m.
+        """Half sizes (x, y, z) of the URDF's trunk collision box, m. A trunk whose
+        collision is a mesh: the half sizes of the smallest box centred on the trunk frame
+        that holds the mesh.
 
         Raises:
-            OutOfRangeError: the trunk link has no box collision.
+            OutOfRangeError: the trunk link has no box or mesh collision.
+            UnavailableError: its mesh cannot be read.
         """
         return _trunk_half_extents_m(self)
 
@@ -283,11 +286,23 @@ def _foot_radius_m(robot: QuadrupedDescription) -> float:
 
 @cache
 def _trunk_half_extents_m(robot: QuadrupedDescription) -> tuple[float, float, float]:
-    box = _link(robot, robot.trunk_body).find("collision/geometry/box")
-    if box is None:
-        raise OutOfRangeError(f"{robot.name}: link {robot.trunk_body!r} collision", None, "a box")
-    size = box.get("size", "").split()
-    return tuple(0.5 * float(s) for s in size)  # type: ignore[return-value]
+    link = _link(robot, robot.trunk_body)
+    box = link.find("collision/geometry/box")
+    if box is not None:
+        size = box.get("size", "").split()
+        return tuple(0.5 * float(s) for s in size)  # type: ignore[return-value]
+    for collision in link.findall("collision"):
+        mesh = collision.find("geometry/mesh")
+        if mesh is None:
+            continue
+        points = mesh_vertices(robot.urdf().resolve_mesh(mesh.get("filename", "")))
+        scale = np.array([float(s) for s in mesh.get("scale", "1 1 1").split()])
+        pose = origin_pose(collision, f"{robot.name}: link {robot.trunk_body!r} collision")
+        in_trunk = (points * scale) @ pose[:3, :3].T + pose[:3, 3]
+        return tuple(float(h) for h in np.abs(in_trunk).max(axis=0))  # type: ignore[return-value]
+    raise OutOfRangeError(
+        f"{robot.name}: link {robot.trunk_body!r} collision", None, "a box or a mesh"
+    )
 
 
 def describe_urdf(name: str, urdf_relative: str) -> QuadrupedDescription:
@@ -311,7 +326,7 @@ def describe_urdf(name: str, urdf_relative: str) -> QuadrupedDescription:
     if len(moving) != 12:
         raise OutOfRangeError(f"{field}: moving joints", len(moving), "12 (4 legs x 3)")
     legs = urdf.legs()
-    shape = tuple(len(leg.joints) for leg in legs)
+    shape = tuple(len(leg.joints) if not leg.branches else f"{len(leg.joints)}+" for leg in legs)
     if shape != (3, 3, 3, 3):
         raise OutOfRangeError(f"{field}: joints per chain below the trunk", shape, "(3, 3, 3, 3)")
     leg_names, parts, feet, link_parts = [], None, set(), None

@@ -185,11 +185,21 @@ def read_inertial(link: ET.Element, field: str) -> Inertial | None:
 
 @dataclass(frozen=True)
 class Leg:
-    """One leg found in the tree: its moving joints from the trunk out, and its foot link."""
+    """One limb found in the tree, from the free body out.
+
+    Attributes:
+        joints: its moving joints, in order.
+        links: their child links.
+        foot: the one link named ``*foot*`` (any case) rigidly attached to the last link,
+            or None.
+        branches: the last link carries more than one moving joint (a hand, a gripper):
+            not a leg chain.
+    """
 
     joints: tuple[str, ...]
     links: tuple[str, ...]
     foot: str | None
+    branches: bool = False
 
 
 class Urdf:
@@ -396,9 +406,8 @@ class Urdf:
     def legs(self) -> tuple[Leg, ...]:
         """The chains of moving joints that branch off the free body, pinocchio order.
 
-        Each leg: the moving joints from the free body out to a leaf (a chain: no link of
-        it has two moving children), their child links, and the foot: the one link named
-        ``*foot*`` (any case) rigidly attached to the last link, or None.
+        Each follows its moving joints from the free body out while every link has one
+        moving child (see :class:`Leg`).
         """
         order = {j: i for i, j in enumerate(self.pinocchio_order())}
         free, _ = self.free_body()
@@ -420,10 +429,9 @@ class Urdf:
                 if len(below) != 1:
                     break
                 joint = below[0]
-            if below:  # a branching limb: not a leg chain
-                joints.append("<branch>")
             feet = [n for n, _ in self.fixed_subtree(links[-1]) if "foot" in n.lower()]
-            legs.append(Leg(tuple(joints), tuple(links), feet[0] if len(feet) == 1 else None))
+            foot = feet[0] if len(feet) == 1 else None
+            legs.append(Leg(tuple(joints), tuple(links), foot, branches=bool(below)))
         return tuple(legs)
 
     # -- meshes -------------------------------------------------------------------------
@@ -584,9 +592,10 @@ def mujoco_urdf(urdf: Urdf, leg_link_order: dict[str, int] | None = None) -> str
       singular inertia) gives its mass to its parent link; massless fixed links are left
       for MuJoCo's ``fusestatic`` to merge (the total mass is unchanged by all of this);
     - collision meshes: ``package://`` and relative file names become absolute paths
-      (compiler ``strippath="false"``). A mesh MuJoCo cannot load (COLLADA ``.dae``) is
-      replaced by the box bounding its vertices, placed in the mesh's frame; a mesh that
-      cannot be read at all is dropped (the link keeps its other geoms);
+      (compiler ``strippath="false"``); MuJoCo collides with their convex hulls. A mesh
+      MuJoCo cannot load (COLLADA ``.dae``) is replaced by the box bounding its vertices,
+      placed in the mesh's frame; a mesh that cannot be read at all is dropped (the link
+      keeps its other geoms);
     - visual elements are dropped (MuJoCo discards URDF visuals and would otherwise try to
       load their meshes).
 

@@ -123,6 +123,22 @@ def test_stl_collision_meshes_load_from_example_robot_data_and_give_the_foot_rad
     assert go2.foot_radius_m() == pytest.approx(depth, abs=1e-6)
 
 
+def test_mesh_trunk_half_extents_hold_mujocos_mesh() -> None:
+    go2 = describe_urdf("go2", "go2_description/urdf/go2.urdf")
+    model = build_a1_spec(robot=go2).compile()
+    geom = model.geom(go2.trunk_body)
+    assert geom.type == mujoco.mjtGeom.mjGEOM_MESH
+    mesh = int(model.geom_dataid[geom.id])
+    start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+    rotation = np.empty(9)
+    mujoco.mju_quat2Mat(rotation, model.geom_quat[geom.id])
+    vertices = (
+        model.mesh_vert[start : start + count] @ rotation.reshape(3, 3).T + model.geom_pos[geom.id]
+    )
+    # float32 vertices in MuJoCo: agree to a micrometre.
+    np.testing.assert_allclose(go2.trunk_half_extents_m(), np.abs(vertices).max(axis=0), atol=1e-6)
+
+
 _COLLADA = """<?xml version="1.0"?>
 <COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
   <asset><unit name="millimetre" meter="0.001"/></asset>
@@ -238,6 +254,12 @@ def test_malformed_trees_are_rejected_naming_the_field(
 ) -> None:
     with pytest.raises(error, match=message):
         _urdf(f'<robot name="r"><link name="a"/><link name="b"/>{body}</robot>')
+
+
+def test_a_file_that_is_not_xml_is_named(tmp_path: Path) -> None:
+    (tmp_path / "bad.urdf").write_text("<robot><link name='a'></robot>")
+    with pytest.raises(OutOfRangeError, match=r"^bad.urdf: XML='mismatched tag"):
+        Urdf.from_file(tmp_path / "bad.urdf")
 
 
 def test_a_trunk_body_that_is_not_the_free_body_is_rejected() -> None:
