@@ -33,6 +33,11 @@ Each tick (:meth:`Executive.tick`) the executive
 7. runs the active primitive's controller (an exception or a non-finite torque sends
    damping, logged). No exception leaves :meth:`tick`.
 
+Every switch goes through :meth:`Executive._switch` (damping: ``_enter_damping``), which
+logs it with its kind (the path that asked: a hand-over, a plan's first step, a fallback,
+...) and ``certified``, whether S of the primitive it starts holds the measured state
+(:mod:`loco.switches`); the classification only observes.
+
 Where S, C, ε, M and α come from does not matter here: they are read from the primitives
 (``safe_roa``, ``safe_set``, ``convergence``, ``setpoint``, ``deviation_weights``).
 """
@@ -48,9 +53,10 @@ import numpy as np
 from control.controllers.roll import RollController
 from control.model import Robot, default_robot
 from control.primitives import PRIMITIVES, a1_primitives
-from loco import step_reflex
+from loco import step_reflex, switches
 from loco.ground import GroundEstimate
 from loco.planning_worker import PlanReply, PlanRequest
+from loco.switches import SwitchKind
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.path import Step
 
@@ -355,7 +361,7 @@ class Executive:
             return self._tick(q, v, contacts, foot_pos_world, float(t_s))
         except Exception as exc:  # nothing may leave the loop
             self._fault(t_s, "executive_error", f"{type(exc).__name__}: {exc}")
-            self._enter_damping(t_s, "executive_error")
+            self._enter_damping(t_s, "executive_error", switches.EXECUTIVE_FAULT)
             return self._damping(self._v_good)
 
     # -- the tick ------------------------------------------------------------------------
@@ -366,7 +372,7 @@ class Executive:
             if not self._nonfinite:
                 self._nonfinite = True
                 self._fault(t, "nonfinite_state", "measured q or v not finite: damping")
-            self._enter_damping(t, "nonfinite_state")
+            self._enter_damping(t, "nonfinite_state", switches.STATE_FAULT)
             return self._damping(self._v_good)
         if self._nonfinite:
             self._nonfinite = False
@@ -449,11 +455,11 @@ class Executive:
             tau = self.controllers[self.active].compute(q, v, contacts, t)
         except Exception as exc:
             self._fault(t, "controller_error", f"{self.active}: {type(exc).__name__}: {exc}")
-            self._enter_damping(t, "controller_error")
+            self._enter_damping(t, "controller_error", switches.CONTROLLER_FAULT)
             return self._damping(v)
         if not math.isfinite(float(tau @ tau)):
             self._fault(t, "nonfinite_torque", f"{self.active} returned a non-finite torque")
-            self._enter_damping(t, "nonfinite_torque")
+            self._enter_damping(t, "nonfinite_torque", switches.CONTROLLER_FAULT)
             return self._damping(v)
         return tau
 
@@ -516,7 +522,9 @@ class Executive:
         path = _ActivePath(steps, reply.request_id, reply.stage, self.robot.nx, reply.step_costs)
         self._path = path
         self._waiting_next = False
-        self._start_step(0, x, t, prims, reason=f"plan {reply.request_id} {reply.stage}")
+        self._start_step(
+            0, x, t, prims, f"plan {reply.request_id} {reply.stage}", switches.PLAN_FIRST_STEP
+        )
 
     def _keeps_current(self, reply: PlanReply) -> bool:
         """Whether a periodic replan's path loses to the valid path being followed.
@@ -536,7 +544,9 @@ class Executive:
             return False
         return reply.cost >= (1.0 - self.config.switch_gain) * sum(cur.step_costs[cur.k :])
 
-    def _start_step(self, k: int, x: np.ndarray, t: float, prims, reason: str) -> None:
+    def _start_step(
+        self, k: int, x: np.ndarray, t: float, prims, reason: str, kind: SwitchKind
+    ) -> None:
         path = self._path
         step = path.steps[k]
         path.k = k
@@ -550,18 +560,32 @@ class Executive:
         path.dead_s = float(p.dead_time_s(x, xi, step.t0_s))
         same = self.active == step.primitive and same_args(self.active_xi, step.args)
         if not same:
-            self._switch(step.primitive, tuple(step.args), x, t, reason)
+            self._switch(step.primitive, tuple(step.args), x, t, reason, kind)
 
-    def _switch(self, name: str, xi: tuple[float, ...], x: np.ndarray, t: float, reason: str):
+    def _switch(
+        self, name: str, xi: tuple[float, ...], x: np.ndarray, t: float, reason: str,
+        kind: SwitchKind,
+    ) -> None:  # fmt: skip
+        """Start primitive ``name`` (ξ ``xi``) from the measured state x, for ``reason``.
+
+        The one way into a primitive (damping: :meth:`_enter_damping`). The switch event
+        carries ``kind`` (the path that asked) and ``certified``: whether x lies in S of
+        ``name`` for ξ, tested here whatever the path tested (:mod:`loco.switches`).
+        """
         try:
             self.controllers[name].reset(x, xi, t)
         except Exception as exc:
             self._fault(t, "controller_reset_error", f"{name}: {type(exc).__name__}: {exc}")
-            self._enter_damping(t, "controller_reset_error")
+            self._enter_damping(t, "controller_reset_error", switches.CONTROLLER_FAULT)
             return
+        certified = switches.in_safe_roa(self._primitives(self.ground.z_m), name, xi, x)
         self._log(
-            t, "switch", primitive=name, args=list(xi), previous=self.active, reason=reason
+            t, "switch", primitive=name, args=list(xi), previous=self.active, reason=reason,
+            certified=certified, kind=kind.name,
         )  # fmt: skip
+        if kind.requires_s and not certified:
+            # A path that tests S before it switches started a primitive outside it.
+            self._fault(t, "uncertified_switch", f"{kind.name}: {name} started outside its S")
         self.active = name
         self.active_xi = xi
         self.active_since_s = t
@@ -571,9 +595,14 @@ class Executive:
         self._in_c = True
         self._drag_lie, self._slow_since = False, None
 
-    def _enter_damping(self, t: float, reason: str) -> None:
+    def _enter_damping(self, t: float, reason: str, kind: SwitchKind) -> None:
+        """Joint damping (no primitive, no S: an uncertified switch of ``kind``); the path,
+        if any, is dropped."""
         if self.active != DAMPING:
-            self._log(t, "switch", primitive=DAMPING, args=[], previous=self.active, reason=reason)
+            self._log(
+                t, "switch", primitive=DAMPING, args=[], previous=self.active, reason=reason,
+                certified=False, kind=kind.name,
+            )  # fmt: skip
             self.active = DAMPING
             self.active_xi = ()
             self.active_since_s = t
@@ -596,7 +625,7 @@ class Executive:
                 self._check_missed(t, nxt.primitive)
             return
         if prims[nxt.primitive].safe_roa.contains(x, np.asarray(nxt.args)):
-            self._next_step(x, t, prims, reason="step done")
+            self._next_step(x, t, prims, "step done", switches.HANDOVER)
             return
         if self._due_since_s is None:
             self._due_since_s = t  # kept across replans that start with the same step
@@ -609,16 +638,16 @@ class Executive:
                 due_s=t - self._due_since_s,
             )  # fmt: skip
             reason = f"fallback: hand-over missed, at rest: {nxt.primitive} outside S"
-            self._next_step(x, t, prims, reason=reason)
+            self._next_step(x, t, prims, reason, switches.FORCED_HANDOVER)
             return
         if not self._check_missed(t, nxt.primitive):
             self._request_new_plan(t, "next_not_in_S")
 
-    def _next_step(self, x: np.ndarray, t: float, prims, reason: str) -> None:
+    def _next_step(self, x: np.ndarray, t: float, prims, reason: str, kind: SwitchKind) -> None:
         """Start the path's next step; the hand-over it ends is no longer awaited."""
         self._waiting_next = False
         self._due_since_s, self._handover_missed = None, False
-        self._start_step(self._path.k + 1, x, t, prims, reason=reason)
+        self._start_step(self._path.k + 1, x, t, prims, reason, kind)
 
     def _forced_handover_due(self, x: np.ndarray, t: float, nxt) -> bool:
         """Whether the missed hand-over to step ``nxt`` is to be made anyway
@@ -706,7 +735,7 @@ class Executive:
             h = self.command.args[0] if self.command.primitive in ("stand", "walk") else None
             h = float(np.clip(h, lo, hi)) if h is not None else 0.5 * (lo + hi)
             reason = f"step reflex: capture point {-margin:.3f} m outside the feet"
-            self._switch("walk", (h, 0.0, 0.0, 0.0), x, t, reason)
+            self._switch("walk", (h, 0.0, 0.0, 0.0), x, t, reason, switches.STEP_REFLEX)
             self._reflex = True
             self._request_new_plan(t, "step_reflex", urgent=True)
         elif self._reflex and self.active == "walk" and self._path is None:
@@ -715,13 +744,15 @@ class Executive:
             margin = step_reflex.capture_point_margin_m(q, v, foot_pos_world, self.ground.z_m)
             cmd = self.command
             if margin > 0.0 and prims[cmd.primitive].safe_roa.contains(x, np.asarray(cmd.args)):
-                self._switch(cmd.primitive, cmd.args, x, t, "step reflex done: command's S holds")
+                reason = "step reflex done: command's S holds"
+                self._switch(cmd.primitive, cmd.args, x, t, reason, switches.STEP_REFLEX_RETURN)
 
     def _fallback(self, x: np.ndarray, t: float, prims) -> None:
         if self._roll_over(x, t):
             return
         if self._dragged(x, t) and not prims["land"].safe_roa.contains(x, np.zeros(0)):
-            self._switch("lie", (), x, t, reason="fallback: no path, dragged: Lie outside S")
+            reason = "fallback: no path, dragged: Lie outside S"
+            self._switch("lie", (), x, t, reason, switches.LIE_DRAGGED)
             self._drag_lie = True
             return
         if self._drag_lie and self.active == "lie" and not self._drag_over(x, t):
@@ -731,24 +762,27 @@ class Executive:
         if self.active == "land":
             return
         if prims["land"].safe_roa.contains(x, np.zeros(0)):
-            self._switch("land", (), x, t, reason="fallback: no path, Land's S holds")
+            reason = "fallback: no path, Land's S holds"
+            self._switch("land", (), x, t, reason, switches.LAND_IN_S)
         elif self.active != DAMPING and self._upright_for_land(x):
             # Uncertified: no S holds the state, but an upright robot whose primitive just
             # lost its footing is caught better by Land (feet under the hips, compliant)
             # than dropped by damping, which also fails Land's C moments later.
-            self._switch("land", (), x, t, reason="fallback: no path, upright: Land outside S")
+            reason = "fallback: no path, upright: Land outside S"
+            self._switch("land", (), x, t, reason, switches.LAND_OUTSIDE_S)
         elif self.active != DAMPING:
-            self._enter_damping(t, "fallback: no path, outside C and Land's S")
+            self._enter_damping(t, "fallback: no path, outside C and Land's S", switches.DAMPING)
 
     def _roll_over(self, x: np.ndarray, t: float) -> bool:
         """Roll a robot at rest on its back or side onto its belly; True while Roll holds
         the robot (rolling, or keeping Lie's pose until a plan takes over)."""
         if self.active == ROLL:
             if t >= self.controllers[ROLL].done_s and self._tipped_at_rest(x):
-                self._switch(ROLL, (), x, t, reason="fallback: rolled, still upside down: again")
+                reason = "fallback: rolled, still upside down: again"
+                self._switch(ROLL, (), x, t, reason, switches.ROLL_OVER)
             return True
         if self._tipped_at_rest(x):
-            self._switch(ROLL, (), x, t, reason="fallback: no path, upside down: Roll")
+            self._switch(ROLL, (), x, t, "fallback: no path, upside down: Roll", switches.ROLL_OVER)
             return True
         return False
 

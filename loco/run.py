@@ -28,6 +28,7 @@ from loco.experiments.base import (
 )
 from loco.ground import spawn_ground_height_m
 from loco.planning_worker import PlannerFaults, make_planner
+from loco.switches import classify_logged_switches, uncertified_moves
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
 MODES: tuple[str, ...] = ("async", "lockstep")
@@ -92,7 +93,9 @@ class ExperimentResult(NamedTuple):
     thread's CPU time. recover_s: from the onset of the last disturbance (the start if
     none) to the final entry into the commanded primitive (0 if the disturbance never
     took it out), None if it does not end there. responses: per disturbance, the
-    primitives entered until the next one.
+    primitives entered until the next one. uncertified: the switches that started a
+    primitive outside its S, Roll or damping, ``{t_s, kind, primitive}`` each (empty when
+    every switch was certified; :mod:`loco.switches`).
     """
 
     experiment: str
@@ -115,6 +118,7 @@ class ExperimentResult(NamedTuple):
     responses: list[dict]
     faults: list[dict]
     planner_restarts: int
+    uncertified: list[dict]
     log: TickLog
     events: list[dict]
 
@@ -405,6 +409,8 @@ def _summarise(
     n = log.t_s.size
     events = ex.events
     cmd = ex.command
+    # The baselines do not classify their switches: classify them from the log.
+    classify_logged_switches(events, log.t_s, log.q, log.v, log.ground_z_m, ex.primitives_at)
     timeline = [
         {"t_s": e["t_s"], "primitive": e["primitive"], "args": e["args"]}
         for e in events
@@ -481,6 +487,7 @@ def _summarise(
         responses=responses,
         faults=[e for e in events if e["type"] == "fault"],
         planner_restarts=int(restarts),
+        uncertified=uncertified_moves(events),
         log=log,
         events=events,
     )

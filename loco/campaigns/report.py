@@ -4,7 +4,11 @@ plots, recovery-time distributions and a Markdown summary of every campaign tabl
 A campaign table is a Parquet file written by :func:`loco.campaigns.run.run_campaign_cli`
 (``<campaign>-<method>[-<planner>].parquet``): one row per trial with at least the
 columns ``campaign``, ``method``, ``planner``, the campaign's level column, ``success``,
-``fell``, ``recover_s`` and ``error``.
+``fell``, ``recover_s`` and ``error``. Tables written since the switches are classified
+(:mod:`loco.switches`) also carry ``uncertified_moves`` and ``uncertified_kinds``; from
+them the report gives the *certified success rate*: trials that succeeded with zero
+uncertified moves. For rows without those columns (older tables) it says the certified rate
+is unknown. :func:`certified_rates` returns the numbers for other front ends.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from loco.campaigns.definitions import CAMPAIGNS
-from mp_ompl.errors import OutOfRangeError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from mp_ompl.identify.binomial import wilson_bounds
 
 
@@ -63,6 +67,132 @@ class CellComparison(NamedTuple):
     ours: LevelRate
     baseline: LevelRate
     verdict: str
+
+
+#: The columns of :func:`certified_rates` after the variant and the group's columns.
+RATE_COLUMNS = (
+    "trials", "successes", "success_rate", "success_lower95", "success_upper95",
+    "certified_known", "certified_successes", "certified_rate", "certified_lower95",
+    "certified_upper95", "uncertified_kinds",
+)  # fmt: skip
+#: How :func:`certified_rates` groups a campaign's trials.
+RATE_GROUPS = ("cell", "level", "campaign")
+
+
+def certified_rates(table: pd.DataFrame, campaign: str, by: str = "cell") -> pd.DataFrame:
+    """Success and certified success of every variant of ``campaign``, per group.
+
+    One row per variant (``variant``: ``fsm``, ``mpg/mpg``, ...) and group: per ``cell``
+    (the :func:`cell_columns`), per ``level`` (the campaign's level column) or the whole
+    ``campaign`` (no group column). Columns :data:`RATE_COLUMNS`: trials (those that did
+    not raise), successes, success_rate with its two-sided 95 % Wilson interval
+    (success_lower95, success_upper95); certified_known (every trial of the group has
+    ``uncertified_moves``), certified_successes (successes with zero uncertified moves),
+    certified_rate and its interval (NaN where not known); uncertified_kinds (the distinct
+    kinds over the group's trials, sorted, comma-joined; "" for none, NaN where not known).
+
+    Raises:
+        UnknownNameError: ``by`` not one of :data:`RATE_GROUPS`.
+    """
+    if by not in RATE_GROUPS:
+        raise UnknownNameError("by", by, RATE_GROUPS)
+    spec = CAMPAIGNS[campaign]
+    cols = {"cell": cell_columns(campaign), "level": [spec.level], "campaign": []}[by]
+    sub = table[(table["campaign"] == campaign) & table["error"].isna()]
+    labels = [variant(m, p) for m, p in zip(sub["method"], sub["planner"], strict=True)]
+    sub = sub.assign(_variant=labels)
+    rows = []
+    for key, group in sub.groupby(["_variant", *cols], sort=True):
+        key = key if isinstance(key, tuple) else (key,)
+        row: dict[str, object] = {"variant": key[0]}
+        row.update({c: float(k) for c, k in zip(cols, key[1:], strict=True)})
+        rows.append({**row, **_group_rates(group)})
+    return pd.DataFrame(rows, columns=["variant", *cols, *RATE_COLUMNS])
+
+
+def _group_rates(group: pd.DataFrame) -> dict[str, object]:
+    n = len(group)
+    success = group["success"].astype(bool).to_numpy()
+    k = int(success.sum())
+    lo, hi = wilson95(k, n)
+    out: dict[str, object] = {
+        "trials": n, "successes": k, "success_rate": k / n,
+        "success_lower95": lo, "success_upper95": hi,
+    }  # fmt: skip
+    moves = group.get("uncertified_moves")
+    known = moves is not None and not moves.isna().any()
+    nan = float("nan")
+    out.update(
+        certified_known=known, certified_successes=nan, certified_rate=nan,
+        certified_lower95=nan, certified_upper95=nan, uncertified_kinds=nan,
+    )  # fmt: skip
+    if known:
+        kc = int((success & (moves.to_numpy(dtype=float) == 0)).sum())
+        clo, chi = wilson95(kc, n)
+        kinds = set()
+        if "uncertified_kinds" in group:
+            for text in group["uncertified_kinds"].dropna():
+                kinds.update(k for k in str(text).split(",") if k)
+        out.update(
+            certified_successes=kc, certified_rate=kc / n, certified_lower95=clo,
+            certified_upper95=chi, uncertified_kinds=",".join(sorted(kinds)),
+        )  # fmt: skip
+    return out
+
+
+def _rate_text(rate: float, lo: float, hi: float) -> str:
+    return f"{rate:.3f} [{lo:.3f}, {hi:.3f}]"
+
+
+def certified_markdown(table: pd.DataFrame, campaign: str) -> list[str]:
+    """Success and certified success (95 % Wilson) of each variant of ``campaign``, over the
+    campaign and per cell; "unknown" where the table has no ``uncertified_moves``."""
+    whole = certified_rates(table, campaign, "campaign")
+    if whole.empty:
+        return []
+    lines = [
+        "Certified success: success with zero uncertified moves (every switch started in S "
+        "of the primitive it started; 95 % Wilson intervals):",
+        "",
+        "| variant | trials | success | certified success | certified of successful "
+        "| uncertified kinds |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in whole.itertuples(index=False):
+        ok = _rate_text(r.success_rate, r.success_lower95, r.success_upper95)
+        if r.certified_known:
+            cert = _rate_text(r.certified_rate, r.certified_lower95, r.certified_upper95)
+            share = f"{r.certified_successes}/{r.successes}" if r.successes else "-"
+            kinds = r.uncertified_kinds or "none"
+        else:
+            cert, share, kinds = "unknown (table without uncertified_moves)", "-", "-"
+        lines.append(f"| {r.variant} | {r.trials} | {ok} | {cert} | {share} | {kinds} |")
+    cells = certified_rates(table, campaign, "cell")
+    cols = cell_columns(campaign)
+    variants = sorted(set(cells["variant"]))
+    lines += ["", "Per cell: successes/trials, then certified successes (95 % Wilson):", ""]
+    lines += ["| " + " | ".join(cols) + " | " + " | ".join(variants) + " |"]
+    lines += ["|---" * (len(cols) + len(variants)) + "|"]
+    for key, group in cells.groupby(cols, sort=True):
+        key = key if isinstance(key, tuple) else (key,)
+        by_variant = {r.variant: r for r in group.itertuples(index=False)}
+        texts = []
+        for v in variants:
+            r = by_variant.get(v)
+            if r is None:
+                texts.append("-")
+                continue
+            text = f"{r.successes}/{r.trials} [{r.success_lower95:.2f}, {r.success_upper95:.2f}]"
+            if r.certified_known:
+                text += (
+                    f"; cert. {r.certified_successes}/{r.trials} "
+                    f"[{r.certified_lower95:.2f}, {r.certified_upper95:.2f}]"
+                )
+            else:
+                text += "; cert. unknown"
+            texts.append(text)
+        lines.append("| " + " | ".join(f"{k:g}" for k in key) + " | " + " | ".join(texts) + " |")
+    return [*lines, ""]
 
 
 def cell_columns(campaign: str) -> list[str]:
@@ -196,6 +326,41 @@ def plot_success_curves(table: pd.DataFrame, campaign: str, path: Path) -> Path:
     return path
 
 
+def plot_certified(table: pd.DataFrame, campaign: str, path: Path) -> Path:
+    """Success (solid) and certified success (dashed) against the campaign's level, one
+    colour per variant, 95 % Wilson bands; a variant whose certified rate is unknown at a
+    level has no dashed point there (the legend says so)."""
+    plt = _pyplot()
+    spec = CAMPAIGNS[campaign]
+    rates = certified_rates(table, campaign, "level")
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for i, (label, group) in enumerate(rates.groupby("variant", sort=True)):
+        colour = f"C{i}"
+        x = group[spec.level].to_numpy()
+        ax.plot(x, group["success_rate"], marker="o", color=colour, label=f"{label} success")
+        ax.fill_between(x, group["success_lower95"], group["success_upper95"], color=colour,
+                        alpha=0.15)  # fmt: skip
+        known = group[group["certified_known"].astype(bool)]
+        if len(known):
+            xk = known[spec.level].to_numpy()
+            ax.plot(xk, known["certified_rate"], marker="s", ls="--", color=colour,
+                    label=f"{label} certified")  # fmt: skip
+            ax.fill_between(xk, known["certified_lower95"], known["certified_upper95"],
+                            color=colour, alpha=0.08, hatch="//")  # fmt: skip
+        else:
+            ax.plot([], [], ls="--", color=colour, label=f"{label} certified: unknown")
+    ax.set_xlabel(f"{spec.level} ({spec.unit})")
+    ax.set_ylabel("rate")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_title(f"{campaign}: success and certified success (95% Wilson)", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def plot_directions(table: pd.DataFrame, campaign: str, path: Path) -> Path:
     """Polar plot of success per kick direction, one line per method."""
     plt = _pyplot()
@@ -280,6 +445,7 @@ def summary_markdown(table: pd.DataFrame, campaigns: Sequence[str]) -> str:
             cells = [rows[level].get(v, "-") for v in variants]
             lines.append(f"| {level:g} | " + " | ".join(cells) + " |")
         lines.append("")
+        lines += certified_markdown(table, name)
         lines += comparison_markdown(table, name)
     return "\n".join(lines)
 
@@ -293,6 +459,7 @@ def write_report(directory: Path) -> list[Path]:
     for name in names:
         sub = table[table["campaign"] == name]
         out.append(plot_success_curves(sub, name, directory / f"{name}-success.png"))
+        out.append(plot_certified(sub, name, directory / f"{name}-certified.png"))
         if "direction_deg" in sub.columns and sub["direction_deg"].notna().any():
             out.append(plot_directions(sub, name, directory / f"{name}-directions.png"))
         out.append(plot_recovery_times(sub, name, directory / f"{name}-recovery.png"))

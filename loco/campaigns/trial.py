@@ -90,7 +90,9 @@ def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]
     """Run one trial; its row: success, fell, falls, recover_s (nan if never), distance_m,
     replans, plan_ms (median, nan without plans), primitives (those used, in order),
     switches, missed_handovers (hand-overs found missed, :class:`loco.executive.ExecutiveConfig`
-    ``missed_handover_s``)."""
+    ``missed_handover_s``), uncertified_moves (switches that started a primitive outside
+    its S, Roll or damping: :mod:`loco.switches`) and uncertified_kinds (their distinct
+    kinds, sorted and comma-joined; "" when every switch was certified)."""
     from loco.run import run_experiment
 
     spec = campaign(str(params["campaign"]))
@@ -113,4 +115,12 @@ def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]
         "primitives": "+".join(used),
         "switches": len(result.timeline),
         "missed_handovers": sum(e["type"] == "missed_handover" for e in result.events),
+        "uncertified_moves": len(result.uncertified),
+        "uncertified_kinds": uncertified_kinds(result.uncertified),
     }
+
+
+def uncertified_kinds(moves: list[dict]) -> str:
+    """The distinct kinds of ``moves`` (``{t_s, kind, primitive}`` each), sorted and
+    comma-joined ("" for none; a move without a kind counts as ``unclassified``)."""
+    return ",".join(sorted({str(m["kind"] or "unclassified") for m in moves}))

@@ -21,7 +21,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="run one of the paper's experiments on the simulated A1 with replanning",
         description="Run a named experiment (" + ", ".join(names) + ") closed loop: the "
         "executive at 1 kHz, the planner asynchronous (a worker process) or in lockstep "
-        "(in-process, deterministic). Prints the primitive timeline; exit code 0 when the "
+        "(in-process, deterministic). Prints the primitive timeline and the uncertified "
+        "switches (a primitive started outside its S, Roll, damping); exit code 0 when the "
         "experiment's success criterion holds, 1 otherwise, 2 for bad input.",
     )
     parser.add_argument("name", help="experiment: " + ", ".join(names))
@@ -79,4 +80,6 @@ def run(args: argparse.Namespace) -> int:
             f"tick_ms(median/p99)={result.tick_ms['median']:.3f}/{result.tick_ms['p99']:.3f} "
             f"rtf={result.real_time_factor:.2f}"
         )
+        moves = [f"{m['t_s']:.3f} s {m['kind']} ({m['primitive']})" for m in result.uncertified]
+        print("uncertified: " + ("; ".join(moves) if moves else "none (every switch in S)"))
     return 0 if result.success else EXIT_FAILED
