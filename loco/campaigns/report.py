@@ -162,7 +162,7 @@ def certified_markdown(table: pd.DataFrame, campaign: str) -> list[str]:
         ok = _rate_text(r.success_rate, r.success_lower95, r.success_upper95)
         if r.certified_known:
             cert = _rate_text(r.certified_rate, r.certified_lower95, r.certified_upper95)
-            share = f"{r.certified_successes}/{r.successes}" if r.successes else "-"
+            share = f"{int(r.certified_successes)}/{r.successes}" if r.successes else "-"
             kinds = r.uncertified_kinds or "none"
         else:
             cert, share, kinds = "unknown (table without uncertified_moves)", "-", "-"
@@ -185,7 +185,7 @@ def certified_markdown(table: pd.DataFrame, campaign: str) -> list[str]:
             text = f"{r.successes}/{r.trials} [{r.success_lower95:.2f}, {r.success_upper95:.2f}]"
             if r.certified_known:
                 text += (
-                    f"; cert. {r.certified_successes}/{r.trials} "
+                    f"; cert. {int(r.certified_successes)}/{r.trials} "
                     f"[{r.certified_lower95:.2f}, {r.certified_upper95:.2f}]"
                 )
             else:

@@ -160,6 +160,8 @@ def test_nan_in_the_measured_state_sends_damping_and_recovers():
     assert any(e["type"] == "fault_cleared" for e in r.events)
     assert r.log.active[-1] != -1  # controlled again afterwards
     assert not r.fell
+    # damping is an uncertified move, of the state fault's kind
+    assert {"t_s": 0.6, "kind": "state_fault", "primitive": "damping"} in r.uncertified
 
 
 def test_async_worker_killed_is_restarted():
@@ -203,6 +205,10 @@ def test_the_first_plan_starts_from_the_first_measured_state():
     stand = next(e for e in r.timeline if e["primitive"] == "stand")
     assert stand["t_s"] <= 0.05  # one lockstep latency (20 ms) after the first tick
     assert [e["primitive"] for e in r.timeline][-1] == "stand" and len(r.timeline) <= 2
+    # every switch classified, and certified: the standing start lies in Land's and Stand's S
+    switches = [e for e in r.events if e["type"] == "switch"]
+    assert all(e["certified"] for e in switches) and r.uncertified == []
+    assert switches[-1]["kind"] == "plan_first_step"
 
 
 def test_a_request_can_bar_primitives_from_the_first_step():
