@@ -135,7 +135,10 @@ def test_the_report_writes_figures_and_tables(tmp_path):
     paths = write_report(tmp_path)
     names = {p.name for p in paths}
     assert {"kick-stand-success.png", "kick-stand-directions.png", "report.md"} <= names
+    assert "kick-stand-certified.png" in names
     md = (tmp_path / "report.md").read_text()
+    # a table without uncertified_moves: the certified rate is unknown, not invented
+    assert "| mpg/mpg | 4 |" in md and "unknown (table without uncertified_moves)" in md
     assert "| fsm | 4 |" in md and "| mpg/mpg | 4 |" in md  # 2 levels × 2 directions
     assert "| 4 | " in summary_markdown(pd.DataFrame(rows), ["kick-stand"])
 
