@@ -73,7 +73,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from mp_ompl.ompl import PLANNERS, plan, seed_ompl
+    from mp_ompl.ompl import PLANNERS, plan
     from mp_ompl.ompl.planner import DEFAULT_P
     from mp_ompl.problems import load_problem
 
@@ -96,8 +96,6 @@ def run(args: argparse.Namespace) -> int:
 
         result, post = plan_parallel_result(args, p)
     else:
-        # OMPL honours a seed only before its first RNG exists: seed before building anything.
-        seed_ompl(args.seed)
         result = plan(
             problem.graph,
             problem.start,

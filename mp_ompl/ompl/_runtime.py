@@ -6,9 +6,10 @@ import atexit
 import os
 import sys
 
+import numpy as np
 from ompl import util as ou
 
-from mp_ompl.errors import UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
 LOG_LEVELS = {
     "debug": ou.LogLevel.LOG_DEBUG,
@@ -17,8 +18,6 @@ LOG_LEVELS = {
     "error": ou.LogLevel.LOG_ERROR,
     "none": ou.LogLevel.LOG_NONE,
 }
-
-_seeded_with: int | None = None
 
 
 def set_log_level(level: str) -> None:
@@ -33,20 +32,31 @@ def set_log_level(level: str) -> None:
         raise UnknownNameError("OMPL log level", level, LOG_LEVELS) from None
 
 
-def seed_ompl(seed: int) -> bool:
-    """Seed OMPL's global RNG (used by RRT, KPIECE1, EST and OMPL's samplers).
+def seed_ompl(seed: int) -> None:
+    """Seed OMPL's process-wide seed generator with ``seed`` (an int >= 0).
 
-    OMPL honours the seed only before its first RNG is created, so this takes effect once
-    per process; later calls with another seed return False and change nothing (OMPL's own
-    planners are then reproducible only in a fresh process). Our planner is unaffected:
-    it owns a NumPy generator seeded per instance.
+    Every OMPL RNG (the one of each planner, sampler and control sampler) takes its seed
+    from that generator when it is constructed, so the RNGs created after this call, in
+    the order they are created, are a function of ``seed`` alone: whatever ran before in
+    the process does not matter. RNGs that already exist keep their streams. OMPL logs an
+    error when the generator is seeded again after it handed out seeds (its warning is
+    about such RNGs that already exist): it is not shown, the seed is taken anyway.
+    :meth:`~mp_ompl.ompl.PlanningSetup.make_planner` calls this for OMPL's planners, so
+    each planner it makes draws from its own seed.
+
+    Raises:
+        OutOfRangeError: seed not an int in [0, 2**32 - 1).
     """
-    global _seeded_with
-    if _seeded_with is None:
-        ou.RNG.setSeed(int(seed) + 1)  # OMPL rejects 0: seeds map to seed + 1
-        _seeded_with = int(seed)
-        return True
-    return _seeded_with == int(seed)
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise OutOfRangeError("OMPL seed", seed, "integers in [0, 2**32 - 1)")
+    if not 0 <= int(seed) < 2**32 - 1:
+        raise OutOfRangeError("OMPL seed", seed, "integers in [0, 2**32 - 1)")
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)  # the "already started" error, see above
+    try:
+        ou.RNG.setSeed(int(seed) + 1)  # OMPL takes 0 as 1: seeds map to seed + 1
+    finally:
+        ou.setLogLevel(level)
 
 
 def _silence_stderr_at_exit() -> None:

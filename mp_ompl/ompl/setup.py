@@ -16,7 +16,7 @@ from mp_ompl.ompl.controls import PrimitiveControlSpace
 from mp_ompl.ompl.goal import PrimitiveGoal
 from mp_ompl.ompl.planner import DEFAULT_P, FeasiblePathSearch
 from mp_ompl.ompl.projection import StateProjection
-from mp_ompl.ompl.propagator import TransferPropagator
+from mp_ompl.ompl.propagator import TransferPropagator, apply_control
 from mp_ompl.ompl.space import PrimitiveGraphStateSpace
 from mp_ompl.ompl.validity import StateValidity
 from mp_ompl.path import Rollout, Step, goal_step_mismatch, path_cost, rollout
@@ -106,13 +106,21 @@ class PlanningSetup:
     def make_planner(self, name: str, *, seed: int = 0, p: float = DEFAULT_P) -> ob.Planner:
         """A planner by CLI name (mpg, rrt, kpiece, est) for this setup's space.
 
+        ``seed`` seeds our planner's own generator; for OMPL's planners it seeds OMPL's
+        seed generator (:func:`seed_ompl`) just before the planner is built, so the
+        planner's RNG and the samplers it allocates while solving draw from ``seed``
+        alone, whatever ran before in the process.
+
         Raises:
             UnknownNameError: unknown planner name.
+            OutOfRangeError: an OMPL planner's seed outside [0, 2**32 - 1).
         """
         try:
             factory = PLANNERS[name]
         except KeyError:
             raise UnknownNameError("planner", name, PLANNERS) from None
+        if name != "mpg":
+            seed_ompl(seed)
         planner = factory(self.si, seed, p)
         self._planners.append(planner)
         return planner
@@ -153,17 +161,23 @@ class PlanningSetup:
 
     def _decode_path(self, path: oc.PathControl, x0: np.ndarray) -> list[Step]:
         """Steps of an OMPL control path, dropping controls whose transfer did not apply
-        (OMPL's planners keep such no-op motions)."""
+        (OMPL's planners keep such no-op motions).
+
+        Each control is applied as the propagator applied it (:func:`apply_control`: the
+        entry set of the primitive given the one whose prediction the state is), so the
+        steps are the path the planner built, barred first primitives and exit tubes
+        included."""
         steps = []
         x = x0
+        producer = None  # x0 is a measured start
         names = self.graph.names
         for i in range(path.getControlCount()):
             k, xi, t0, dt = self.controls.decode(path.getControl(i))
-            nxt = self.graph.primitives[k].try_transfer(x, xi, t0, dt)
+            nxt = apply_control(self.graph, x, producer, k, xi, t0, dt)
             if nxt is None:
                 continue
             steps.append(Step(names[k], tuple(float(v) for v in xi), float(t0), float(dt)))
-            x = nxt
+            x, producer = nxt, k
         return steps
 
 
@@ -178,8 +192,8 @@ def plan(
 ) -> PlanResult:
     """Plan from x0 to the graph's goal primitive with one of PLANNERS.
 
-    ``seed`` seeds our planner exactly; for OMPL's planners it seeds OMPL's global RNG,
-    which OMPL honours only once per process (see :func:`seed_ompl`).
+    Same seed, same result, for every planner (OMPL's are seeded by
+    :meth:`PlanningSetup.make_planner`), as long as the search ends before the time limit.
 
     Raises:
         MalformedArrayError: x0 malformed or not finite.
@@ -193,8 +207,6 @@ def plan(
         raise OutOfRangeError("p", p, "[0, 1]")
     setup = PlanningSetup(graph)
     x = setup.set_start(x0)
-    if planner != "mpg":
-        seed_ompl(seed)
     pl = setup.make_planner(planner, seed=seed, p=p)
     setup.simple_setup.setPlanner(pl)
     # SimpleSetup.solve(seconds) switches to a termination condition polled by a helper

@@ -209,3 +209,71 @@ def test_excluding_at_start_names_are_checked_and_the_graph_is_left_alone():
     assert not view.entry_set(view.index("rise"), None).contains(BOTH, np.array([1.0]))
     assert CHAIN.graph.excluding_at_start([]) is CHAIN.graph
     assert CHAIN.graph.excluding_at_start("rise").start_excluded == view.start_excluded
+
+
+def _solve(graph, x0, planner, seed):
+    """(setup, OMPL's status, x0) of one query, solved through the setup's SimpleSetup."""
+    from ompl import base as ob
+
+    setup = PlanningSetup(graph)
+    x = setup.set_start(x0)
+    setup.simple_setup.setPlanner(setup.make_planner(planner, seed=seed))
+    status = setup.simple_setup.solve(ob.timedPlannerTerminationCondition(1.0))
+    return setup, status, x
+
+
+def _propagated(setup) -> np.ndarray:
+    """The x of every state of the solution path at which a transfer applied (m + 1, n)."""
+    path = setup.simple_setup.getSolutionPath()
+    visited = [setup.space.read(path.getState(i)) for i in range(path.getStateCount())]
+    kept = [visited[0]]
+    for mode, x, elapsed in visited[1:]:
+        if elapsed != kept[-1][2]:  # a transfer that applied adds its Δt > 0
+            kept.append((mode, x, elapsed))
+    return np.array([x for _, x, _ in kept])
+
+
+@pytest.mark.parametrize("planner", ["rrt", "kpiece", "est"])
+@pytest.mark.parametrize("barred", ["rise", "settle"])
+def test_an_ompl_exact_path_decodes_to_the_path_its_propagator_built(planner, barred):
+    # With a primitive barred from the first step and both holding the start, a decoding
+    # that ignores the entry sets takes the barred primitive where the propagator did not.
+    graph = CHAIN.graph.excluding_at_start([barred])
+    for seed in range(4):  # every seed: no retries
+        setup, status, x0 = _solve(graph, BOTH, planner, seed)
+        assert status.getStatus() == ob_exact()
+        result = setup.result(status, x0, planner)
+        assert result.status == "exact", (seed, result.primitives)
+        assert result.primitives[0] != barred
+        built = _propagated(setup)
+        m = len(built) - 1
+        np.testing.assert_array_equal(result.states[: m + 1], built)
+        assert len(result.steps) in (m, m + 1)  # + the goal transfer when OMPL stopped short
+
+
+def ob_exact():
+    from ompl import base as ob
+
+    return ob.PlannerStatus.EXACT_SOLUTION
+
+
+@pytest.mark.parametrize("planner", ["rrt", "est"])
+def test_a_rigged_exact_path_is_demoted_to_approximate(planner):
+    graph = CHAIN.graph.excluding_at_start(["rise"])
+    setup, status, x0 = _solve(graph, BOTH, planner, 0)
+    assert setup.result(status, x0, planner).status == "exact"
+    # Rig the path: every move runs the other way, so the robot ends far from the dock.
+    path = setup.simple_setup.getSolutionPath()
+    move = graph.index("move")
+    rigged_moves = 0
+    for i in range(path.getControlCount()):
+        control = path.getControl(i)
+        k, xi, t0, dt = setup.controls.decode(control)
+        if k == move and xi[0] != 0.0:
+            setup.controls.encode(control, k, -xi, t0, dt)
+            rigged_moves += 1
+    assert rigged_moves >= 1
+    assert status.getStatus() == ob_exact()  # OMPL still calls it exact
+    rigged = setup.result(status, x0, planner)
+    assert rigged.status == "approximate"
+    assert not reaches_goal(graph, BOTH, rigged.steps)
