@@ -31,6 +31,35 @@ def spin_trial(params, seed):
     return {"n": n > 0}
 
 
+def ompl_trial(params, seed):
+    """Three queries of one of OMPL's planners on ``chain`` with ``params['barred']`` barred
+    from the first step, each seeded from the trial seed and the query's index (as the
+    executive seeds its plan requests)."""
+    from mp_ompl.ompl import plan
+    from mp_ompl.problems import load_problem
+
+    problem = load_problem("chain")
+    graph = problem.graph.excluding_at_start([params["barred"]])
+    results = [
+        plan(graph, (0.0, 0.1), planner=params["planner"], seed=(seed * 1_000_003 + i) % 2**31)
+        for i in range(3)
+    ]
+    return {
+        "exact": sum(r.status == "exact" for r in results),
+        "costs": [r.cost for r in results],
+        "steps": [len(r.steps) for r in results],
+        "path": "|".join("+".join(r.primitives) for r in results),
+    }
+
+
+def _ompl_params():
+    return [
+        {"planner": planner, "barred": barred}
+        for planner in ("rrt", "kpiece", "est")
+        for barred in ("rise", "settle")
+    ]
+
+
 def _params(n):
     return [{"k": i, "scale": 0.5 + 0.1 * i} for i in range(n)]
 
@@ -249,3 +278,18 @@ def test_bad_outputs_are_recorded_not_raised():
     assert "DuplicateNameError" in table.loc[0, "error"]
     table = run_campaign(matrix, [{"k": 0}], seed=0, progress=False)
     assert table.loc[0, "error"].startswith("MalformedArrayError: output 'm'=(2, 2)")
+
+
+def test_ompl_planner_trials_rerun_in_another_order_give_the_same_rows():
+    params = _ompl_params()
+    table = run_campaign(ompl_trial, params, seed=4, progress=False)
+    assert table["error"].isna().all() and (table["exact"] == 3).all()
+    # rerun every trial alone, last first, with other OMPL queries in between
+    for i in reversed(range(len(params))):
+        ompl_trial(params[(i + 1) % len(params)], 12345)
+        again = ompl_trial(params[i], int(table.loc[i, "seed"]))
+        assert again["path"] == table.loc[i, "path"], i
+        np.testing.assert_array_equal(again["costs"], table.loc[i, "costs"])
+    # and on two Dask workers, each running its own share in its own order
+    dask = run_campaign(ompl_trial, params, seed=4, backend="dask", n_workers=2, progress=False)
+    _same(dask, table)

@@ -169,18 +169,11 @@ BOTH = np.array([0.0, 0.1])
 @pytest.mark.parametrize(("barred", "first"), [("rise", "settle"), ("settle", "rise")])
 def test_a_barred_primitive_never_takes_the_first_step(planner, barred, first):
     graph = CHAIN.graph.excluding_at_start([barred])
-    firsts = []
-    # OMPL's planners draw from OMPL's process-wide RNG (seeded once per process), so
-    # whether a given run solves in time depends on the tests before it: try up to 20.
-    for seed in range(20):
+    for seed in range(3):  # every seed solves: no retries
         result = plan(graph, BOTH, planner=planner, seed=seed, time_limit_s=1.0)
-        if result.status != "exact":
-            continue
-        firsts.append(result.primitives[0])
+        assert result.status == "exact", seed
+        assert result.primitives[0] == first
         assert reaches_goal(graph, BOTH, result.steps)
-        if len(firsts) == 3:
-            break
-    assert firsts and set(firsts) == {first}
 
 
 def test_barring_every_primitive_that_holds_the_start_is_infeasible():
@@ -277,3 +270,21 @@ def test_a_rigged_exact_path_is_demoted_to_approximate(planner):
     rigged = setup.result(status, x0, planner)
     assert rigged.status == "approximate"
     assert not reaches_goal(graph, BOTH, rigged.steps)
+
+
+def _outcome(result):
+    return result.status, result.steps, result.cost
+
+
+def test_ompl_planners_give_the_same_path_for_a_seed_whatever_ran_before():
+    # OMPL's RNGs take their seeds from one process-wide generator: without a reseed per
+    # planner, a query's path depends on the queries that ran before it in the process.
+    queries = [(name, seed) for name in ("rrt", "kpiece", "est") for seed in (0, 1, 2)]
+    graph = CHAIN.graph.excluding_at_start(["rise"])
+    first = {q: _outcome(plan(graph, BOTH, planner=q[0], seed=q[1])) for q in queries}
+    plan(CHAIN.graph, CHAIN.start, planner="rrt", seed=99)  # something else in between
+    again = {q: _outcome(plan(graph, BOTH, planner=q[0], seed=q[1])) for q in queries[::-1]}
+    assert again == first
+    assert all(status == "exact" for status, _, _ in first.values())
+    # the seed matters: different seeds give different paths
+    assert len({first[(name, s)][1] for name in ("rrt",) for s in (0, 1, 2)}) == 3
