@@ -184,6 +184,7 @@ def run_campaign(
     out_path: str | os.PathLike[str] | None = None,
     resume: bool = False,
     flush_every: int = 50,
+    flush_after_s: float = 30.0,
     progress: bool | None = None,
     description: str = "trials",
 ) -> pd.DataFrame:
@@ -200,8 +201,10 @@ def run_campaign(
             with ``scheduler_address``.
         scheduler_address: an existing Dask scheduler (``tcp://host:8786``).
         timeout_s: per-trial deadline (s, > 0); an overrunning trial is recorded as failed.
-        out_path: the Parquet file; parts are flushed next to it every ``flush_every``
-            results and merged at the end.
+        out_path: the Parquet file; the results that finished are flushed next to it as
+            a part once ``flush_every`` of them wait or ``flush_after_s`` (s of wall time)
+            have passed since the last part, checked as each result arrives, and the
+            parts are merged at the end. A killed run loses only what was waiting.
         resume: with ``out_path``: skip the trials already recorded there (their seeds must
             match this campaign's), run the rest, merge.
         progress: a tqdm bar on stderr (default: when stderr is a terminal).
@@ -212,7 +215,8 @@ def run_campaign(
 
     Raises:
         UnknownNameError: an unknown backend, or params whose keys differ between trials.
-        OutOfRangeError: a bad seed, count, timeout, worker count or flush size; an existing
+        OutOfRangeError: a bad seed, count, timeout, worker count, flush size or flush
+            interval; an existing
             ``out_path`` without ``resume``; a stored trial whose seed disagrees.
         DuplicateNameError: a parameter named like a reserved column.
         SolverError: Dask could not start or reach the cluster.
@@ -226,6 +230,10 @@ def run_campaign(
         raise OutOfRangeError("timeout_s", timeout_s, "(0, inf) s or None")
     if isinstance(flush_every, bool) or not isinstance(flush_every, int) or flush_every < 1:
         raise OutOfRangeError("flush_every", flush_every, "integers >= 1")
+    if isinstance(flush_after_s, bool) or not (
+        isinstance(flush_after_s, int | float) and 0.0 <= flush_after_s < math.inf
+    ):
+        raise OutOfRangeError("flush_after_s", flush_after_s, "[0, inf) s")
     if n_workers is not None and (
         isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1
     ):
@@ -252,6 +260,7 @@ def run_campaign(
     bar = tqdm(total=len(rows), initial=len(rows) - len(todo), desc=description, disable=not show)
     buffer: list[dict[str, Any]] = []
     fresh: list[dict[str, Any]] = []  # everything this run produced when there is no file
+    last_flush = [time.monotonic()]
 
     def collect(record: dict[str, Any]) -> None:
         bar.update(1)
@@ -259,9 +268,11 @@ def run_campaign(
             fresh.append(record)
             return
         buffer.append(record)
-        if len(buffer) >= flush_every:
+        now = time.monotonic()
+        if len(buffer) >= flush_every or now - last_flush[0] >= flush_after_s:
             store.write_part(path, buffer, input_names)
             buffer.clear()
+            last_flush[0] = now
 
     jobs = [(i, trial_seed(seed, i), rows[i]) for i in todo]
     try:

@@ -1,12 +1,12 @@
 """The campaign table on disk: Parquet parts written as trials finish, one file at the end.
 
-A run writes ``<out>.parts/part-NNNNNN.parquet`` every few results, so a run that dies keeps
-what it finished; the last step merges everything into ``<out>`` (written to a temporary
-name, then renamed) and removes the parts. Reading merges ``<out>`` and any parts, so a
-resumed run sees every trial that ever finished. The input column names travel in the
-Parquet schema metadata, so a table read back has the column order it was written with;
-the final file also records the code and the installed stack that wrote it
-(:func:`stack_of`).
+A run writes ``<out>.parts/part-NNNNNN.parquet`` every few results or seconds, so a run
+that dies keeps what it finished; the last step merges everything into ``<out>``
+(written to a temporary name, then renamed) and removes the parts. Reading merges
+``<out>`` and any parts, so a resumed run sees every trial that ever finished. The input
+column names travel in the Parquet schema metadata, so a table read back has the column
+order it was written with; the final file also records the code and the installed stack
+that wrote it (:func:`stack_of`).
 """
 
 from __future__ import annotations

@@ -263,6 +263,9 @@ def test_bad_inputs_raise_named_errors(tmp_path):
         run_campaign(noisy_trial, [{"k": [1, 2]}], seed=0)
     with pytest.raises(OutOfRangeError, match="resume=True"):
         run_campaign(noisy_trial, _params(2), seed=0, resume=True)
+    for bad in (-1.0, float("nan"), float("inf"), True, "5"):
+        with pytest.raises(OutOfRangeError, match=r"^flush_after_s=.* not in \[0, inf\) s$"):
+            run_campaign(noisy_trial, _params(2), seed=0, flush_after_s=bad)
     for cls in (UnknownNameError, OutOfRangeError, DuplicateNameError):
         assert issubclass(cls, MpOmplError)
 
@@ -293,3 +296,37 @@ def test_ompl_planner_trials_rerun_in_another_order_give_the_same_rows():
     # and on two Dask workers, each running its own share in its own order
     dask = run_campaign(ompl_trial, params, seed=4, backend="dask", n_workers=2, progress=False)
     _same(dask, table)
+
+
+_KILLED_RUN = """
+import os, signal, sys, time
+from mp_ompl.campaign import run_campaign
+
+def trial(params, seed):
+    if params["k"] == 6:
+        os.kill(os.getpid(), signal.SIGKILL)  # no finally, no atexit: a killed worker
+    time.sleep(0.06)
+    return {"k2": params["k"] ** 2}
+
+run_campaign(trial, [{"k": k} for k in range(10)], seed=0, out_path=sys.argv[1],
+             flush_every=50, flush_after_s=0.1, progress=False)
+"""
+
+
+def test_a_killed_campaign_keeps_what_finished_before_the_last_flush_interval(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "t.parquet"
+    proc = subprocess.run(
+        [sys.executable, "-c", _KILLED_RUN, str(out)], capture_output=True, timeout=120
+    )
+    assert proc.returncode == -signal.SIGKILL, proc.stderr.decode()[-500:]
+    assert not out.exists()
+    kept = read_campaign(out)
+    # 6 trials of 0.06 s finished; parts are due every 0.1 s, so at most the last 0.1 s
+    # (and the trial that ended it) of them can be lost: far fewer than flush_every.
+    assert kept["trial"].tolist() == list(range(len(kept)))
+    assert 4 <= len(kept) <= 6
+    assert kept["k2"].tolist() == [k * k for k in range(len(kept))]
