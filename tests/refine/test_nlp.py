@@ -122,6 +122,48 @@ def test_a_path_on_its_constraint_boundaries_stays_feasible(chain):
     assert out.path.cost <= path.cost
 
 
+def test_the_raw_solution_sits_on_the_active_dt_min_constraint(chain):
+    """Move at v from t0 for Δt ends at y = v (t0 + Δt) and needs Δt >= Δt_min(|v| t0).
+    With a weight on time the NLP wants Δt small: it must reach the dock's near edge
+    (y = 1.75) in the least Δt, so v = 1 and t0 + Δt = 1.75. Without Δt >= Δt_min that is
+    t0 = 1, Δt = 0.75; with it, the optimum is where 1.75 - t0 = Δt_min(t0)."""
+    g = chain.graph
+    move = g.primitive("move")
+    x2 = np.array([0.0, chain_module.BAND[0]])
+    edge = chain_module.GOAL_Y - chain_module.DOCK_RADIUS
+
+    def dt_min(t0):
+        return move.dt_min(x2, np.array([1.0]), t0)
+
+    lo, hi = 0.0, 1.0  # bisection on 1.75 - t0 - Δt_min(t0), decreasing in t0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if edge - mid - dt_min(mid) > 0 else (lo, mid)
+    t0_opt = 0.5 * (lo + hi)
+    dt_rise = g.primitive("rise").dt_min(np.zeros(2), np.array([1.2]), 0.0)
+    steps = [
+        Step("settle", (), 0.0, 2.0),
+        Step("rise", (1.2,), 0.0, dt_rise + 0.1),
+        Step("move", (1.0,), 0.2, 1.6),  # ends at y = 1.8, Δt - Δt_min > 0.7 s
+    ]
+    x3 = np.array([1.8, 1.2])
+    steps.append(Step("dock", (2.0,), 0.0, g.primitive("dock").dt_min(x3, np.array([2.0]))))
+    path = require_feasible(g, chain.start, steps)
+    sol = NlpRefiner(time_weight_per_s=1.0).solve(g, chain.start, path.steps)
+    assert sol.status == "Solve_Succeeded"
+    free = {(s.node, s.kind): v for s, v in zip(sol.sym.free, sol.w, strict=True)}
+    v, t0, dt = free[(2, "xi")], free[(2, "t0")], free[(2, "dt")]
+    assert v == pytest.approx(1.0, abs=1e-5)
+    assert t0 == pytest.approx(t0_opt, abs=1e-4)
+    assert dt == pytest.approx(edge - t0_opt, abs=1e-4)
+    # the constraint is active: met by the inward tolerance, not by more
+    slack = dt - move.dt_min(x2, np.array([v]), t0)
+    assert 0.0 < slack < 1e-5
+    _, gv = sol.sym.fg(sol.w, sol.p)
+    (k,) = [i for i, kind in enumerate(sol.sym.g_kind) if kind == "dt"]
+    assert float(np.asarray(gv).ravel()[k]) == pytest.approx(slack, abs=1e-12)
+
+
 def test_solver_is_built_once_per_sequence(chain, random_paths):
     refiner = NlpRefiner()
     paths = [p for p in random_paths if tuple(s.primitive for s in p) == SEQUENCE][:3]
