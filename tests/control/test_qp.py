@@ -80,7 +80,23 @@ def test_infeasible_problem_is_reported():
     assert qp.violation_sq[0] > FEASIBILITY_TOL_SQ
 
 
-def test_every_listed_solver_builds():
+def test_every_listed_solver_solves_the_standing_problem_to_the_same_answer():
+    """Every solver in SOLVER_OPTIONS builds, solves a rising stance within the
+    feasibility tolerance and agrees with daqp's solution (one convex QP, one optimum)."""
     robot = default_robot()
+    terms = WholeBodyTerms(robot)
+    q, v = _standing()
+    answers = {}
     for solver in SOLVER_OPTIONS:
-        InverseDynamicsQP(robot.tau_max, 100.0, robot.geometry, solver=solver)
+        qp = InverseDynamicsQP(
+            robot.tau_max, robot.mass_kg * GRAVITY_MPS2, robot.geometry, solver=solver
+        )
+        _load(qp, terms, q, v, np.ones(4))
+        qp.ref[2] += 0.02
+        assert qp.solve(), solver
+        assert qp.violation_sq[0] <= FEASIBILITY_TOL_SQ, solver
+        answers[solver] = (qp.tau.copy(), qp.z[18:].copy())
+    tau_ref, f_ref = answers["daqp"]
+    for solver, (tau, f) in answers.items():
+        np.testing.assert_allclose(tau, tau_ref, atol=1e-3, err_msg=solver)  # N·m
+        np.testing.assert_allclose(f, f_ref, atol=1e-2, err_msg=solver)  # N
