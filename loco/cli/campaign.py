@@ -4,6 +4,8 @@
 Trials run on Dask (a local cluster of ``--workers`` processes, or ``--scheduler``), each
 seeded from its index; the table goes to ``DIR/<campaign>-<method>[-<planner>].parquet``
 and an interrupted campaign resumes from it, skipping the trials already there.
+``--cells`` and ``--max-trials`` try a campaign small first; the same command without
+them later runs the rest into the same table.
 """
 
 from __future__ import annotations
@@ -24,17 +26,44 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "campaign",
         help="run a robustness campaign (Monte Carlo, seeded, on Dask)",
-        description=__doc__.splitlines()[0],
+        description=(
+            "Run a seeded Monte Carlo robustness campaign: every cell of the campaign's grid "
+            "(--list-cells shows them), --trials-per-cell times, with one method, on a local "
+            "Dask cluster or --scheduler. The table goes to DIR/<campaign>-<method>"
+            "[-<planner>].parquet; a rerun resumes it. Try it small first with --cells "
+            "and --max-trials, then run the same command without them to add the rest. "
+            "'mp-ompl report DIR' makes the figures and summary."
+        ),
     )
     p.add_argument("name", help="campaign: " + ", ".join(CAMPAIGNS))
     p.add_argument("--method", required=True, help="mpg (the executive), fsm or single")
     p.add_argument("--planner", default="mpg", help="with --method mpg: mpg, rrt, kpiece or est")
-    p.add_argument("--trials-per-cell", type=int, default=10, metavar="N")
+    p.add_argument("--trials-per-cell", type=int, default=10, metavar="N", help="default 10")
     p.add_argument("--workers", type=int, default=None, metavar="K", help="1: in-process")
     p.add_argument("--scheduler", default=None, metavar="ADDR")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", type=Path, default=Path("campaigns"), metavar="DIR")
-    p.add_argument("--json", action="store_true")
+    p.add_argument(
+        "--cells",
+        default=None,
+        metavar="I,J,...",
+        help="only these cells (indices as --list-cells numbers them)",
+    )
+    p.add_argument(
+        "--max-trials",
+        type=int,
+        default=None,
+        metavar="N",
+        help="at most N trials: one per (selected) cell before any cell's second",
+    )
+    p.add_argument("--list-cells", action="store_true", help="print the cells and exit")
+    p.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("campaigns"),
+        metavar="DIR",
+        help="where the table goes (default campaigns)",
+    )
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(run=run_campaign_cli)
     r = subparsers.add_parser(
         "report", help="figures and a Markdown summary of the campaign tables in DIR"
@@ -59,6 +88,39 @@ def _check(args: argparse.Namespace) -> None:
         raise OutOfRangeError("--workers", args.workers, "integers >= 1")
     if not 0 <= args.seed < 2**63:
         raise OutOfRangeError("--seed", args.seed, "[0, 2**63)")
+    if args.max_trials is not None and args.max_trials < 1:
+        raise OutOfRangeError("--max-trials", args.max_trials, "integers >= 1")
+
+
+def selected_trials(
+    n_cells: int, trials_per_cell: int, cells: str | None, max_trials: int | None
+) -> list[int] | None:
+    """The trial indices ``--cells`` and ``--max-trials`` select (None: every trial).
+
+    Trial ``c * trials_per_cell + r`` is repetition r of cell c (the grid's order). The
+    selection runs one trial of every selected cell before any cell's second, so a small
+    try covers the grid.
+
+    Raises:
+        OutOfRangeError: a cell index that is not an integer in [0, n_cells), or repeated.
+    """
+    if cells is None and max_trials is None:
+        return None
+    chosen = list(range(n_cells))
+    if cells is not None:
+        chosen = []
+        for text in cells.split(","):
+            try:
+                c = int(text)
+            except ValueError:
+                c = -1
+            if not 0 <= c < n_cells or c in chosen:
+                raise OutOfRangeError(
+                    "--cells", text.strip(), f"distinct integers in [0, {n_cells})"
+                ) from None
+            chosen.append(c)
+    order = [c * trials_per_cell + r for r in range(trials_per_cell) for c in chosen]
+    return order if max_trials is None else order[:max_trials]
 
 
 def table_path(out: Path, name: str, method: str, planner: str) -> Path:
@@ -75,14 +137,20 @@ def run_campaign_cli(args: argparse.Namespace) -> int:
     from mp_ompl.campaign import run_campaign
 
     spec = campaign(args.name)
+    cells = spec.cells()
+    if args.list_cells:
+        for i, cell in enumerate(cells):
+            print(i, " ".join(f"{k}={v}" for k, v in cell.items()))
+        return 0
     params = spec.trial_params(args.trials_per_cell, args.method, args.planner)
+    trials = selected_trials(len(cells), args.trials_per_cell, args.cells, args.max_trials)
     args.out.mkdir(parents=True, exist_ok=True)
     path = table_path(args.out, spec.name, args.method, args.planner)
     backend = "serial" if args.workers == 1 and args.scheduler is None else "dask"
     table = run_campaign(
         _trial(), params, seed=args.seed,
         backend=backend, n_workers=args.workers, scheduler_address=args.scheduler,
-        out_path=path, resume=True, timeout_s=600.0,
+        out_path=path, resume=True, timeout_s=600.0, trials=trials,
         description=f"{spec.name} {args.method}",
     )  # fmt: skip
     ok = table[table["error"].isna()]

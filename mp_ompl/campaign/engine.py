@@ -183,6 +183,7 @@ def run_campaign(
     timeout_s: float | None = None,
     out_path: str | os.PathLike[str] | None = None,
     resume: bool = False,
+    trials: Sequence[int] | None = None,
     flush_every: int = 50,
     flush_after_s: float = 30.0,
     progress: bool | None = None,
@@ -207,6 +208,9 @@ def run_campaign(
             parts are merged at the end. A killed run loses only what was waiting.
         resume: with ``out_path``: skip the trials already recorded there (their seeds must
             match this campaign's), run the rest, merge.
+        trials: run only these trial indices (each in [0, N), keeping its index and
+            seed), to try a campaign small; None: every trial. A later run with ``resume``
+            and without ``trials`` adds the others to the same table.
         progress: a tqdm bar on stderr (default: when stderr is a terminal).
 
     Returns:
@@ -215,8 +219,8 @@ def run_campaign(
 
     Raises:
         UnknownNameError: an unknown backend, or params whose keys differ between trials.
-        OutOfRangeError: a bad seed, count, timeout, worker count, flush size or flush
-            interval; an existing
+        OutOfRangeError: a bad seed, count, timeout, worker count, flush size, flush
+            interval or trial index; an existing
             ``out_path`` without ``resume``; a stored trial whose seed disagrees.
         DuplicateNameError: a parameter named like a reserved column.
         SolverError: Dask could not start or reach the cluster.
@@ -252,12 +256,15 @@ def run_campaign(
             _check_stored(old, rows, input_names, seed)
             done_idx.update(int(i) for i in old.column(store.TRIAL).to_pylist())
             done.append(old)
-    todo = [i for i in range(len(rows)) if i not in done_idx]
+    wanted = range(len(rows)) if trials is None else _check_trials(trials, len(rows))
+    todo = [i for i in wanted if i not in done_idx]
     show = _default_progress() if progress is None else progress
 
     from tqdm.auto import tqdm
 
-    bar = tqdm(total=len(rows), initial=len(rows) - len(todo), desc=description, disable=not show)
+    bar = tqdm(
+        total=len(wanted), initial=len(wanted) - len(todo), desc=description, disable=not show
+    )
     buffer: list[dict[str, Any]] = []
     fresh: list[dict[str, Any]] = []  # everything this run produced when there is no file
     last_flush = [time.monotonic()]
@@ -292,6 +299,18 @@ def run_campaign(
     merged = store.merge(store.read_tables(path), input_names)
     store.write_final(path, merged)
     return store.to_frame(merged)
+
+
+def _check_trials(trials: Sequence[int], n: int) -> list[int]:
+    """The trial indices to run, sorted (raises on a non-int, repeated or out-of-range one)."""
+    out: set[int] = set()
+    for i, t in enumerate(trials):
+        if isinstance(t, bool) or not isinstance(t, int | np.integer) or not 0 <= int(t) < n:
+            raise OutOfRangeError(f"trials[{i}]", t, f"integers in [0, {n})")
+        if int(t) in out:
+            raise OutOfRangeError(f"trials[{i}]", t, "indices not listed before")
+        out.add(int(t))
+    return sorted(out)
 
 
 def _run_dask(

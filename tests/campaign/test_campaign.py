@@ -330,3 +330,23 @@ def test_a_killed_campaign_keeps_what_finished_before_the_last_flush_interval(tm
     assert kept["trial"].tolist() == list(range(len(kept)))
     assert 4 <= len(kept) <= 6
     assert kept["k2"].tolist() == [k * k for k in range(len(kept))]
+
+
+def test_a_small_try_keeps_indices_and_seeds_and_the_full_run_adds_the_rest(
+    serial_reference, tmp_path
+):
+    out = tmp_path / "t.parquet"
+    small = run_campaign(
+        noisy_trial, _params(12), seed=21, out_path=out, trials=[9, 3, 5], progress=False
+    )
+    assert small["trial"].tolist() == [3, 5, 9]
+    _same(small, serial_reference.iloc[[3, 5, 9]].reset_index(drop=True))
+    full = run_campaign(
+        noisy_trial, _params(12), seed=21, out_path=out, resume=True, progress=False
+    )
+    _same(full, serial_reference)
+    for bad, message in (([12], r"trials\[0\]=12 not in integers in \[0, 12\)"),
+                         ([1, 1], r"trials\[1\]=1 not in indices not listed before"),
+                         ([True], r"trials\[0\]=True")):  # fmt: skip
+        with pytest.raises(OutOfRangeError, match=message):
+            run_campaign(noisy_trial, _params(12), seed=21, trials=bad, progress=False)
