@@ -83,10 +83,18 @@ def test_the_rollout_continues_the_sampled_simulation():
     run = system.rollout(start.x0, start.xi, start.t0_s, rng)
     np.testing.assert_array_equal(run.states[0], start.x0)  # the same simulator, not a copy
     assert run.times_s[0] == 0.0 and np.all(np.diff(run.times_s) > 0)
-    # the same seed replays the same situation bit for bit
-    again = identification_trial({"system": "loco.roa.system:a1_system", "primitive": "stand"}, 5)
-    once = identification_trial({"system": "loco.roa.system:a1_system", "primitive": "stand"}, 5)
+    # the same seed replays the same situation bit for bit, another seed another one
+    params = {"system": "loco.roa.system:a1_system", "primitive": "stand"}
+    once = identification_trial(params, 5)
+    again = identification_trial(params, 5)
     np.testing.assert_array_equal(again["err"], once["err"])
+    np.testing.assert_array_equal(again["x0"], once["x0"])
+    other = identification_trial(params, 6)
+    assert not np.array_equal(other["x0"], once["x0"])
+    # the error trace is the tracking of the trial's own start: it begins at that
+    # start's deviation from the setpoint at t0
+    assert once["err"][0] == pytest.approx(once["d0"], rel=1e-9, abs=1e-12)
+    assert once["err"][0] != other["err"][0]
 
 
 @pytest.mark.slow

@@ -28,10 +28,19 @@ def test_parallel_is_the_best_of_the_same_seeds_run_one_after_another(chain):
     assert par.best.cost_after <= par.best.cost_before
 
 
-def test_same_seeds_same_result():
+def test_same_seeds_same_result_the_best_of_those_seeds_run_here(chain):
     a = plan_parallel("chain", k=2, seed=7, time_limit_s=2.0, refine="gradient")
     b = plan_parallel("chain", k=2, seed=7, time_limit_s=2.0, refine="gradient")
     assert a.best.steps == b.best.steps and a.best.cost_after == b.best.cost_after
+    # what the workers returned is what seeds 7 and 8 give in this process, refined
+    here = [run_task(Task("chain", s, time_limit_s=2.0, refine="gradient")) for s in (7, 8)]
+    best = min(here, key=lambda o: (o.cost_after, o.seed))
+    assert a.best.seed == best.seed and a.best.steps == best.steps
+    assert a.best.cost_after == best.cost_after < best.cost_before  # the refinement helped
+    assert reaches_goal(chain.graph, chain.start, a.best.steps)
+    # and other seeds search other paths
+    c = plan_parallel("chain", k=2, seed=9, time_limit_s=2.0, refine="gradient")
+    assert {o.steps for o in c.outcomes}.isdisjoint({o.steps for o in a.outcomes})
 
 
 @pytest.mark.slow

@@ -61,11 +61,27 @@ def test_drop_passive_json(main, capsys) -> None:
     assert report["log"] is None and report["video"] is None
 
 
-def test_same_seed_same_report(main, capsys) -> None:
+def test_the_report_is_the_simulators_state_and_the_same_for_the_same_seed(main, capsys) -> None:
+    from sim.a1_sim import A1Sim
+    from sim.initial_states import airborne_state
+
     a = run_json(main, capsys, "--duration", "0.4", "--seed", "5")
     b = run_json(main, capsys, "--duration", "0.4", "--seed", "5")
-    for key in ("fell", "fall_time_s", "final_base_height", "final_max_speed"):
-        assert a[key] == b[key]
+    keys = ("fell", "fall_time_s", "final_base_height", "final_max_speed")
+    assert [a[k] for k in keys] == [b[k] for k in keys]
+    # The drop draws nothing at random: another seed gives the same report.
+    c = run_json(main, capsys, "--duration", "0.4", "--seed", "6")
+    assert [a[k] for k in keys] == [c[k] for k in keys]
+    # What it reports is the simulator's own state after 400 passive steps from 0.5 m.
+    sim = A1Sim("flat", 5, initial_state=airborne_state(height_m=0.5))
+    for _ in range(400):
+        sim.step_passive()
+    assert a["final_base_height"] == sim.base_height_m
+    assert a["final_max_speed"] == float(np.abs(sim.v).max())
+    assert a["fell"] is sim.has_fallen and a["fall_time_s"] == sim.fall_time_s
+    assert a["steps"] == 400
+    # and that state has come down: below the height free fall reaches in 0.2 s
+    assert a["final_base_height"] < 0.5 - 0.5 * 9.81 * 0.2**2
 
 
 def check_log(path: Path) -> None:
