@@ -27,12 +27,14 @@ import pandas as pd
 from mp_ompl.campaign import run_campaign
 from mp_ompl.errors import OutOfRangeError, SolverError
 from mp_ompl.identify.binomial import METHODS, BinomialEstimate, estimate
-from mp_ompl.identify.envelope import (
-    Trace,
-    dt_min_s,
-    fit_convergence,
-    fit_envelope,
-    settled_errors,
+from mp_ompl.identify.envelope import fit_convergence, fit_envelope, settled_errors
+from mp_ompl.identify.labels import (
+    RunLabels,
+    dead_times,
+    features_of,
+    label_runs,
+    ok_rows,
+    traces_of,
 )
 from mp_ompl.identify.region import (
     FAMILIES,
@@ -192,60 +194,6 @@ class FitConfig:
                 raise OutOfRangeError("extra_centers", self.extra_centers, "finite centres")
 
 
-class RunLabels(NamedTuple):
-    """Per-run labels (r,) under given constants (see the module text)."""
-
-    safe: np.ndarray
-    converged: np.ndarray
-    success: np.ndarray
-    within_eps_at_dt_min: np.ndarray
-    dt_min_s: np.ndarray
-
-
-def _ok_rows(table: pd.DataFrame) -> pd.DataFrame:
-    return table[table["error"].isna()].reset_index(drop=True)
-
-
-def dead_times(table: pd.DataFrame) -> np.ndarray:
-    """Each row's dead time (r,) (s); 0 in tables made before the column (which labels
-    conservatively: Δt_min is then no longer than the primitive's)."""
-    if "dead_s" not in table.columns:
-        return np.zeros(len(table))
-    return table["dead_s"].fillna(0.0).to_numpy(float)
-
-
-def traces_of(table: pd.DataFrame) -> list[Trace]:
-    """The error traces of a campaign table's rows (trials that raised excluded)."""
-    return [
-        Trace(np.asarray(t, dtype=float), np.asarray(e, dtype=float), float(d), float(z))
-        for t, e, d, z in zip(
-            table["tau_s"], table["err"], table["d0"], dead_times(table), strict=True
-        )
-    ]
-
-
-def label_runs(
-    table: pd.DataFrame, m: float, alpha_per_s: float, epsilon: float, floor: float
-) -> RunLabels:
-    """Labels of the rows of ``table`` (rows whose trial raised must be removed first)."""
-    traces = traces_of(table)
-    dt = dt_min_s(table["d0"].to_numpy(float), m, alpha_per_s, epsilon, floor, dead_times(table))
-    safe = (table["rollout_safe"].to_numpy(bool)) & (table["in_safe_set"].to_numpy(bool))
-    conv = np.zeros(len(traces), dtype=bool)
-    at = np.zeros(len(traces), dtype=bool)
-    for i, tr in enumerate(traces):
-        if tr.tau_s[-1] < dt[i]:
-            continue  # too short to tell
-        after = tr.tau_s >= dt[i]
-        conv[i] = bool(np.all(tr.err[after] <= epsilon))
-        at[i] = bool(tr.err[np.argmax(after)] <= epsilon)
-    return RunLabels(safe, conv, safe & conv, at, dt)
-
-
-def _features(table: pd.DataFrame) -> np.ndarray:
-    return np.stack([np.asarray(f, dtype=float) for f in table["features"]])  # (r, k)
-
-
 def _nearest_centre(phi: np.ndarray, centres: list, scale: np.ndarray) -> np.ndarray:
     """Index (r,) of the centre nearest each start (phi (r, k)), in units of ``scale``."""
     u = phi / scale
@@ -328,6 +276,28 @@ def _peeled_region(
     return region, chosen
 
 
+@dataclass(frozen=True)
+class RegionFit:
+    """One round of fitting S under an envelope (M, α): what :func:`fit_roa` keeps.
+
+    Attributes:
+        labels: every usable run's labels under that envelope.
+        region: S's region in feature space, at its certified scale.
+        scale: the scale s chosen for the region's shape (1 when peeled).
+        soundness: success rate inside the region on the held-out split.
+        meets_target: whether soundness's lower bound reaches the target.
+        selection: the estimate the scale was chosen on (the selection split, or the
+            held-out one without a selection split).
+    """
+
+    labels: RunLabels
+    region: FeatureRegion | RegionUnion
+    scale: float
+    soundness: BinomialEstimate
+    meets_target: bool
+    selection: BinomialEstimate
+
+
 def fit_roa(
     table: pd.DataFrame,
     *,
@@ -393,7 +363,7 @@ def fit_roa(
     eps, env = conv.epsilon, conv.envelope
     floor = eps
 
-    phi = _features(rows)
+    phi = features_of(rows)
     if any(i >= phi.shape[1] for i in config.floor_features):
         raise OutOfRangeError(
             "floor_features", config.floor_features, f"indices < {phi.shape[1]} features"
@@ -415,7 +385,7 @@ def fit_roa(
     if select_target is None:
         select_target = 0.5 * (1.0 + config.target) if n_select else config.target
 
-    def fit_s(env):
+    def fit_s(env) -> RegionFit:
         labels = label_runs(rows, env.m, env.alpha_per_s, eps, floor)
         ok_fit, ok_hold = labels.success[is_fit], labels.success[is_hold]
         c = center
@@ -455,26 +425,26 @@ def fit_roa(
             int((inside & ok_hold).sum()), int(inside.sum()), config.confidence,
             config.interval_method,
         )  # fmt: skip
-        return labels, region, s, sound, sound.lower >= config.target, chosen
+        return RegionFit(labels, region, s, sound, sound.lower >= config.target, chosen)
 
-    labels, region, s, sound, met, chosen = fit_s(env)
+    fit = fit_s(env)
     if config.refit_envelope_in_s:
         # The transfer applies only from S: refit the envelope on the settled fit runs that
         # start in it (ε unchanged), relabel, regrow and recertify; keep the second round
         # unless it loses the target the first one met.
-        in_s = region.contains(phi[is_fit])
+        in_s = fit.region.contains(phi[is_fit])
         safe_in_s = fit_safe & np.asarray(in_s)
         tail = settled_errors(fit_traces, config.settle_fraction)
-        chosen = [
+        settled_in_s = [
             tr for tr, ok_, t in zip(fit_traces, safe_in_s, tail, strict=True)
             if ok_ and t <= eps
         ]  # fmt: skip
-        if chosen:
-            env2 = fit_envelope(chosen, eps, floor, config.envelope_quantile)
+        if settled_in_s:
+            env2 = fit_envelope(settled_in_s, eps, floor, config.envelope_quantile)
             second = fit_s(env2)
-            if second[4] or not met:
-                env = env2
-                labels, region, s, sound, met, chosen = second
+            if second.meets_target or not fit.meets_target:
+                env, fit = env2, second
+    labels, region = fit.labels, fit.region
     ok_hold = labels.success[is_hold]
     phi_hold = phi[is_hold]
     in_hold = region.contains(phi_hold)
@@ -495,15 +465,15 @@ def fit_roa(
     settings["envelope_runs"] = env.n_runs
     settings["envelope_missed"] = env.n_missed
     # what chose the scale (the selection split, or the held-out one when select_fraction = 0)
-    settings["scale_selection"] = chosen.as_dict()
+    settings["scale_selection"] = fit.selection.as_dict()
     return IdentifiedRoa(
         primitive=primitive, feature_id=feature_id, feature_names=tuple(feature_names),
-        feature_units=tuple(feature_units), region=region, scale=s, m=env.m,
+        feature_units=tuple(feature_units), region=region, scale=fit.scale, m=env.m,
         alpha_per_s=env.alpha_per_s, epsilon=eps, deviation_floor=floor, tau_c_s=env.tau_c_s,
         target=config.target, confidence=config.confidence,
-        interval_method=config.interval_method, soundness=sound, coverage=cover,
-        within_eps_at_dt_min=within, meets_target=met, n_samples=n_samples, n_fit=n_fit,
-        n_holdout=n_holdout, n_trial_errors=n_errors, campaign_seed=int(campaign_seed),
+        interval_method=config.interval_method, soundness=fit.soundness, coverage=cover,
+        within_eps_at_dt_min=within, meets_target=fit.meets_target, n_samples=n_samples,
+        n_fit=n_fit, n_holdout=n_holdout, n_trial_errors=n_errors, campaign_seed=int(campaign_seed),
         system=system, system_params=dict(system_params or {}), settings=settings,
         code_version=code_version(), n_select=n_select, stack=stack_versions("mp-ompl"),
         dead_time=bool(np.any(dead_times(table) > 0.0)),
@@ -603,10 +573,10 @@ def validate_table(
             features are not as many as named.
     """
     names = _tube_names(result, tube_feature_names)
-    rows = _ok_rows(table)
+    rows = ok_rows(table)
     if rows.empty:
         raise SolverError("identify", "every validation trial raised")
-    phi = _features(rows)  # (r, k') with k' >= S's k
+    phi = features_of(rows)  # (r, k') with k' >= S's k
     if phi.shape[1] != len(names):
         raise OutOfRangeError("features size", phi.shape[1], f"{len(names)} ({', '.join(names)})")
     lab = label_runs(rows, result.m, result.alpha_per_s, result.epsilon, result.deviation_floor)

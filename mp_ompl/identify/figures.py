@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from mp_ompl.identify.estimate import _features, _ok_rows, label_runs, traces_of
+from mp_ompl.identify.labels import features_of, label_runs, ok_rows, traces_of
 from mp_ompl.identify.result import IdentifiedRoa
 
 
@@ -33,9 +33,9 @@ def plot_starts(
 ) -> Path:
     """Starts in every pair of features (up to ``max_panels``), coloured by outcome."""
     plt = _pyplot()
-    rows = _ok_rows(table)
+    rows = ok_rows(table)
     lab = label_runs(rows, result.m, result.alpha_per_s, result.epsilon, result.deviation_floor)
-    phi = _features(rows)
+    phi = features_of(rows)
     k = phi.shape[1]
     pairs = list(combinations(range(k), 2))[:max_panels] if k > 1 else [(0, 0)]
     fig, axes = plt.subplots(1, len(pairs), figsize=(4.5 * len(pairs), 4.2), squeeze=False)
@@ -93,8 +93,8 @@ def plot_envelope(
     """e(t)/d against τ - dead (the time since the dead time, :class:`Trace`) for the
     starts in S (log scale) with the envelope M e^{-ατ}."""
     plt = _pyplot()
-    rows = _ok_rows(table)
-    inside = result.region.contains(_features(rows))
+    rows = ok_rows(table)
+    inside = result.region.contains(features_of(rows))
     traces = [tr for tr, ok in zip(traces_of(rows), inside, strict=True) if ok][:max_traces]
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     tau_max = 0.0
