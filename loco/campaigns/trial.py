@@ -4,9 +4,9 @@
 params name the campaign, the method, the planner and the cell; the seed draws the rest
 (kick time, gait phase, which rear foot, the stone layout, the toss heading). Lockstep
 planning (iteration-budgeted searches applied after a fixed latency) makes a trial's
-result independent of the worker it lands on and of the machine's load, with our planner.
-OMPL's planners (``planner`` rrt, kpiece, est) draw from OMPL's process-wide RNG, which
-takes one seed per process, so their trials depend on what ran before them on a worker.
+result independent of the worker it lands on and of the machine's load, with every
+planner: OMPL's (``planner`` rrt, kpiece, est) are seeded per request like ours
+(:meth:`mp_ompl.ompl.PlanningSetup.make_planner`), not by what ran before on a worker.
 """
 
 from __future__ import annotations

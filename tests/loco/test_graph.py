@@ -95,8 +95,8 @@ def _rocked_on_diagonal(tilt_deg: float) -> np.ndarray:
 
 
 def test_a_start_that_only_a_barred_primitive_holds_is_proved_infeasible():
-    # Stones layout 15 of the campaign: Land settles the robot at 9.3° on a stone, inside
-    # Land's S alone. With Land barred (its hand-over missed), no S can hold the start for
+    # A robot Land has settled rocked onto one diagonal (as on a stone), inside Land's S
+    # alone. With Land barred (its hand-over missed), no S can hold the start for
     # any ξ, and the planner says so at once. Walk's S reads ξ (speed about the command),
     # so before its tilt face counted as ξ-free every such search ran to its time limit.
     graph = a1_graph("walk", {"h": 0.25, "vx": 0.2})
