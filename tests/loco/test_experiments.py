@@ -87,24 +87,51 @@ def test_kick_stand_three_kinds_of_response():
     assert reflex and all(e["margin_m"] < -0.03 for e in reflex)
 
 
+def _one_kick(impulse_world_ns, start_s: float, duration_s: float):
+    """kick-stand's command and start with one trunk kick (impulse in world x, y, z)."""
+    import numpy as np
+
+    from loco.executive import Command
+    from loco.experiments.base import Experiment
+    from loco.experiments.kick_stand import KICK_DURATION_S
+
+    def kick(rng):
+        from sim import TrunkKick
+
+        del rng
+        impulse = np.asarray(impulse_world_ns, dtype=float)
+        return (TrunkKick(impulse_ns=impulse, start_s=start_s, duration_s=KICK_DURATION_S),)
+
+    return Experiment(
+        name="kick-stand", arena="flat", command=Command("stand", (0.25, 0.0, 0.0, 0.0)),
+        duration_s=duration_s, start=lambda sim, rng: sim.named_state("standing"),
+        disturbances=kick, description="kick-stand with one kick",
+    )  # fmt: skip
+
+
 def test_kick_stand_without_the_reflex_goes_over_and_only_roll_gets_it_back():
-    """Seed 2's third kick is sideways: with the reflex off Stand slides to a joint stop,
-    the fallback damps it onto its side and it goes over onto its back (measured: tilt
-    3.12 rad). Roll rights it and plans stand it up (Stand from 13.6 s of 15); with Roll
-    off as well it ends upside down, as before either existed."""
+    """kick-stand's largest kick (17 N·s), straight sideways, puts the capture point
+    outside the feet: the stepping reflex walks in place and the robot stays upright.
+    With the reflex off Stand slides to a joint stop, the fallback damps it onto its side
+    and it goes over onto its back. Roll rights it and plans stand it up; with Roll off as
+    well it ends upside down, as before either existed."""
     from loco.executive import ExecutiveConfig
     from loco.step_reflex import tilt_rad
 
+    exp = _one_kick((0.0, 17.0, 0.0), 2.0, 9.0)
+    stepped = run_experiment(exp, 0, None, "lockstep", progress=False)
+    assert any(e["type"] == "step_reflex" for e in stepped.events)
+    assert max(tilt_rad(q) for q in stepped.log.q[::50]) < 0.3
+    assert stepped.success
     r = run_experiment(
-        "kick-stand", 2, None, "lockstep", progress=False,
-        config=ExecutiveConfig(step_reflex_m=None),
-    )  # fmt: skip
+        exp, 0, None, "lockstep", progress=False, config=ExecutiveConfig(step_reflex_m=None)
+    )
     assert not any(e["type"] == "step_reflex" for e in r.events)
     assert max(tilt_rad(q) for q in r.log.q[::50]) > 0.9 * math.pi  # it went over
     assert [e["primitive"] for e in r.timeline][-3:] == ["roll", "land", "stand"]
     assert r.success and tilt_rad(r.log.q[-1]) < 0.1
     stuck = run_experiment(
-        "kick-stand", 2, None, "lockstep", progress=False,
+        exp, 0, None, "lockstep", progress=False,
         config=ExecutiveConfig(step_reflex_m=None, fallback_roll_tilt_rad=None),
     )  # fmt: skip
     assert not stuck.success and tilt_rad(stuck.log.q[-1]) > 0.9 * math.pi
@@ -134,74 +161,80 @@ def test_stones_walks_on_through_the_footholds():
         assert r.distance_m > 3.0  # about 0.2 m/s for most of the 20 s
 
 
-def test_a_short_pull_is_caught_by_land_instead_of_dropped_by_damping():
-    """60 N for 0.5 s on a rear foot (campaign leg-pull, trials 40-42 at 10 per cell):
-    the lifted foot takes Walk out of its C where no S holds the state. Joint damping drops
-    the robot and Land, once its S holds, leaves its C (0 of 3); Land at once, outside its
-    S while the trunk is upright, catches it and a plan takes it back to Walk. (With the
-    six-feature Land file, trial 42's state is in Land's S, and a plan catches it with
-    damping as the fallback too: 2 of 3 fall.)"""
-    from loco.campaigns.definitions import campaign
-    from loco.campaigns.trial import cell_experiment
-    from loco.executive import ExecutiveConfig
-    from mp_ompl.campaign import trial_seed
+def _pulled_walks(force_n: float, pull_s: float, pulls) -> list:
+    """Walk at 0.2 m/s on flat ground, one rear foot pulled backward by ``force_n`` for
+    ``pull_s`` from each (leg, start time) of ``pulls``: one experiment per pull."""
+    import numpy as np
 
-    spec = campaign("leg-pull")
-    exp = cell_experiment(spec, {"force_n": 60.0, "pull_s": 0.5})
-    seeds = [trial_seed(0, i) % 2**31 for i in (40, 41, 42)]
-    land = [run_experiment(exp, s, mode="lockstep", progress=False) for s in seeds]
+    from loco.executive import Command
+    from loco.experiments.base import Experiment
+
+    def experiment(leg: str, start_s: float) -> Experiment:
+        def pull(rng):
+            from sim import LegPull
+
+            del rng
+            force = np.array([-force_n, 0.0, 0.0])
+            return (LegPull(leg=leg, force_n=force, start_s=start_s, duration_s=pull_s),)
+
+        return Experiment(
+            name="leg-pull", arena="flat", command=Command("walk", (0.25, 0.2, 0.0, 0.0)),
+            duration_s=8.0, start=lambda sim, rng: sim.named_state("standing"),
+            disturbances=pull, description=f"{force_n} N on {leg} for {pull_s} s",
+        )  # fmt: skip
+
+    return [experiment(leg, start_s) for leg, start_s in pulls]
+
+
+def test_a_short_pull_is_caught_by_land_instead_of_dropped_by_damping():
+    """60 N for 0.5 s on a rear foot, pulled early and late in a gait period: the
+    lifted foot takes Walk out of its C where no S holds the state. Joint damping drops
+    the robot and Land, once its S holds, leaves its C; Land at once, outside its S while
+    the trunk is upright, catches it and a plan takes it back to Walk. (Where the pulled
+    walker's state is in Land's S, a plan catches it with damping as the fallback too.)"""
+    from loco.executive import ExecutiveConfig
+
+    exps = _pulled_walks(60.0, 0.5, [("RL", 2.029), ("RL", 2.903), ("RR", 2.035)])
+    land = [run_experiment(exp, 0, mode="lockstep", progress=False) for exp in exps]
     assert sum(r.success for r in land) >= 2, [r.timeline for r in land]
     # Roll off too: a robot dropped onto its side by damping is otherwise rolled back
-    # over and stood up late (2 of 3 within the 8 s), which is not what is compared here.
+    # over and stood up late, which is not what is compared here.
     damping = ExecutiveConfig(fallback_land_tilt_rad=None, fallback_roll_tilt_rad=None)
     dropped = [
-        run_experiment(exp, s, mode="lockstep", config=damping, progress=False) for s in seeds
+        run_experiment(exp, 0, mode="lockstep", config=damping, progress=False) for exp in exps
     ]
     assert sum(r.success for r in dropped) <= 1, [r.timeline for r in dropped]
-    # Trial 42's pulled walker is in the six-feature Land's S: a plan catches it either way.
     assert sum(r.fell for r in dropped) >= 2, [r.timeline for r in dropped]
 
 
 def test_a_long_drag_is_ended_by_lying_down_instead_of_held_upright_by_land():
-    """120 N for 2 s on a rear foot (campaign leg-pull, trials 190-192 at 10 per cell)
-    drags the robot backwards at 2-3 m/s. Land keeps it upright through the drag, and when
-    the pull lets go it trips and rolls onto its back, where no primitive gets up (0 of 3).
-    Lying down once the drag has lasted 0.2 s stops it on the belly, and plans take the
-    robot back up to Walk after the release."""
-    from loco.campaigns.definitions import campaign
-    from loco.campaigns.trial import cell_experiment
+    """120 N for 2 s on a rear foot drags the robot backwards at 2-3 m/s. Land keeps it
+    upright through the drag, and when the pull lets go it trips and rolls onto its back,
+    where no primitive gets up. Lying down once the drag has lasted 0.2 s stops it on the
+    belly, and plans take the robot back up to Walk after the release."""
     from loco.executive import ExecutiveConfig
-    from mp_ompl.campaign import trial_seed
 
-    exp = cell_experiment(campaign("leg-pull"), {"force_n": 120.0, "pull_s": 2.0})
-    seeds = [trial_seed(0, i) % 2**31 for i in (190, 191, 192)]
-    lie = [run_experiment(exp, s, mode="lockstep", progress=False) for s in seeds]
+    exps = _pulled_walks(120.0, 2.0, [("RR", 2.928), ("RL", 2.957), ("RL", 2.040)])
+    lie = [run_experiment(exp, 0, mode="lockstep", progress=False) for exp in exps]
     assert sum(r.success for r in lie) >= 2, [r.timeline for r in lie]
     assert all("lie" in {e["primitive"] for e in r.timeline} for r in lie)
     upright = ExecutiveConfig(fallback_lie_speed_mps=None)
     rolled = [
-        run_experiment(exp, s, mode="lockstep", config=upright, progress=False) for s in seeds
+        run_experiment(exp, 0, mode="lockstep", config=upright, progress=False) for exp in exps
     ]
     assert sum(r.success for r in rolled) <= 1, [r.timeline for r in rolled]
 
 
 def test_a_robot_lying_down_for_a_drag_stays_down_until_the_drag_ends():
-    """160 N for 1 s on a rear foot (campaign leg-pull, trials 251-253 at 10 per cell).
-    Without hysteresis the drag fallback laid the robot down, Lie left its C within
-    0.03-0.25 s, the upright rule handed it to Land, Land stood it up into the pull, and
-    the two alternated until the robot lay on its back, where no primitive reaches: 0 of 3
-    (the release's table). Kept down until it has been slow for 0.2 s, it stops on its
-    belly and plans take it up to Walk."""
-    from loco.campaigns.definitions import campaign
-    from loco.campaigns.trial import cell_experiment
+    """160 N for 1 s on a rear foot. Without hysteresis the drag fallback laid the robot
+    down, Lie left its C within a fraction of a second, the upright rule handed it to
+    Land, Land stood it up into the pull, and the two alternated until the robot lay on
+    its back, where no primitive reaches. Kept down until it has been slow for 0.2 s, it
+    stops on its belly and plans take it up to Walk."""
     from loco.step_reflex import tilt_rad
-    from mp_ompl.campaign import trial_seed
 
-    exp = cell_experiment(campaign("leg-pull"), {"force_n": 160.0, "pull_s": 1.0})
-    runs = [
-        run_experiment(exp, trial_seed(0, i) % 2**31, mode="lockstep", progress=False)
-        for i in (251, 252, 253)
-    ]
+    exps = _pulled_walks(160.0, 1.0, [("RL", 2.131), ("RL", 2.834), ("RR", 2.130)])
+    runs = [run_experiment(exp, 0, mode="lockstep", progress=False) for exp in exps]
     assert sum(r.success for r in runs) >= 2, [r.timeline for r in runs]
     final_tilt_deg = [math.degrees(tilt_rad(r.log.q[-1])) for r in runs]
     assert max(final_tilt_deg) < 30.0, final_tilt_deg
