@@ -1,18 +1,24 @@
-"""The Unitree A1 as a MuJoCo model, built at run time from example-robot-data's URDF.
+"""A quadruped (the Unitree A1 by default) as a MuJoCo model, built at run time from
+example-robot-data's URDF.
 
-MuJoCo parses the URDF itself (collision primitives only: the visual meshes are ``.dae``,
-which MuJoCo cannot read, and URDF import discards visuals anyway); :func:`build_a1_spec`
-then edits the resulting :class:`mujoco.MjSpec`:
+MuJoCo parses a copy of the URDF that :func:`robots.urdf.mujoco_urdf` prepares (only the
+robot's links and joints; dummy root links and inertias MuJoCo rejects merged into real
+bodies; collision meshes resolved to files, COLLADA ones replaced by bounding boxes;
+visuals dropped; the A1's needs none of these edits); :func:`build_a1_spec` then edits the
+resulting :class:`mujoco.MjSpec`:
 
-- the legs' URDF elements are reordered to FL, FR, RL, RR before parsing, so MuJoCo's joint,
-  dof and actuator order is pinocchio's (``robots.QuadrupedDescription.joint_names``) and the joint
-  part of ``qpos``/``qvel`` maps one to one onto pinocchio's ``q[7:]``/``v[6:]``;
-- a free joint on ``trunk`` (the URDF's ``base`` link is an empty frame fixed at the trunk
-  origin, which is also pinocchio's free-flyer frame);
+- the legs' URDF elements are reordered to the description's leg order before parsing, so
+  MuJoCo's joint, dof and actuator order is pinocchio's
+  (``robots.QuadrupedDescription.joint_names``) and the joint part of ``qpos``/``qvel``
+  maps one to one onto pinocchio's ``q[7:]``/``v[6:]``;
+- a free joint on ``trunk_body``, the URDF's first link with mass (for the A1 ``trunk``:
+  the URDF's ``base`` link is an empty frame fixed at the trunk origin, which is also
+  pinocchio's free-flyer frame);
+- fixed links (feet, rotors, IMU, cameras) merge into their parents (``fusestatic``);
 - 12 torque motors, limits from the URDF (``effort``), joint ranges from the URDF;
 - joint damping, rotor armature and friction loss, foot friction (sources below);
-- names for the collision geoms, a site on each foot frame, contact sensors for the feet
-  and for the "fall" bodies (trunk, hips, thighs), a tracking camera;
+- names for the collision geoms (their body's name), a site on each foot frame, contact
+  sensors for the feet and for the "fall" bodies (trunk, hips, thighs), a tracking camera;
 - robot geoms collide with the environment only, never with each other (``contype=1``,
   ``conaffinity=0``): the URDF's boxes overlap at every joint.
 
@@ -22,14 +28,14 @@ Joint velocity limits (URDF ``velocity``) are not enforced by MuJoCo; they are e
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import cache
 
 import mujoco
 
-from mp_ompl.errors import OutOfRangeError
+from mp_ompl.errors import OutOfRangeError, SolverError
 from robots import A1, QuadrupedDescription
+from robots.urdf import mujoco_urdf
 
 #: The free-floating body of the A1; its frame is pinocchio's free-flyer frame.
 TRUNK_BODY = A1.trunk_body
@@ -120,42 +126,77 @@ class A1Params:
             raise OutOfRangeError("impratio", self.impratio, "[1, 1000]")
 
 
-def _leg_index(robot: QuadrupedDescription, element: ET.Element) -> int:
-    name = element.get("name", "")
-    for index, leg in enumerate(robot.leg_names):
-        if name.startswith(f"{leg}_"):
-            return index
-    return -1
+def _leg_link_order(robot: QuadrupedDescription) -> dict[str, int]:
+    """Every link of each leg -> that leg's index in ``leg_names``.
+
+    A leg's links: the subtree of its first joint's child, and of the fixed links above
+    it up to the free body that carry nothing else (ANYmal's hip mounts)."""
+    urdf = robot.urdf()
+    free, _ = urdf.free_body()
+    order: dict[str, int] = {}
+    joints = robot.joint_names
+    for leg in urdf.legs():
+        if leg.joints[0] not in joints:
+            continue
+        top = leg.links[0]
+        while True:
+            parent = urdf.parent(urdf.parent_of[top])
+            if parent == free or parent not in urdf.parent_of or len(urdf.children_of[parent]) != 1:
+                break
+            top = parent
+        index = joints.index(leg.joints[0]) // 3
+        order.update((link, index) for link in urdf.subtree(top))
+    return order
 
 
 @cache
 def _urdf_in_pinocchio_order(robot: QuadrupedDescription) -> str:
-    """The URDF text with the legs' links and joints moved into ``leg_names`` order.
+    """The URDF text MuJoCo parses (:func:`robots.urdf.mujoco_urdf`), with the legs' links
+    and joints moved into ``leg_names`` order.
 
     MuJoCo builds its body tree in the order the URDF lists the joints (the A1's: FR, FL,
-    RR, RL); pinocchio's is alphabetical (FL, FR, RL, RR). The move is stable, so each
+    RR, RL); pinocchio's is by joint name (FL, FR, RL, RR). The move is stable, so each
     leg's own elements keep their relative order.
     """
-    root = ET.fromstring(ET.tostring(robot.urdf_root()))
-    legs = [element for element in root if _leg_index(robot, element) >= 0]
-    for element in legs:
-        root.remove(element)
-    for element in sorted(legs, key=lambda e: _leg_index(robot, e)):
-        root.append(element)
-    return ET.tostring(root, encoding="unicode")
+    return mujoco_urdf(robot.urdf(), _leg_link_order(robot))
+
+
+def _leg_part(robot: QuadrupedDescription, body: str) -> str:
+    for leg in robot.leg_names:
+        if body.startswith(f"{leg}_"):
+            return body[len(leg) + 1 :]
+    return body
 
 
 def _name_robot_geoms(spec: mujoco.MjSpec, robot: QuadrupedDescription) -> None:
+    """Name every robot geom after its body (``{body}_{k}`` where a body has several), the
+    foot's contact geom (its sphere, else its only geom) after the foot frame."""
     for body in robot.extra_geom_bodies:  # the A1's imu_link: a 1 mm box inside the trunk
-        spec.delete(spec.body(body).geoms[0])
-    (trunk_geom,) = spec.body(robot.trunk_body).geoms
-    trunk_geom.name = robot.trunk_body
-    trunk_geom.rgba = _ROBOT_RGBA["trunk"]
-    for leg in robot.leg_names:
-        for part in robot.leg_link_parts:
-            (geom,) = spec.body(f"{leg}_{part}").geoms
-            geom.name = f"{leg}_{part}"
-            geom.rgba = _ROBOT_RGBA.get(part, _ROBOT_RGBA["thigh"])
+        for geom in list(spec.body(body).geoms):
+            spec.delete(geom)
+    feet = set(robot.foot_frames)
+    for body in spec.bodies:
+        name = body.name
+        geoms = list(body.geoms)
+        if body == spec.worldbody or not geoms:
+            continue
+        contact = None
+        if name in feet:
+            spheres = [g for g in geoms if g.type == mujoco.mjtGeom.mjGEOM_SPHERE]
+            contact = spheres[0] if len(spheres) == 1 else geoms[0] if len(geoms) == 1 else None
+            if contact is None:
+                raise SolverError("mujoco", f"foot {name!r}: {len(geoms)} geoms, no single sphere")
+        if name == robot.trunk_body:
+            rgba = _ROBOT_RGBA["trunk"]
+        else:
+            rgba = _ROBOT_RGBA.get(_leg_part(robot, name), _ROBOT_RGBA["thigh"])
+        others = [g for g in geoms if g is not contact]
+        for k, geom in enumerate(others):
+            geom.name = name if len(geoms) == 1 else f"{name}_{k}"
+            geom.rgba = rgba
+        if contact is not None:
+            contact.name = name
+            contact.rgba = rgba
 
 
 def build_a1_spec(
@@ -165,10 +206,24 @@ def build_a1_spec(
     arena to add to.
 
     Raises:
-        mp_ompl.errors.UnavailableError: example-robot-data is not installed.
+        mp_ompl.errors.UnavailableError: example-robot-data, or a collision mesh, is not
+            installed.
+        mp_ompl.errors.OutOfRangeError: ``robot.trunk_body`` is not the URDF's free body
+            (its first link with mass), or the URDF is malformed.
+        mp_ompl.errors.SolverError: MuJoCo rejects the URDF.
     """
     params = params or A1Params()
-    spec = mujoco.MjSpec.from_string(_urdf_in_pinocchio_order(robot))
+    free, _ = robot.urdf().free_body()
+    if robot.trunk_body != free:
+        raise OutOfRangeError(
+            f"{robot.name}: trunk_body",
+            robot.trunk_body,
+            f"{{{free!r}}} (the first link with mass)",
+        )
+    try:
+        spec = mujoco.MjSpec.from_string(_urdf_in_pinocchio_order(robot))
+    except ValueError as exc:
+        raise SolverError("mujoco", f"{robot.urdf_relative}: {exc}") from exc
     spec.modelname = robot.name
     spec.compiler.alignfree = False  # keep the trunk frame = pinocchio's free-flyer frame
     spec.compiler.fusestatic = True  # base, imu, shoulders, feet merge into their parents
@@ -195,10 +250,12 @@ def build_a1_spec(
             geom.contype = ROBOT_CONTYPE
             geom.conaffinity = 0
             geom.friction = [params.body_friction, 0.005, 0.0001]
-    for leg, site in zip(robot.leg_names, robot.foot_frames, strict=True):
-        foot = spec.body(f"{leg}_foot")
+    for site in robot.foot_frames:
+        foot = spec.body(site)
+        if foot is None or spec.geom(site) is None:
+            raise SolverError("mujoco", f"foot {site!r}: no such body with a collision geom")
         foot.add_site(name=site, size=[0.005, 0.0, 0.0], rgba=[1.0, 0.2, 0.2, 1.0])
-        (geom,) = foot.geoms
+        geom = spec.geom(site)
         geom.condim = 6
         geom.priority = 1
         geom.friction = list(params.foot_friction)

@@ -4,9 +4,9 @@
 params name the campaign, the method, the planner and the cell; the seed draws the rest
 (kick time, gait phase, which rear foot, the stone layout, the toss heading). Lockstep
 planning (iteration-budgeted searches applied after a fixed latency) makes a trial's
-result independent of the worker it lands on and of the machine's load, with our planner.
-OMPL's planners (``planner`` rrt, kpiece, est) draw from OMPL's process-wide RNG, which
-takes one seed per process, so their trials depend on what ran before them on a worker.
+result independent of the worker it lands on and of the machine's load, with every
+planner: OMPL's (``planner`` rrt, kpiece, est) are seeded per request like ours
+(:meth:`mp_ompl.ompl.PlanningSetup.make_planner`), not by what ran before on a worker.
 """
 
 from __future__ import annotations
@@ -90,7 +90,9 @@ def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]
     """Run one trial; its row: success, fell, falls, recover_s (nan if never), distance_m,
     replans, plan_ms (median, nan without plans), primitives (those used, in order),
     switches, missed_handovers (hand-overs found missed, :class:`loco.executive.ExecutiveConfig`
-    ``missed_handover_s``)."""
+    ``missed_handover_s``), uncertified_moves (switches that started a primitive outside
+    its S, Roll or damping: :mod:`loco.switches`) and uncertified_kinds (their distinct
+    kinds, sorted and comma-joined; "" when every switch was certified)."""
     from loco.run import run_experiment
 
     spec = campaign(str(params["campaign"]))
@@ -113,4 +115,12 @@ def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]
         "primitives": "+".join(used),
         "switches": len(result.timeline),
         "missed_handovers": sum(e["type"] == "missed_handover" for e in result.events),
+        "uncertified_moves": len(result.uncertified),
+        "uncertified_kinds": uncertified_kinds(result.uncertified),
     }
+
+
+def uncertified_kinds(moves: list[dict]) -> str:
+    """The distinct kinds of ``moves`` (``{t_s, kind, primitive}`` each), sorted and
+    comma-joined ("" for none; a move without a kind counts as ``unclassified``)."""
+    return ",".join(sorted({str(m["kind"] or "unclassified") for m in moves}))
