@@ -80,6 +80,7 @@ _LAZY: dict[str, str] = {
     "ARENAS": "sim.arenas",
     "FlatArena": "sim.arenas",
     "StonesArena": "sim.arenas",
+    "Stone": "sim.arenas",
     "LedgeArena": "sim.arenas",
     "make_arena": "sim.arenas",
     "Disturbance": "sim.disturbances",

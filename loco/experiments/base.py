@@ -4,10 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from loco.executive import Command
+
+if TYPE_CHECKING:
+    from sim.arenas import Arena
 
 #: Final window over which "converged" is judged (s).
 CONVERGED_WINDOW_S = 1.0
@@ -30,7 +34,7 @@ class Experiment:
 
     Attributes:
         name: registry name.
-        arena: sim arena name.
+        arena: sim arena name, or an arena built for the experiment (an explicit layout).
         command: the commanded primitive for the whole run.
         duration_s: default length (s of sim time).
         start: ``(sim, np.random.Generator) -> InitialState`` on the sim's arena.
@@ -39,7 +43,7 @@ class Experiment:
     """
 
     name: str
-    arena: str
+    arena: str | Arena
     command: Command
     duration_s: float
     start: Callable[[object, np.random.Generator], object]

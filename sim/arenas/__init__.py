@@ -6,7 +6,7 @@ from mp_ompl.errors import UnknownNameError
 from sim.arenas.base import Arena
 from sim.arenas.flat import FlatArena
 from sim.arenas.ledge import LedgeArena
-from sim.arenas.stones import StonesArena
+from sim.arenas.stones import Stone, StonesArena
 
 #: Arena classes by registry name; each builds with its default parameters.
 ARENAS: dict[str, type[Arena]] = {
@@ -30,4 +30,4 @@ def make_arena(arena: str | Arena) -> Arena:
         raise UnknownNameError("arena", arena, ARENAS) from None
 
 
-__all__ = ["ARENAS", "Arena", "FlatArena", "LedgeArena", "StonesArena", "make_arena"]
+__all__ = ["ARENAS", "Arena", "FlatArena", "LedgeArena", "Stone", "StonesArena", "make_arena"]
