@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache, cached_property
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,6 +19,181 @@ if TYPE_CHECKING:
 
 #: Standard gravity (m/s²), as pinocchio's model uses.
 GRAVITY_MPS2 = 9.81
+
+
+@dataclass(frozen=True)
+class QPGains:
+    """Gains and weights of the ID-QP's tasks and constraints (baked into its compiled
+    function, :class:`control.qp.InverseDynamicsQP`).
+
+    Attributes:
+        kp_lin_per_s2, kd_lin_per_s: (3,) trunk position gains, world x, y, z.
+        kp_ang_per_s2, kd_ang_per_s: trunk orientation gains.
+        kp_foot_per_s2, kd_foot_per_s: swing-foot gains.
+        k_slip_per_s: damping of a stance foot's slip velocity in its contact rows.
+        w_trunk: (6,) weights of the base accelerations (linear, angular).
+        w_foot: weight of a swing foot's acceleration task.
+        w_reg_acc, w_reg_force: regularisation weights.
+        mu: friction coefficient of the pyramids (an inner bound of the ground's).
+        fz_min_n, fz_max_n: normal-force bounds of a stance foot (N).
+    """
+
+    kp_lin_per_s2: tuple[float, float, float] = (250.0, 250.0, 400.0)
+    kd_lin_per_s: tuple[float, float, float] = (30.0, 30.0, 40.0)
+    kp_ang_per_s2: float = 400.0
+    kd_ang_per_s: float = 40.0
+    kp_foot_per_s2: float = 900.0
+    kd_foot_per_s: float = 60.0
+    k_slip_per_s: float = 10.0
+    w_trunk: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    w_foot: float = 1.0
+    w_reg_acc: float = 1e-4
+    w_reg_force: float = 1e-5
+    mu: float = 0.6
+    fz_min_n: float = 3.0
+    fz_max_n: float = 250.0
+
+
+@dataclass(frozen=True)
+class TrunkIntegralParams:
+    """Integral actions of the trunk tracker (Stand and Walk, :mod:`control.controllers`).
+
+    Attributes:
+        ki_lin_per_s3: (3,) integral gains on the trunk position error (1/s³).
+        ki_ang_per_s3: integral gain on the orientation error (1/s³); joint friction and
+            model errors otherwise leave a steady attitude error.
+        integral_limit: bound of each integral action (m/s², rad/s²).
+    """
+
+    ki_lin_per_s3: tuple[float, float, float] = (0.0, 0.0, 400.0)
+    ki_ang_per_s3: float = 1500.0
+    integral_limit: float = 6.0
+
+
+@dataclass(frozen=True)
+class LieParams:
+    """Lie's joint PD and spline timing.
+
+    Attributes:
+        kp_nm_per_rad: joint stiffness (N·m/rad).
+        kd_nms_per_rad: joint damping (N·m·s/rad).
+        joint_speed_radps: joint speed the spline's duration is sized for (rad/s).
+        min_duration_s: shortest spline (s).
+    """
+
+    kp_nm_per_rad: float = 80.0
+    kd_nms_per_rad: float = 3.0
+    joint_speed_radps: float = 1.5
+    min_duration_s: float = 1.0
+
+
+@dataclass(frozen=True)
+class StandParams:
+    """Stand's gains, plan timing and contact handling.
+
+    Attributes:
+        gains: the ID-QP's gains and weights.
+        min_contacts_to_rise: the spline clock runs only while at least this many feet
+            touch the ground, so a start with feet in the air (lying) first sets them down.
+        foot_press_depth_m: how far below the estimated ground a foot out of contact is
+            sent (m).
+        linear_speed_mps, angular_speed_radps: speeds the trunk spline is sized for
+            (m/s, rad/s).
+        min_duration_s: shortest trunk spline (s).
+    """
+
+    gains: QPGains = QPGains()
+    min_contacts_to_rise: int = 3
+    foot_press_depth_m: float = 0.01
+    linear_speed_mps: float = 0.25
+    angular_speed_radps: float = 0.8
+    min_duration_s: float = 0.8
+
+
+@dataclass(frozen=True)
+class WalkParams:
+    """Walk's gains and gait timing.
+
+    Attributes:
+        gains: the ID-QP's gains and weights (a softer planar trunk position loop than
+            Stand's: the command is a velocity).
+        period_s: trot period (s); each diagonal pair stands for half of it and swings
+            the other half.
+        pair: diagonal pair of each leg (legs in ``leg_names`` order); pair 0 swings first.
+        raibert_gain_s: Raibert feedback gain on the velocity error (s).
+        ramp_s: time over which the commanded velocities ramp up from rest, and the
+            height moves (s).
+        max_lead_m: largest distance the planar position reference may lead the trunk
+            (m): the reference integrates the command, and this keeps it from winding up.
+        early_contact_phase: swing phase after which a foot that touches down early is
+            taken as in stance.
+        touchdown_depth_m: target depth of a touchdown below the ground (m), so that the
+            foot presses on arrival.
+        swing_detect_m: at reset, the diagonal pair whose feet sit this much higher (m,
+            mean over the pair) than the other's is taken as mid-swing and swings first.
+    """
+
+    gains: QPGains = QPGains(kp_lin_per_s2=(80.0, 80.0, 400.0), kd_lin_per_s=(25.0, 25.0, 40.0))
+    period_s: float = 0.3
+    pair: tuple[int, ...] = (0, 1, 1, 0)
+    raibert_gain_s: float = 0.04
+    ramp_s: float = 0.5
+    max_lead_m: float = 0.05
+    early_contact_phase: float = 0.7
+    touchdown_depth_m: float = 0.005
+    swing_detect_m: float = 0.005
+
+
+@dataclass(frozen=True)
+class LandParams:
+    """Land's foot springs, depths and placement law.
+
+    Attributes:
+        air_depth_m: foot depth below the base origin while airborne (m): legs near the
+            nominal stance.
+        rest_depth_m: foot depth below the base origin once landed (m): the height Land
+            comes to rest at.
+        settle_s: time over which the depth target moves from airborne to rest after
+            touchdown (s).
+        placement_s: SLIP placement gain (s): foot offset from the hip = placement_s ·
+            v_xy. Half a stance's duration puts the foot at the neutral point; more moves
+            it ahead so the stance brakes the body to rest.
+        max_offset_m: largest horizontal foot offset the placement law may ask for (m).
+        mu: friction coefficient a stance foot's force is kept within.
+        kp_n_per_m, kd_ns_per_m: (3,) foot stiffness (N/m) and damping (N·s/m), world
+            x, y, z.
+    """
+
+    air_depth_m: float = 0.27
+    rest_depth_m: float = 0.24
+    settle_s: float = 0.3
+    placement_s: float = 0.15
+    max_offset_m: float = 0.12
+    mu: float = 0.6
+    kp_n_per_m: tuple[float, float, float] = (600.0, 600.0, 1200.0)
+    kd_ns_per_m: tuple[float, float, float] = (50.0, 50.0, 70.0)
+
+
+@dataclass(frozen=True)
+class RollParams:
+    """Roll's joint PD and segment timing (:class:`control.controllers.roll.RollController`).
+
+    Attributes:
+        kp_nm_per_rad, kd_nms_per_rad: joint stiffness (N·m/rad) and damping (N·m·s/rad).
+        push_speed_radps, push_min_s: largest joint speed the push segment is sized for
+            (rad/s), and its least duration (s).
+        hold_s: hold of the push pose while the trunk turns over (s).
+        fold_speed_radps, fold_min_s: joint speed and least duration of the fold to Lie's
+            pose (rad/s, s).
+    """
+
+    kp_nm_per_rad: float = 80.0
+    kd_nms_per_rad: float = 3.0
+    push_speed_radps: float = 5.0
+    push_min_s: float = 0.4
+    hold_s: float = 0.2
+    fold_speed_radps: float = 3.0
+    fold_min_s: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -44,6 +220,11 @@ class ControlParams:
             supine start; measured with Roll's timing in tests/loco/test_roll.py: 7 of 8
             starts on the back and 8 of 8 on the side end on the belly (see
             :class:`control.controllers.roll.RollController`).
+        lie, stand, walk, land, roll: each controller's gains and timing.
+        trunk_integral: the trunk tracker's integral actions (Stand, Walk).
+        roa_data_dir: folder of the identified safe RoAs, ``<primitive>.json`` each;
+            None: ``control/data/roa/<description name>`` (see
+            :func:`control.primitives.base.roa_data_path`).
     """
 
     lie_leg_rad: tuple[float, float, float] = (0.0, 1.2, -2.6)
@@ -55,6 +236,13 @@ class ControlParams:
     reach_fraction: float = 0.9
     roll_push_leg_rad: tuple[float, float, float] = (-0.8, 3.75, -0.92)
     roll_tuck_leg_rad: tuple[float, float, float] = (-0.8, 2.5, -1.8)
+    lie: LieParams = LieParams()
+    stand: StandParams = StandParams()
+    walk: WalkParams = WalkParams()
+    land: LandParams = LandParams()
+    roll: RollParams = RollParams()
+    trunk_integral: TrunkIntegralParams = TrunkIntegralParams()
+    roa_data_dir: Path | None = None
 
 
 #: The A1's control parameters.
@@ -219,7 +407,13 @@ class Robot:
 
 
 @cache
+def robot_for(description: QuadrupedDescription, params: ControlParams) -> Robot:
+    """The :class:`Robot` of ``description`` with ``params``, built once per process per
+    pair (treat it as read-only): a robot bundle's control side."""
+    return Robot(description, params)
+
+
 def default_robot() -> Robot:
     """The A1 (built once per process; treat it as read-only). Used only as the default of
     constructors: primitives and controllers keep and use their own ``robot``."""
-    return Robot()
+    return robot_for(A1, A1_CONTROL)

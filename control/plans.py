@@ -14,12 +14,6 @@ from control.kinematics import feet_world, matvec, quat_to_rpy, rpy_to_matrix
 from control.model import GRAVITY_MPS2, LegGeometry, Robot
 from mp_ompl.ops import NUMPY, Ops, Scalar
 
-#: Speeds Stand's spline is sized for: trunk translation (m/s) and rotation (rad/s).
-STAND_LINEAR_SPEED_MPS = 0.25
-STAND_ANGULAR_SPEED_RADPS = 0.8
-#: Shortest Stand spline (s).
-STAND_MIN_DURATION_S = 0.8
-
 
 def wrap_angle(a: Scalar, ops: Ops = NUMPY) -> Scalar:
     """a wrapped to (-π, π] (rad)."""
@@ -95,11 +89,12 @@ def stand_plan(
     com = matvec(R1, robot.com_offset_base)
     p1 = (poly.centroid_x - com[0], poly.centroid_y - com[1], poly.ground_z + h)
     p0 = (q0[0], q0[1], q0[2])
-    duration = STAND_MIN_DURATION_S
+    timing = robot.params.stand
+    duration = timing.min_duration_s
     for a, b in zip(p0, p1, strict=True):
-        duration = ops.fmax(duration, ops.fabs(b - a) / STAND_LINEAR_SPEED_MPS)
+        duration = ops.fmax(duration, ops.fabs(b - a) / timing.linear_speed_mps)
     for a, b in zip((roll0, pitch0, yaw0), (th_x, th_y, yaw1), strict=True):
-        duration = ops.fmax(duration, ops.fabs(b - a) / STAND_ANGULAR_SPEED_RADPS)
+        duration = ops.fmax(duration, ops.fabs(b - a) / timing.angular_speed_radps)
     return TrunkPlan(p0, (roll0, pitch0, yaw0), p1, (th_x, th_y, yaw1), duration)
 
 

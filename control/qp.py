@@ -32,14 +32,12 @@ same assembly in NumPy ~0.15 ms of per-call overhead (benchmarks/bench_control.p
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import casadi as ca
 import numpy as np
 
 from control.compiled import CompiledFunction
 from control.feet import foot_terms
-from control.model import LegGeometry
+from control.model import LegGeometry, QPGains
 from mp_ompl.errors import SolverError, UnknownNameError
 
 #: Plugins accepted for the QP, with the options that silence them.
@@ -56,38 +54,6 @@ N_VAR = 30
 N_CON = 46
 #: Largest squared constraint violation accepted in a returned solution ((N, N·m, m/s²)²).
 FEASIBILITY_TOL_SQ = 1e-6
-
-
-@dataclass(frozen=True)
-class QPGains:
-    """Gains and weights of the tasks and constraints (baked into the compiled function).
-
-    Attributes:
-        kp_lin_per_s2, kd_lin_per_s: (3,) trunk position gains, world x, y, z.
-        kp_ang_per_s2, kd_ang_per_s: trunk orientation gains.
-        kp_foot_per_s2, kd_foot_per_s: swing-foot gains.
-        k_slip_per_s: damping of a stance foot's slip velocity in its contact rows.
-        w_trunk: (6,) weights of the base accelerations (linear, angular).
-        w_foot: weight of a swing foot's acceleration task.
-        w_reg_acc, w_reg_force: regularisation weights.
-        mu: friction coefficient of the pyramids (an inner bound of the ground's).
-        fz_min_n, fz_max_n: normal-force bounds of a stance foot (N).
-    """
-
-    kp_lin_per_s2: tuple[float, float, float] = (250.0, 250.0, 400.0)
-    kd_lin_per_s: tuple[float, float, float] = (30.0, 30.0, 40.0)
-    kp_ang_per_s2: float = 400.0
-    kd_ang_per_s: float = 40.0
-    kp_foot_per_s2: float = 900.0
-    kd_foot_per_s: float = 60.0
-    k_slip_per_s: float = 10.0
-    w_trunk: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
-    w_foot: float = 1.0
-    w_reg_acc: float = 1e-4
-    w_reg_force: float = 1e-5
-    mu: float = 0.6
-    fz_min_n: float = 3.0
-    fz_max_n: float = 250.0
 
 
 def mass_matrix_sparsity() -> ca.Sparsity:

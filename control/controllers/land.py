@@ -10,26 +10,8 @@ from control.controllers.base import Controller
 from control.dynamics import WholeBodyTerms
 from control.feet import foot_terms
 from control.kinematics import leg_forward
-from control.model import GRAVITY_MPS2, LegGeometry, Robot
+from control.model import GRAVITY_MPS2, LandParams, LegGeometry, Robot
 from mp_ompl.ops import CASADI
-
-#: Foot depth below the base origin while airborne (m): legs near the nominal stance.
-LAND_AIR_DEPTH_M = 0.27
-#: Foot depth below the base origin once landed (m): the height Land comes to rest at.
-LAND_REST_DEPTH_M = 0.24
-#: Time (s) over which the depth target moves from airborne to rest after touchdown.
-LAND_SETTLE_S = 0.3
-#: SLIP placement gain (s): foot offset from the hip = LAND_PLACEMENT_S · v_xy. T_s/2 of
-#: a ~0.2 s stance puts the foot at the neutral point (body passes over it symmetrically);
-#: the extra 0.05 s moves it ahead so the stance brakes the body to rest.
-LAND_PLACEMENT_S = 0.15
-#: Largest horizontal foot offset the placement law may ask for (m).
-LAND_MAX_OFFSET_M = 0.12
-#: Friction coefficient a stance foot's force is kept within (the sim's feet have 0.8).
-LAND_MU = 0.6
-#: Default foot stiffness (N/m) and damping (N·s/m), world x, y, z.
-LAND_KP_N_PER_M = (600.0, 600.0, 1200.0)
-LAND_KD_NS_PER_M = (50.0, 50.0, 70.0)
 
 
 class LandController(Controller):
@@ -38,17 +20,18 @@ class LandController(Controller):
     Each foot i: F_i = R (Kp (p*_i - r_i) - Kd ṙ_i) + F_ff (world), with r_i the foot's
     position relative to the base in the base frame and ṙ_i its rate of change there;
     τ = J_legᵀ F + h_j (leg gravity). Targets keep a constant support polygon (the
-    nominal footprint under the hips, at depth LAND_AIR_DEPTH_M) whose offset from the
-    body is LAND_PLACEMENT_S · v_xy (the SLIP neutral point plus a braking lead), so the
+    nominal footprint under the hips, at depth ``air_depth_m``) whose offset from the
+    body is ``placement_s`` · v_xy (the SLIP neutral point plus a braking lead), so the
     stance phase removes the horizontal velocity while the spring-dampers absorb the fall
-    and level the trunk. The offset is set in flight and fades out over LAND_SETTLE_S
-    after touchdown. In contact each foot also pushes the body's weight share,
-    F_ff = (0, 0, -mg/n), and its force is kept unilateral (it pushes, never pulls) and
-    within a friction cone of LAND_MU.
+    and level the trunk. The offset is set in flight and fades out over ``settle_s``
+    after touchdown, while the depth moves to ``rest_depth_m``. In contact each foot also
+    pushes the body's weight share, F_ff = (0, 0, -mg/n), and its force is kept unilateral
+    (it pushes, never pulls) and within a friction cone of ``mu``. Settings:
+    ``robot.params.land`` (:class:`control.model.LandParams`).
 
     Args:
-        kp_n_per_m: (3,) foot stiffness, world x, y, z (N/m).
-        kd_ns_per_m: (3,) foot damping (N·s/m).
+        kp_n_per_m: (3,) foot stiffness, world x, y, z (N/m); None: the params'.
+        kd_ns_per_m: (3,) foot damping (N·s/m); None: the params'.
         robot, fallback_damping_nms: see :class:`Controller`.
     """
 
@@ -56,17 +39,18 @@ class LandController(Controller):
 
     def __init__(
         self,
-        kp_n_per_m=LAND_KP_N_PER_M,
-        kd_ns_per_m=LAND_KD_NS_PER_M,
+        kp_n_per_m=None,
+        kd_ns_per_m=None,
         robot: Robot | None = None,
         fallback_damping_nms: float = 2.0,
     ) -> None:
         super().__init__(robot, fallback_damping_nms)
-        self.kp = np.asarray(kp_n_per_m, dtype=float)
-        self.kd = np.asarray(kd_ns_per_m, dtype=float)
+        self.params = p = self.robot.params.land
+        self.kp = np.asarray(p.kp_n_per_m if kp_n_per_m is None else kp_n_per_m, dtype=float)
+        self.kd = np.asarray(p.kd_ns_per_m if kd_ns_per_m is None else kd_ns_per_m, dtype=float)
         self.terms = WholeBodyTerms(self.robot)
         weight = self.robot.mass_kg * GRAVITY_MPS2
-        self._law = CompiledFunction(_land_law(self.robot.geometry, self.kp, self.kd, weight))
+        self._law = CompiledFunction(_land_law(self.robot.geometry, self.kp, self.kd, weight, p))
         self._in = self._law.inputs
         self.touchdown_s: float | None = None
         self._offset = np.zeros(2)
@@ -90,15 +74,16 @@ class LandController(Controller):
             self._offset[:] = outs["offset_air"]
             if contacts.any():
                 self.touchdown_s = t_s
+        p = self.params
         if self.touchdown_s is None:
-            depth, fade = LAND_AIR_DEPTH_M, 1.0
+            depth, fade = p.air_depth_m, 1.0
         else:
             # Stance: the placement is done; the offset fades out and the legs shorten to
             # the rest depth (feeding the stance velocity back into the targets would
             # rock the trunk through the horizontal springs' moment).
-            s = min((t_s - self.touchdown_s) / LAND_SETTLE_S, 1.0)
+            s = min((t_s - self.touchdown_s) / p.settle_s, 1.0)
             blend = s * s * (3 - 2 * s)
-            depth = LAND_AIR_DEPTH_M + (LAND_REST_DEPTH_M - LAND_AIR_DEPTH_M) * blend
+            depth = p.air_depth_m + (p.rest_depth_m - p.air_depth_m) * blend
             fade = 1.0 - blend
         np.multiply(self._offset, fade, out=ins["offset"])
         ins["depth"][0] = depth
@@ -109,7 +94,9 @@ class LandController(Controller):
         return True
 
 
-def _land_law(geom: LegGeometry, kp: np.ndarray, kd: np.ndarray, weight_n: float) -> ca.Function:
+def _land_law(
+    geom: LegGeometry, kp: np.ndarray, kd: np.ndarray, weight_n: float, params: LandParams
+) -> ca.Function:
     """Land's foot springs as SX (see :class:`LandController`).
 
     In the base frame the foot's position relative to the base is r_b(q_l) and its rate
@@ -137,10 +124,10 @@ def _land_law(geom: LegGeometry, kp: np.ndarray, kd: np.ndarray, weight_n: float
         target = ca.vertcat(nominal[i, 0], nominal[i, 1], -depth) + off_b
         F_b = ca.DM(kp) * (target - r_b) - ca.DM(kd) * ca.mtimes(J_l, dq_l)
         F = ca.mtimes(R, F_b)
-        # A foot on the ground pushes (never pulls), within a friction cone of LAND_MU.
+        # A foot on the ground pushes (never pulls), within the friction cone of mu.
         fz = ca.fmin(F[2] - share, 0.0)
         fxy = ca.sqrt(F[0] * F[0] + F[1] * F[1] + 1e-12)
-        scale = ca.fmin(1.0, LAND_MU * -fz / fxy)
+        scale = ca.fmin(1.0, params.mu * -fz / fxy)
         on = contacts[i] > 0.5
         F = ca.vertcat(
             ca.if_else(on, F[0] * scale, F[0]),
@@ -149,8 +136,8 @@ def _land_law(geom: LegGeometry, kp: np.ndarray, kd: np.ndarray, weight_n: float
         )
         tau.append(ca.mtimes(ca.mtimes(R, J_l).T, F))
     v_world = ca.mtimes(R, v[0:3])
-    lim = LAND_MAX_OFFSET_M
-    offset_air = ca.fmin(ca.fmax(LAND_PLACEMENT_S * v_world[0:2], -lim), lim)
+    lim = params.max_offset_m
+    offset_air = ca.fmin(ca.fmax(params.placement_s * v_world[0:2], -lim), lim)
     return ca.Function(
         "land_law", [q, v, contacts, offset, depth, h_j], [h_j + ca.vertcat(*tau), offset_air],
         ["q", "v", "contacts", "offset", "depth", "h_j"], ["tau", "offset_air"],

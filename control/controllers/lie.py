@@ -11,21 +11,21 @@ from control.compiled import CompiledFunction
 from control.controllers.base import Controller
 from control.dynamics import WholeBodyTerms
 from control.feet import foot_terms
-from control.model import GRAVITY_MPS2, LegGeometry, Robot
+from control.model import GRAVITY_MPS2, LegGeometry, LieParams, Robot
 from control.spline import cubic_basis
 from mp_ompl.ops import NUMPY, Ops, Scalar
 
-#: Joint speed the spline's duration is sized for (rad/s), and its minimum duration (s).
-LIE_JOINT_SPEED_RADPS = 1.5
-LIE_MIN_DURATION_S = 1.0
 
-
-def lie_duration_s(q0_joints: Sequence[Scalar], goal: Sequence[float], ops: Ops = NUMPY) -> Scalar:
+def lie_duration_s(
+    q0_joints: Sequence[Scalar], goal: Sequence[float], params: LieParams, ops: Ops = NUMPY
+) -> Scalar:
     """Duration (s) of Lie's spline from joints q0 to ``goal`` (nj,): the largest joint
-    travel at LIE_JOINT_SPEED_RADPS, at least LIE_MIN_DURATION_S (either backend)."""
-    duration = LIE_MIN_DURATION_S
+    travel at ``params.joint_speed_radps``, at least ``params.min_duration_s`` (either
+    backend)."""
+    duration = params.min_duration_s
+    speed = params.joint_speed_radps
     for i in range(len(goal)):
-        duration = ops.fmax(duration, ops.fabs(q0_joints[i] - goal[i]) / LIE_JOINT_SPEED_RADPS)
+        duration = ops.fmax(duration, ops.fabs(q0_joints[i] - goal[i]) / speed)
     return duration
 
 
@@ -59,8 +59,8 @@ class LieController(Controller):
     function (the foot Jacobians analytic, :mod:`control.feet`).
 
     Args:
-        kp_nm_per_rad: joint stiffness (N·m/rad).
-        kd_nms_per_rad: joint damping (N·m·s/rad).
+        kp_nm_per_rad: joint stiffness (N·m/rad); None: ``robot.params.lie``'s.
+        kd_nms_per_rad: joint damping (N·m·s/rad); None: ``robot.params.lie``'s.
         robot, fallback_damping_nms: see :class:`Controller`.
     """
 
@@ -68,18 +68,19 @@ class LieController(Controller):
 
     def __init__(
         self,
-        kp_nm_per_rad: float = 80.0,
-        kd_nms_per_rad: float = 3.0,
+        kp_nm_per_rad: float | None = None,
+        kd_nms_per_rad: float | None = None,
         robot: Robot | None = None,
         fallback_damping_nms: float = 2.0,
     ) -> None:
         super().__init__(robot, fallback_damping_nms)
-        self.kp = float(kp_nm_per_rad)
-        self.kd = float(kd_nms_per_rad)
+        self.params = self.robot.params.lie
+        self.kp = float(self.params.kp_nm_per_rad if kp_nm_per_rad is None else kp_nm_per_rad)
+        self.kd = float(self.params.kd_nms_per_rad if kd_nms_per_rad is None else kd_nms_per_rad)
         self.q_goal = self.robot.lie_joints()
         self._q0 = np.zeros(12)
         self._dq = np.zeros(12)
-        self.duration_s = LIE_MIN_DURATION_S
+        self.duration_s = self.params.min_duration_s
         self.terms = WholeBodyTerms(self.robot)
         weight = self.robot.mass_kg * GRAVITY_MPS2
         self._law = CompiledFunction(_lie_law(self.robot.geometry, self.kp, self.kd, weight))
@@ -89,7 +90,7 @@ class LieController(Controller):
         self._q0 = q0[7:].copy()
         # The profile starts at rest: a moving start (after a fall) would fling the legs.
         self._dq = self.q_goal - self._q0
-        self.duration_s = float(lie_duration_s(self._q0, self.q_goal))
+        self.duration_s = float(lie_duration_s(self._q0, self.q_goal, self.params))
 
     def reference(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         """(q*, q̇*) (12,), (12,) at time t_s (s)."""

@@ -9,15 +9,6 @@ from control.controllers.base import Controller
 from control.model import Robot
 from control.spline import cubic_basis
 
-#: Largest joint speed the push segment is sized for (rad/s), and its least duration (s).
-ROLL_PUSH_SPEED_RADPS = 5.0
-ROLL_PUSH_MIN_S = 0.4
-#: Hold of the push pose while the trunk turns over (s).
-ROLL_HOLD_S = 0.2
-#: Joint speed and least duration of the fold to Lie's pose (s).
-ROLL_FOLD_SPEED_RADPS = 3.0
-ROLL_FOLD_MIN_S = 1.0
-
 
 def rolls_over_left(q: np.ndarray) -> bool:
     """Whether a robot at configuration q (19,) rolls over its trunk's left side: true when
@@ -38,7 +29,7 @@ class RollController(Controller):
     1. a cubic to the roll pose (:meth:`control.model.Robot.roll_joints`, side chosen
        at reset by :func:`rolls_over_left`) in ``push_s``: the pushing legs press on the
        ground beside the raised side and turn the trunk over the lower one;
-    2. a hold of :data:`ROLL_HOLD_S`;
+    2. a hold of ``robot.params.roll.hold_s``;
     3. a cubic to Lie's folded pose (``robot.lie_joints()``) in ``fold_s``; held after.
 
     No gravity feed-forward: upside down the legs carry no body weight, and the PD's
@@ -48,9 +39,11 @@ class RollController(Controller):
     runs it past 90°, as Cheetah-Software's RecoveryStand does.
 
     Args:
-        kp_nm_per_rad: joint stiffness (N·m/rad).
-        kd_nms_per_rad: joint damping (N·m·s/rad).
+        kp_nm_per_rad: joint stiffness (N·m/rad); None: ``robot.params.roll``'s.
+        kd_nms_per_rad: joint damping (N·m·s/rad); None: ``robot.params.roll``'s.
         robot, fallback_damping_nms: see :class:`Controller`.
+
+    Segment timing: ``robot.params.roll`` (:class:`control.model.RollParams`).
 
     Attributes (after reset):
         over_left: the side it rolls over.
@@ -61,14 +54,15 @@ class RollController(Controller):
 
     def __init__(
         self,
-        kp_nm_per_rad: float = 80.0,
-        kd_nms_per_rad: float = 3.0,
+        kp_nm_per_rad: float | None = None,
+        kd_nms_per_rad: float | None = None,
         robot: Robot | None = None,
         fallback_damping_nms: float = 2.0,
     ) -> None:
         super().__init__(robot, fallback_damping_nms)
-        self.kp = float(kp_nm_per_rad)
-        self.kd = float(kd_nms_per_rad)
+        self.params = p = self.robot.params.roll
+        self.kp = float(p.kp_nm_per_rad if kp_nm_per_rad is None else kp_nm_per_rad)
+        self.kd = float(p.kd_nms_per_rad if kd_nms_per_rad is None else kd_nms_per_rad)
         self.q_fold = self.robot.lie_joints()
         self.over_left = True
         self._q0 = np.zeros(12)
@@ -78,8 +72,8 @@ class RollController(Controller):
         self._ref = np.zeros(12)
         self._dref = np.zeros(12)
         self._tmp = np.zeros(12)
-        self.push_s = ROLL_PUSH_MIN_S
-        self.fold_s = ROLL_FOLD_MIN_S
+        self.push_s = p.push_min_s
+        self.fold_s = p.fold_min_s
         self.done_s = 0.0
 
     def _reset(self, q0, v0, xi, t0_s) -> None:
@@ -88,9 +82,10 @@ class RollController(Controller):
         self._q_roll[:] = self.robot.roll_joints(self.over_left)
         np.subtract(self._q_roll, self._q0, out=self._d1)
         np.subtract(self.q_fold, self._q_roll, out=self._d2)
-        self.push_s = max(ROLL_PUSH_MIN_S, float(np.abs(self._d1).max()) / ROLL_PUSH_SPEED_RADPS)
-        self.fold_s = max(ROLL_FOLD_MIN_S, float(np.abs(self._d2).max()) / ROLL_FOLD_SPEED_RADPS)
-        self.done_s = t0_s + self.push_s + ROLL_HOLD_S + self.fold_s
+        p = self.params
+        self.push_s = max(p.push_min_s, float(np.abs(self._d1).max()) / p.push_speed_radps)
+        self.fold_s = max(p.fold_min_s, float(np.abs(self._d2).max()) / p.fold_speed_radps)
+        self.done_s = t0_s + self.push_s + p.hold_s + self.fold_s
 
     def reference(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         """(q*, q̇*) (12,), (12,) at time t_s (s)."""
@@ -99,7 +94,7 @@ class RollController(Controller):
 
     def _fill_reference(self, t_s: float) -> None:
         tau = t_s - self.t0_s
-        fold_start = self.push_s + ROLL_HOLD_S
+        fold_start = self.push_s + self.params.hold_s
         if tau < fold_start:
             s, ds, _ = cubic_basis(self.push_s, tau)
             base, delta = self._q0, self._d1

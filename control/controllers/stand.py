@@ -12,12 +12,6 @@ from control.plans import stand_plan
 from control.qp import QPGains
 from mp_ompl.arguments import ArgumentBox
 
-#: Stand's spline clock runs only while at least this many feet touch the ground, so a
-#: start with feet in the air (lying) first sets them down before rising.
-MIN_CONTACTS_TO_RISE = 3
-#: How far below the estimated ground a foot out of contact is sent (m).
-FOOT_PRESS_DEPTH_M = 0.01
-
 
 class StandController(Controller):
     """Drives the trunk to height h and attitude (θx, θy, θz), CoM over the feet's centroid.
@@ -26,10 +20,11 @@ class StandController(Controller):
     desired trunk accelerations from a task-space PD; an ID-QP (full-body dynamics,
     no-slip on the feet in contact, friction pyramids, torque limits) finds the torques.
     Feet not in contact are sent back to the ground where they started (swing task), and
-    the plan's clock waits until at least MIN_CONTACTS_TO_RISE feet touch.
+    the plan's clock waits until at least ``min_contacts_to_rise`` feet touch (settings:
+    ``robot.params.stand``, :class:`control.model.StandParams`).
 
     Args:
-        gains: PD gains and QP weights (:class:`control.qp.QPGains` defaults).
+        gains: PD gains and QP weights (None: ``robot.params.stand.gains``).
         solver: CasADi conic plugin of the ID-QP.
         robot, fallback_damping_nms: see :class:`Controller`.
     """
@@ -48,7 +43,8 @@ class StandController(Controller):
         fallback_damping_nms: float = 2.0,
     ) -> None:
         super().__init__(robot, fallback_damping_nms)
-        self.tracker = TrunkTracker(self.robot, gains, solver)
+        self.params = self.robot.params.stand
+        self.tracker = TrunkTracker(self.robot, gains or self.params.gains, solver)
         self.plan = None
         self._clock_s = 0.0
         self._t_prev = 0.0
@@ -73,13 +69,13 @@ class StandController(Controller):
         foot_ref = tr.qp.foot_ref
         foot_ref.fill(0.0)
         foot_ref[:, 0:3] = feet_world(q0, self.robot.geometry)
-        foot_ref[:, 2] = ground + self.robot.foot_radius_m - FOOT_PRESS_DEPTH_M
+        foot_ref[:, 2] = ground + self.robot.foot_radius_m - self.params.foot_press_depth_m
 
     def _compute(self, q, v, contacts, t_s, out) -> bool:
         dt = min(max(t_s - self._t_prev, 0.0), 0.01)
         self._t_prev = t_s
         tr = self.tracker
-        rising = int(np.count_nonzero(contacts)) >= MIN_CONTACTS_TO_RISE
+        rising = int(np.count_nonzero(contacts)) >= self.params.min_contacts_to_rise
         if rising:
             self._clock_s += dt
         tr.integrate = rising

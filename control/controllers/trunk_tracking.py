@@ -19,13 +19,14 @@ class TrunkTracker:
     late), bounded by ``integral_limit``.
 
     Args:
-        robot: the A1 model.
+        robot: the robot.
         gains: PD gains and QP weights.
         solver: CasADi conic plugin.
         ki_lin_per_s3: (3,) integral gains on the trunk position error (1/s³).
         ki_ang_per_s3: integral gain on the orientation error (1/s³); joint friction and
-            model errors otherwise leave ~0.015 rad of steady attitude error.
+            model errors otherwise leave a steady attitude error.
         integral_limit: bound of each integral action (m/s², rad/s²).
+        (The last three: None takes ``robot.params.trunk_integral``'s.)
     """
 
     def __init__(
@@ -33,11 +34,15 @@ class TrunkTracker:
         robot: Robot,
         gains: QPGains | None = None,
         solver: str = "daqp",
-        ki_lin_per_s3=(0.0, 0.0, 400.0),
-        ki_ang_per_s3: float = 1500.0,
-        integral_limit: float = 6.0,
+        ki_lin_per_s3=None,
+        ki_ang_per_s3: float | None = None,
+        integral_limit: float | None = None,
     ) -> None:
         self.robot = robot
+        ki = robot.params.trunk_integral
+        ki_lin_per_s3 = ki.ki_lin_per_s3 if ki_lin_per_s3 is None else ki_lin_per_s3
+        ki_ang_per_s3 = ki.ki_ang_per_s3 if ki_ang_per_s3 is None else ki_ang_per_s3
+        integral_limit = ki.integral_limit if integral_limit is None else integral_limit
         self.terms = WholeBodyTerms(robot)
         self.qp = InverseDynamicsQP(
             robot.tau_max, robot.mass_kg * GRAVITY_MPS2, robot.geometry, gains, solver

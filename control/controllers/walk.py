@@ -19,31 +19,6 @@ from control.qp import QPGains
 from control.spline import cubic_basis
 from mp_ompl.arguments import ArgumentBox
 
-#: Trot period (s); each diagonal pair stands for half of it and swings the other half.
-WALK_PERIOD_S = 0.3
-#: Diagonal pairs in LEG_NAMES order: pair 0 = (FL, RR) swings first, pair 1 = (FR, RL).
-WALK_PAIR: tuple[int, ...] = (0, 1, 1, 0)
-#: Raibert feedback gain on the velocity error (s).
-WALK_RAIBERT_GAIN_S = 0.04
-#: Time (s) over which the commanded velocities ramp up from rest, and the height moves.
-WALK_RAMP_S = 0.5
-#: Largest distance the planar position reference may lead the trunk (m): the reference
-#: integrates the command, and this keeps it from winding up when the trunk lags.
-WALK_MAX_LEAD_M = 0.05
-#: Swing phase after which a foot that touches down early is taken as in stance.
-WALK_EARLY_CONTACT_PHASE = 0.7
-#: Target depth of a touchdown below the ground (m), so that the foot presses on arrival.
-WALK_TOUCHDOWN_DEPTH_M = 0.005
-#: At reset, the diagonal pair whose feet sit this much higher (m, mean over the pair) than
-#: the other's is taken as mid-swing and swings first.
-WALK_SWING_DETECT_M = 0.005
-
-#: Gains for walking: a softer planar trunk position loop (the command is a velocity).
-WALK_GAINS = QPGains(
-    kp_lin_per_s2=(80.0, 80.0, 400.0),
-    kd_lin_per_s=(25.0, 25.0, 40.0),
-)
-
 
 class WalkController(Controller):
     """Trots at forward/lateral speed (vx, vy) (m/s, heading frame) and yaw rate wz (rad/s)
@@ -51,17 +26,18 @@ class WalkController(Controller):
 
     Trunk reference: level, height h over the ground under the standing diagonal pair at
     reset (:func:`control.plans.stance_ground_z`), yaw integrating wz, planar position
-    integrating the commanded velocity (leading the trunk by at most WALK_MAX_LEAD_M).
+    integrating the commanded velocity (leading the trunk by at most ``max_lead_m``).
     The stance pair is held by no-slip constraints in the ID-QP; each swing foot follows a
     smooth arc from where it lifted to a Raibert target: under its hip at touchdown, plus
-    v·T_stance/2 and WALK_RAIBERT_GAIN_S·(v - v*), within the step offsets Ξ's height
+    v·T_stance/2 and ``raibert_gain_s``·(v - v*), within the step offsets Ξ's height
     range allows. A reset with one pair in the air (a restart mid-trot) lets that pair
-    finish its swing first.
+    finish its swing first. Gains and gait timing: ``robot.params.walk``
+    (:class:`control.model.WalkParams`).
 
     Args:
-        gains: PD gains and QP weights (WALK_GAINS by default).
+        gains: PD gains and QP weights (None: ``robot.params.walk.gains``).
         solver: CasADi conic plugin of the ID-QP.
-        period_s: trot period (s).
+        period_s: trot period (s); None: ``robot.params.walk.period_s``.
         robot, fallback_damping_nms: see :class:`Controller`.
     """
 
@@ -75,13 +51,15 @@ class WalkController(Controller):
         self,
         gains: QPGains | None = None,
         solver: str = "daqp",
-        period_s: float = WALK_PERIOD_S,
+        period_s: float | None = None,
         robot: Robot | None = None,
         fallback_damping_nms: float = 2.0,
     ) -> None:
         super().__init__(robot, fallback_damping_nms)
-        self.tracker = TrunkTracker(self.robot, gains or WALK_GAINS, solver)
-        self.period_s = float(period_s)
+        self.params = p = self.robot.params.walk
+        self.tracker = TrunkTracker(self.robot, gains or p.gains, solver)
+        self.period_s = float(p.period_s if period_s is None else period_s)
+        self._pair = tuple(int(i) for i in p.pair)
         self._swing_fn = CompiledFunction(_swing_function(self.robot, 0.5 * self.period_s))
         self._sw_in, self._sw_out = self._swing_fn.inputs, self._swing_fn.outputs
         self._lift = self._sw_in["lift"].reshape(4, 3)  # a view: liftoffs go to the input
@@ -94,7 +72,7 @@ class WalkController(Controller):
         self._ground = 0.0
         self._phase0 = 0.0  # the schedule's phase at reset (0: pair 0 swings first)
         # A foot out of contact is pressed this far above the ground's level (m).
-        self._press_offset_m = self.robot.foot_radius_m - 2 * WALK_TOUCHDOWN_DEPTH_M
+        self._press_offset_m = self.robot.foot_radius_m - 2 * p.touchdown_depth_m
 
     @property
     def ground_z_m(self) -> float:
@@ -112,7 +90,7 @@ class WalkController(Controller):
         # finishes its swing first, from where it is, while the other keeps standing.
         # Lifting the standing pair instead drops the trunk with no support.
         pair0_z, pair1_z = diagonal_pair_heights(self._lift)
-        self._phase0 = 0.5 if pair1_z > pair0_z + WALK_SWING_DETECT_M else 0.0
+        self._phase0 = 0.5 if pair1_z > pair0_z + self.params.swing_detect_m else 0.0
         self._sw_out["foot_pos"][:] = self._lift.reshape(-1)
         self._sw_in["ground"][0] = self._ground
         self._sched_prev[:] = True
@@ -122,11 +100,12 @@ class WalkController(Controller):
 
     def _compute(self, q, v, contacts, t_s, out) -> bool:
         h, vx_cmd, vy_cmd, wz_cmd = self.xi
+        p = self.params
         tr = self.tracker
         dt = min(max(t_s - self._t_prev, 0.0), 0.01)
         self._t_prev = t_s
         t = t_s - self.t0_s
-        ramp, dramp, _ = cubic_basis(WALK_RAMP_S, t)
+        ramp, dramp, _ = cubic_basis(p.ramp_s, t)
         # Trunk reference.
         self._yaw_ref += ramp * wz_cmd * dt
         cy, sy = math.cos(self._yaw_ref), math.sin(self._yaw_ref)
@@ -136,8 +115,8 @@ class WalkController(Controller):
         self._pos_ref[1] += vyw * dt
         lead = self._pos_ref - q[0:2]
         n = math.hypot(lead[0], lead[1])
-        if n > WALK_MAX_LEAD_M:
-            self._pos_ref[:] = q[0:2] + lead * (WALK_MAX_LEAD_M / n)
+        if n > p.max_lead_m:
+            self._pos_ref[:] = q[0:2] + lead * (p.max_lead_m / n)
         z_goal = self._ground + h
         z_ref = self._z0 + ramp * (z_goal - self._z0)
         vz_ref = dramp * (z_goal - self._z0)
@@ -153,8 +132,9 @@ class WalkController(Controller):
         # (shifted by half a period when pair 1 was the one in the air at reset).
         phase = (t / self.period_s + self._phase0) % 1.0
         sw = self._sw_in["sw_phase"]
+        pair = self._pair
         for i in range(4):
-            sw[i] = 2.0 * phase - WALK_PAIR[i]
+            sw[i] = 2.0 * phase - pair[i]
         feet_now = self._sw_out["foot_pos"].reshape(4, 3)  # previous tick's, 1 ms old
         stance = self._stance
         for i in range(4):
@@ -163,8 +143,8 @@ class WalkController(Controller):
                 self._lift[i] = feet_now[i]  # liftoff: remember where from
             self._sched_prev[i] = not swing
             if swing:
-                # a foot touching down in the last 30 % of its swing is taken as in stance
-                stance[i] = bool(contacts[i]) and sw[i] > WALK_EARLY_CONTACT_PHASE
+                # a foot touching down late in its swing is taken as in stance
+                stance[i] = bool(contacts[i]) and sw[i] > p.early_contact_phase
             else:
                 # stance, or a late touchdown (no contact yet: keep pressing down)
                 stance[i] = bool(contacts[i])
@@ -195,6 +175,7 @@ def _swing_function(robot: Robot, half_s: float) -> ca.Function:
     """
     geom = robot.geometry
     max_ox, max_oy = robot.params.walk_step_offset_m
+    walk = robot.params.walk
     q = ca.SX.sym("q", robot.nq)
     v = ca.SX.sym("v", robot.nv)
     sw_phase = ca.SX.sym("sw_phase", 4)
@@ -217,14 +198,14 @@ def _swing_function(robot: Robot, half_s: float) -> ca.Function:
         hip = q[0:3] + r_hip
         hip_v = v_world + ca.cross(w_world, r_hip)
         t_left = (1.0 - s) * half_s
-        d = hip_v[0:2] * (t_left + 0.5 * half_s) + WALK_RAIBERT_GAIN_S * (v_world[0:2] - v_des)
+        d = hip_v[0:2] * (t_left + 0.5 * half_s) + walk.raibert_gain_s * (v_world[0:2] - v_des)
         # step offsets bounded in the heading frame (the reach Ξ was derived for)
         ox = ca.fmin(ca.fmax(cy * d[0] + sy * d[1], -max_ox), max_ox)
         oy = ca.fmin(ca.fmax(-sy * d[0] + cy * d[1], -max_oy), max_oy)
         td = ca.vertcat(
             hip[0] + cy * ox - sy * oy,
             hip[1] + sy * ox + cy * oy,
-            ground + geom.foot_radius_m - WALK_TOUCHDOWN_DEPTH_M,
+            ground + geom.foot_radius_m - walk.touchdown_depth_m,
         )
         b, db, ddb, c, dc, ddc = swing_profile(s)
         lo = lift[3 * i : 3 * i + 3]

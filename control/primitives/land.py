@@ -7,16 +7,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from control.controllers.land import (
-    LAND_AIR_DEPTH_M,
-    LAND_KD_NS_PER_M,
-    LAND_KP_N_PER_M,
-    LAND_MAX_OFFSET_M,
-    LAND_PLACEMENT_S,
-    LAND_REST_DEPTH_M,
-    LAND_SETTLE_S,
-    LandController,
-)
+from control.controllers.land import LandController
 from control.kinematics import (
     leg_forward,
     leg_inverse,
@@ -122,10 +113,11 @@ class FlightLegs(NamedTuple):
 
 
 def flight_legs(robot: Robot) -> FlightLegs:
-    """:class:`FlightLegs` of ``robot`` at LAND_AIR_DEPTH_M under the thigh joints."""
+    """:class:`FlightLegs` of ``robot`` at its Land air depth under the thigh joints."""
+    land = robot.params.land
     model, data = robot.model, robot.create_data()
     q = pin.neutral(model)
-    q[7:] = np.array(land_joints(robot, LAND_AIR_DEPTH_M, NUMPY), dtype=float)
+    q[7:] = np.array(land_joints(robot, land.air_depth_m, NUMPY), dtype=float)
     tau_g = pin.computeGeneralizedGravity(model, data, q)[6:]
     M = pin.crba(model, data, q)
     pin.computeJointJacobians(model, data, q)
@@ -136,12 +128,12 @@ def flight_legs(robot: Robot) -> FlightLegs:
         leg = slice(6 + 3 * i, 9 + 3 * i)
         Jl = J[:3, leg]
         force = np.linalg.solve(Jl.T, tau_g[3 * i : 3 * i + 3])
-        sag.append(tuple(float(f / k) for f, k in zip(force, LAND_KP_N_PER_M, strict=True)))
+        sag.append(tuple(float(f / k) for f, k in zip(force, land.kp_n_per_m, strict=True)))
         if lam is None:
             lam = np.linalg.inv(Jl @ np.linalg.solve(M[leg, leg], Jl.T))
     poles = []
     for k in range(3):
-        m, kp, kd = float(lam[k, k]), LAND_KP_N_PER_M[k], LAND_KD_NS_PER_M[k]
+        m, kp, kd = float(lam[k, k]), land.kp_n_per_m[k], land.kd_ns_per_m[k]
         disc = float(np.sqrt(max(kd * kd - 4.0 * m * kp, 0.0)))
         # roots of m s² + kd s + kp: s = (-kd ± disc) / 2m, as time constants -1/s
         slow, fast = 2.0 * m / (kd - disc), 2.0 * m / (kd + disc)
@@ -164,15 +156,15 @@ class LandPrimitive(A1Primitive):
 
     Setpoint x*(x0, t), the controller's own motion:
     - flight: ballistic base, roll-pitch-yaw moving at x0's rates; each foot moves from
-      where x0 has it, from rest, to its flight target (nominal footprint at
-      LAND_AIR_DEPTH_M, shifted by the SLIP offset LAND_PLACEMENT_S · v_xy, clipped, plus
+      where x0 has it, from rest, to its flight target (nominal footprint at the air
+      depth, shifted by the SLIP offset placement_s · v_xy, clipped, plus
       the free-fall sag of the gravity compensation) as the leg's overdamped
       spring-damper (:class:`FlightLegs`); touchdown is when the feet's mean depth below
       the base reaches the ground (the controller's first contact, within a tick for a
       level drop);
-    - stance: the four feet springs (LAND_KP/KD_*, total mass) as a damped oscillator,
+    - stance: the four feet springs (kp, kd, total mass) as a damped oscillator,
       in closed form (:func:`damped_tracking`): the height from (touchdown height, sink
-      speed) to LAND_REST_DEPTH_M on the controller's LAND_SETTLE_S depth blend, the
+      speed) to the rest depth on the controller's settle_s depth blend, the
       horizontal position from the touchdown velocity to the footprint (the offset
       fading out on the same blend); tilt levelled on that blend, yaw held; joints by
       inverse kinematics to the feet on the ground, where they touched down blending
@@ -181,7 +173,8 @@ class LandPrimitive(A1Primitive):
 
     Deviation weights W: planar position 0 (Land stops wherever the touchdown speed
     carries it); q_z, q_w 0 (the yaw is not regulated: the targets are base-frame, any
-    heading is rest); everything else 1.
+    heading is rest); everything else 1. Depths, gains and timing: ``robot.params.land``
+    (:class:`control.model.LandParams`), the controller's.
 
     Safe set C: joint limits only.
     Safe RoA S and convergence (M, α, ε): identified in the simulator from the situations
@@ -211,14 +204,15 @@ class LandPrimitive(A1Primitive):
             deviation_weights=[0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0] + [1.0] * (robot.nx - 7),
         )
         m = robot.mass_kg
-        self._horizontal = spring_mode(LAND_KP_N_PER_M[0], LAND_KD_NS_PER_M[0], m)
-        self._vertical = spring_mode(LAND_KP_N_PER_M[2], LAND_KD_NS_PER_M[2], m)
+        self._land = land = robot.params.land
+        self._horizontal = spring_mode(land.kp_n_per_m[0], land.kd_ns_per_m[0], m)
+        self._vertical = spring_mode(land.kp_n_per_m[2], land.kd_ns_per_m[2], m)
         self._legs = flight_legs(robot)
 
     def _flight_feet(self, start_feet, offset_b, t: Scalar, ops: Ops) -> list[list[Scalar]]:
         """Feet (4 × 3, base frame, m) in flight at t from ``start_feet`` (x0's, 4 × 3):
         each approaches its target (nominal
-        footprint + placement offset, LAND_AIR_DEPTH_M down, plus the free-fall sag) from
+        footprint + placement offset, the air depth down, plus the free-fall sag) from
         rest, as the leg's inertia on its spring-damper (:class:`FlightLegs`)."""
         nominal = self.robot.geometry.nominal_feet_base
         # overdamped from rest: A e^{-t/τ1} + B e^{-t/τ2}, A + B = 1, A/τ1 + B/τ2 = 0
@@ -232,7 +226,7 @@ class LandPrimitive(A1Primitive):
             target = (
                 nominal[i, 0] + offset_b[0] + self._legs.sag_m[i][0],
                 nominal[i, 1] + offset_b[1] + self._legs.sag_m[i][1],
-                -LAND_AIR_DEPTH_M + self._legs.sag_m[i][2],
+                -self._land.air_depth_m + self._legs.sag_m[i][2],
             )
             out.append([target[k] + (start[k] - target[k]) * decay[k] for k in range(3)])
         return out
@@ -241,7 +235,7 @@ class LandPrimitive(A1Primitive):
         """When the feet (mean depth below the base, flight model) reach the ground: the
         controller's first contact for a level trunk (one fixed-point step on the depth)."""
         base = self.ground_z_m + self.robot.foot_radius_m
-        depth_eq = LAND_AIR_DEPTH_M - sum(sg[2] for sg in self._legs.sag_m) / 4.0
+        depth_eq = self._land.air_depth_m - sum(sg[2] for sg in self._legs.sag_m) / 4.0
         t_guess = ballistic_touchdown_s(x0[2], v0[2], base + depth_eq, ops)
         feet = self._flight_feet(start_feet, offset_b, t_guess, ops)
         depth = -0.25 * (feet[0][2] + feet[1][2] + feet[2][2] + feet[3][2])
@@ -271,8 +265,8 @@ class LandPrimitive(A1Primitive):
         c0, s0 = ops.cos(rpy0[2]), ops.sin(rpy0[2])
         rate0 = (c0 * w0[0] + s0 * w0[1], -s0 * w0[0] + c0 * w0[1], w0[2])
         # SLIP placement set in flight (the horizontal velocity does not change there).
-        lim = LAND_MAX_OFFSET_M
-        offset = [ops.fmin(ops.fmax(LAND_PLACEMENT_S * v0[k], -lim), lim) for k in range(2)]
+        lim, gain = self._land.max_offset_m, self._land.placement_s
+        offset = [ops.fmin(ops.fmax(gain * v0[k], -lim), lim) for k in range(2)]
         feet0 = [leg_forward(i, [x0[7 + 3 * i + k] for k in range(3)], geom, ops) for i in range(4)]
         offset_b0 = mat_t_vec(R0, (offset[0], offset[1], 0.0))
         t_td = self._touchdown_s(x0, v0, feet0, offset_b0, ops)
@@ -286,8 +280,10 @@ class LandPrimitive(A1Primitive):
         v0, rate0, offset, t_td = st["v0"], st["rate0"], st["offset"], st["t_td"]
         roll0, pitch0, yaw0 = st["rpy0"]
         ground = self.ground_z_m + self.robot.foot_radius_m  # foot centres on the ground
-        z_air = ground + LAND_AIR_DEPTH_M
-        z_rest = ground + LAND_REST_DEPTH_M
+        land = self._land
+        z_air = ground + land.air_depth_m
+        z_rest = ground + land.rest_depth_m
+        settle_s = land.settle_s
         g = GRAVITY_MPS2
         flying = t < t_td
         tf = ops.fmin(t, t_td)
@@ -315,14 +311,14 @@ class LandPrimitive(A1Primitive):
         p_st, v_st = [], []
         for k in range(2):
             s = damped_tracking(
-                p_fly[k], v0[k], p_fly[k], p_fly[k] + offset[k], LAND_SETTLE_S, tau, wxy, zxy, ops
+                p_fly[k], v0[k], p_fly[k], p_fly[k] + offset[k], settle_s, tau, wxy, zxy, ops
             )
             p_st.append(s[0])
             v_st.append(s[1])
-        s = damped_tracking(p_fly[2], v_fly[2], z_air, z_rest, LAND_SETTLE_S, tau, wz, zz, ops)
+        s = damped_tracking(p_fly[2], v_fly[2], z_air, z_rest, settle_s, tau, wz, zz, ops)
         p_st.append(s[0])
         v_st.append(s[1])
-        level = cubic_hermite(1.0, 0.0, 0.0, 0.0, LAND_SETTLE_S, tau, ops)  # tilt that remains
+        level = cubic_hermite(1.0, 0.0, 0.0, 0.0, settle_s, tau, ops)  # tilt that remains
         rpy_st = (rpy_fly[0] * level.pos, rpy_fly[1] * level.pos, rpy_fly[2])
         rate_st = (rpy_fly[0] * level.vel, rpy_fly[1] * level.vel, 0.0)
         # The feet stay where they touched down (on the ground); as the offset fades the

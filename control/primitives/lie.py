@@ -67,7 +67,7 @@ class LiePrimitive(A1Primitive):
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         goal = self._goal
         q0j = [x0[7 + i] for i in range(len(goal))]
-        T = lie_duration_s(q0j, goal, ops)
+        T = lie_duration_s(q0j, goal, self.robot.params.lie, ops)
         joints, joint_vel = [], []
         for i in range(12):
             s = cubic_hermite(q0j[i], 0.0, float(goal[i]), 0.0, T, t, ops)

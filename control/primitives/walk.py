@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from control.controllers.walk import WALK_RAMP_S, WalkController
+from control.controllers.walk import WalkController
 from control.kinematics import leg_inverse, quat_to_rpy, rpy_rows, world_velocity_rows
 from control.model import Robot, default_robot
 from control.plans import stance_ground_z
@@ -29,17 +29,17 @@ def sinc(u: Scalar, ops: Ops) -> Scalar:
     return ops.if_else(small, 1.0 - u * u / 6.0, ops.sin(safe) / safe)
 
 
-def ramp_factor(t: Scalar, ops: Ops) -> Scalar:
-    """The controller's command ramp r(t) = 3τ² - 2τ³, τ = t / WALK_RAMP_S clamped to [0, 1]."""
-    tau = ops.fmin(ops.fmax(t / WALK_RAMP_S, 0.0), 1.0)
+def ramp_factor(t: Scalar, ramp_s: float, ops: Ops) -> Scalar:
+    """The controller's command ramp r(t) = 3τ² - 2τ³, τ = t / ramp_s clamped to [0, 1]."""
+    tau = ops.fmin(ops.fmax(t / ramp_s, 0.0), 1.0)
     return tau * tau * (3.0 - 2.0 * tau)
 
 
-def ramp_integral_s(t: Scalar, ops: Ops) -> Scalar:
-    """S(t) = ∫0^t r(u) du (s): T (τ³ - τ⁴/2) on the ramp, then + (t - T) (T = WALK_RAMP_S)."""
-    tau = ops.fmin(ops.fmax(t / WALK_RAMP_S, 0.0), 1.0)
+def ramp_integral_s(t: Scalar, ramp_s: float, ops: Ops) -> Scalar:
+    """S(t) = ∫0^t r(u) du (s): T (τ³ - τ⁴/2) on the ramp, then + (t - T) (T = ramp_s)."""
+    tau = ops.fmin(ops.fmax(t / ramp_s, 0.0), 1.0)
     tau3 = tau * tau * tau
-    return WALK_RAMP_S * (tau3 - 0.5 * tau3 * tau) + ops.fmax(t - WALK_RAMP_S, 0.0)
+    return ramp_s * (tau3 - 0.5 * tau3 * tau) + ops.fmax(t - ramp_s, 0.0)
 
 
 def walk_joints(robot: Robot, h: Scalar, ops: Ops) -> list[Scalar]:
@@ -62,7 +62,7 @@ class WalkPrimitive(A1Primitive):
     """Walk: trot at (vx, vy) (m/s, heading frame) turning at wz (rad/s), trunk at h (m).
 
     Setpoint x*(x0, ξ, t): the controller's own trunk reference. Its commands ramp up as
-    r(t) = 3τ² - 2τ³ over WALK_RAMP_S (τ = t / 0.5 s): yaw = yaw0 + wz S(t) with
+    r(t) = 3τ² - 2τ³ over the controller's ramp_s (τ = t / ramp_s): yaw = yaw0 + wz S(t) with
     S(t) = ∫0^t r, yaw rate r(t) wz, world velocity r(t) R(yaw) (vx, vy), planar position
     x0 + ∫ R(yaw) (vx, vy) dS (closed form); height from x0's to h above the ground under
     x0's lower diagonal pair (the standing one) on the same cubic; level trunk; joints at
@@ -128,10 +128,11 @@ class WalkPrimitive(A1Primitive):
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         h, vx, vy, wz = xi[0], xi[1], xi[2], xi[3]
         roll0, pitch0, yaw0 = quat_to_rpy(x0[3], x0[4], x0[5], x0[6], ops)
-        ramp = ramp_factor(t, ops)
+        ramp_s = self.robot.params.walk.ramp_s
+        ramp = ramp_factor(t, ramp_s, ops)
         # The controller's references integrate ramp(t)·command, so the yaw advanced by
         # wz·S(t) and the path is ∫ R(yaw) (vx, vy) dS: the constant-rate integral at S(t).
-        s_t = ramp_integral_s(t, ops)
+        s_t = ramp_integral_s(t, ramp_s, ops)
         half = 0.5 * wz * s_t
         mid = yaw0 + half
         ic = s_t * ops.cos(mid) * sinc(half, ops)  # ∫0^S cos(yaw0 + wz u) du
@@ -140,7 +141,7 @@ class WalkPrimitive(A1Primitive):
         y = x0[1] + vx * is_ + vy * ic
         yaw = yaw0 + wz * s_t
         ground = stance_ground_z(x0, self.robot.geometry, ops)
-        z = cubic_hermite(x0[2], 0.0, ground + h, 0.0, WALK_RAMP_S, t, ops)
+        z = cubic_hermite(x0[2], 0.0, ground + h, 0.0, ramp_s, t, ops)
         cy, sy = ops.cos(yaw), ops.sin(yaw)
         vel = (ramp * (cy * vx - sy * vy), ramp * (sy * vx + cy * vy), z.vel)
         joints = walk_joints(self.robot, h, ops)

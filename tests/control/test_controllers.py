@@ -10,7 +10,7 @@ import pytest
 from control.controllers.base import Controller
 from control.controllers.land import LandController
 from control.controllers.lie import LieController
-from control.controllers.roll import ROLL_HOLD_S, RollController, rolls_over_left
+from control.controllers.roll import RollController, rolls_over_left
 from control.controllers.stand import StandController
 from control.controllers.walk import WalkController
 from control.model import Robot, default_robot
@@ -176,4 +176,4 @@ def test_roll_goes_over_the_lower_side_with_mirrored_poses():
     np.testing.assert_allclose(dq_ref, 0.0)
     q_ref, _ = ctrl.reference(ctrl.done_s + 1.0)  # folded, then held
     np.testing.assert_allclose(q_ref, robot.lie_joints())
-    assert ctrl.done_s == pytest.approx(1.0 + ctrl.push_s + ROLL_HOLD_S + ctrl.fold_s)
+    assert ctrl.done_s == pytest.approx(1.0 + ctrl.push_s + ctrl.params.hold_s + ctrl.fold_s)

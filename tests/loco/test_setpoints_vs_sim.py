@@ -176,13 +176,16 @@ def test_walk_setpoint_follows_a_restart_mid_trot(swing_s):
     the swinging pair, the feet land late and the trot turns into a flying trot that
     bounces at ±0.3 m/s (so it was before the fix: settled weighted error 0.34 and 0.36
     here, against the bound of 0.13)."""
-    from control.controllers.walk import WALK_PERIOD_S
     from control.kinematics import feet_world
-    from control.model import default_robot
+    from control.model import A1_CONTROL, default_robot
     from control.plans import diagonal_pair_heights
 
     lead, _ = _run(
-        "walk", {"h": 0.25, "vx": 0.3}, _standing_start(9), 4 * WALK_PERIOD_S + swing_s, 9
+        "walk",
+        {"h": 0.25, "vx": 0.3},
+        _standing_start(9),
+        4 * A1_CONTROL.walk.period_s + swing_s,
+        9,
     )
     q0, v0 = lead.log.q[-1].copy(), lead.log.v[-1].copy()
     pair0_z, pair1_z = diagonal_pair_heights(feet_world(q0, default_robot().geometry))
