@@ -183,7 +183,7 @@ class A1Sim:
         self, state: str | InitialState | tuple[np.ndarray, np.ndarray]
     ) -> InitialState:
         if isinstance(state, str):
-            return initial_state(state, ground_z_m=self._arena.spawn_height_m)
+            return initial_state(state, ground_z_m=self._arena.spawn_height_m, robot=self.robot)
         try:
             q, v = state
         except (TypeError, ValueError):
@@ -193,14 +193,14 @@ class A1Sim:
         q, v = _validate_state(q, v, self.robot)
         return InitialState(q.copy(), v.copy())
 
-    @staticmethod
-    def _check_disturbances(disturbances: Sequence[Disturbance]) -> tuple[Disturbance, ...]:
+    def _check_disturbances(self, disturbances: Sequence[Disturbance]) -> tuple[Disturbance, ...]:
         result = tuple(disturbances)
         for index, item in enumerate(result):
             if not isinstance(item, Disturbance):
                 raise OutOfRangeError(
                     f"disturbances[{index}]", item, "sim.disturbances.Disturbance instances"
                 )
+            item.check_robot(self.robot)
         return result
 
     def named_state(self, name: str, **kwargs: object) -> InitialState:
@@ -210,6 +210,7 @@ class A1Sim:
             UnknownNameError: not a name of :data:`sim.initial_states.INITIAL_STATES`.
         """
         kwargs.setdefault("ground_z_m", self._arena.spawn_height_m)
+        kwargs.setdefault("robot", self.robot)
         return initial_state(name, **kwargs)
 
     # ------------------------------------------------------------------ episode

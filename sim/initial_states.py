@@ -25,13 +25,14 @@ import mujoco
 import numpy as np
 
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
-from robots import A1
+from robots import A1, QuadrupedDescription
 from sim.model import build_a1_spec
 from sim.state import q_to_qpos, validate_state
 
-#: Nominal stance per leg (hip, thigh, calf), rad (the A1 description's).
+#: The A1's nominal stance per leg (hip, thigh, calf), rad (its description's; the builders
+#: below take ``robot.nominal_stance_rad`` of the robot they are given).
 NOMINAL_STANCE_RAD: tuple[float, float, float] = A1.nominal_stance_rad
-#: Folded legs for lying (left legs; right legs mirror the hip), rad (the description's).
+#: The A1's folded legs for lying (left legs; right legs mirror the hip), rad.
 LYING_RAD: tuple[float, float, float] = A1.lying_rad
 #: How far the standing feet start inside the ground, m. MuJoCo's soft contacts hold the
 #: standing A1 at 1.0-1.4 mm penetration (measured under a joint PD hold), so starting at
@@ -46,20 +47,23 @@ class InitialState(NamedTuple):
     v: np.ndarray
 
 
-def leg_joints(per_leg_rad: Sequence[float]) -> np.ndarray:
-    """All 12 joint angles (12,) from one leg's (hip, thigh, calf), mirroring the hip.
+def leg_joints(per_leg_rad: Sequence[float], robot: QuadrupedDescription = A1) -> np.ndarray:
+    """All joint angles (n_joints,) from one leg's (hip, thigh, calf), mirroring the hip.
 
-    Left legs (FL, RL) take ``hip``, right legs (FR, RR) take ``-hip`` so a positive hip
-    angle splays every leg outwards.
+    Left legs (names ending in ``L``: FL, RL) take ``hip``, right legs take ``-hip`` so a
+    positive hip angle splays every leg outwards. Legs in ``robot.leg_names`` order.
     """
     hip, thigh, calf = (float(x) for x in per_leg_rad)
-    return np.array([hip, thigh, calf, -hip, thigh, calf, hip, thigh, calf, -hip, thigh, calf])
+    legs = [(hip if leg.endswith("L") else -hip, thigh, calf) for leg in robot.leg_names]
+    return np.array([angle for leg in legs for angle in leg])
 
 
 @cache
-def _kinematics() -> tuple[mujoco.MjModel, mujoco.MjData, np.ndarray]:
-    model = build_a1_spec().compile()
-    sites = np.array([model.site(name).id for name in A1.foot_frames])
+def _kinematics(
+    robot: QuadrupedDescription = A1,
+) -> tuple[mujoco.MjModel, mujoco.MjData, np.ndarray]:
+    model = build_a1_spec(None, robot).compile()
+    sites = np.array([model.site(name).id for name in robot.foot_frames])
     return model, mujoco.MjData(model), sites
 
 
@@ -70,10 +74,10 @@ def _quat_xyzw_from_rpy(rpy_rad: Sequence[float]) -> np.ndarray:
     return np.array([wxyz[1], wxyz[2], wxyz[3], wxyz[0]])
 
 
-def foot_heights_m(joints_rad: np.ndarray) -> np.ndarray:
-    """Foot-frame heights (4,) below the base origin (base level at z = 0), m."""
-    model, data, sites = _kinematics()
-    q = np.zeros(19)
+def foot_heights_m(joints_rad: np.ndarray, robot: QuadrupedDescription = A1) -> np.ndarray:
+    """Foot-frame heights (n_legs,) below the base origin (base level at z = 0), m."""
+    model, data, sites = _kinematics(robot)
+    q = np.zeros(robot.nq)
     q[6] = 1.0
     q[7:] = joints_rad
     q_to_qpos(q, out=data.qpos)
@@ -84,7 +88,7 @@ def foot_heights_m(joints_rad: np.ndarray) -> np.ndarray:
 def _pose(
     base_pos_world_m: Sequence[float], rpy_rad: Sequence[float], joints_rad: np.ndarray
 ) -> np.ndarray:
-    q = np.empty(19)
+    q = np.empty(7 + len(joints_rad))
     q[0:3] = base_pos_world_m
     q[3:7] = _quat_xyzw_from_rpy(rpy_rad)
     q[7:] = joints_rad
@@ -94,56 +98,63 @@ def _pose(
 def standing_state(
     *,
     ground_z_m: float = 0.0,
-    stance_rad: Sequence[float] = NOMINAL_STANCE_RAD,
+    stance_rad: Sequence[float] | None = None,
     base_xy_m: Sequence[float] = (0.0, 0.0),
     yaw_rad: float = 0.0,
+    robot: QuadrupedDescription = A1,
 ) -> InitialState:
     """Standing still, level, all feet on flat ground at height ``ground_z_m``.
 
     The base height follows from the leg kinematics: the lowest foot sphere touches the
-    ground, :data:`STANDING_PENETRATION_M` deep (base at 0.2676 m for the nominal stance).
+    ground, :data:`STANDING_PENETRATION_M` deep. ``stance_rad`` None: the robot's
+    ``nominal_stance_rad``.
 
     Raises:
         OutOfRangeError: a stance angle outside the joint range.
     """
-    joints = leg_joints(stance_rad)
+    joints = leg_joints(robot.nominal_stance_rad if stance_rad is None else stance_rad, robot)
     base_z = (
         ground_z_m
-        + A1.foot_radius_m()
+        + robot.foot_radius_m()
         - STANDING_PENETRATION_M
-        - float(foot_heights_m(joints).min())
+        - float(foot_heights_m(joints, robot).min())
     )
     q = _pose((base_xy_m[0], base_xy_m[1], base_z), (0.0, 0.0, yaw_rad), joints)
-    return InitialState(*validate_state(q, np.zeros(18)))
+    return InitialState(*validate_state(q, np.zeros(robot.nv), robot))
 
 
 def lying_state(
     *,
     ground_z_m: float = 0.0,
-    folded_rad: Sequence[float] = LYING_RAD,
+    folded_rad: Sequence[float] | None = None,
     base_xy_m: Sequence[float] = (0.0, 0.0),
     yaw_rad: float = 0.0,
+    robot: QuadrupedDescription = A1,
 ) -> InitialState:
-    """Lying still, unactuated: trunk box on the ground, legs folded beside the body.
+    """Lying still, unactuated: trunk box on the ground, legs folded beside the body
+    (``folded_rad`` None: the robot's ``lying_rad``).
 
     Raises:
         OutOfRangeError: a folded angle outside the joint range.
     """
-    base_z = ground_z_m + A1.trunk_half_extents_m()[2]
-    q = _pose((base_xy_m[0], base_xy_m[1], base_z), (0.0, 0.0, yaw_rad), leg_joints(folded_rad))
-    return InitialState(*validate_state(q, np.zeros(18)))
+    joints = leg_joints(robot.lying_rad if folded_rad is None else folded_rad, robot)
+    base_z = ground_z_m + robot.trunk_half_extents_m()[2]
+    q = _pose((base_xy_m[0], base_xy_m[1], base_z), (0.0, 0.0, yaw_rad), joints)
+    return InitialState(*validate_state(q, np.zeros(robot.nv), robot))
 
 
 def supine_state(
     *,
     ground_z_m: float = 0.0,
-    folded_rad: Sequence[float] = LYING_RAD,
+    folded_rad: Sequence[float] | None = None,
     base_xy_m: Sequence[float] = (0.0, 0.0),
     yaw_rad: float = 0.0,
     roll_offset_rad: float = 0.0,
+    robot: QuadrupedDescription = A1,
 ) -> InitialState:
     """On its back, unactuated: trunk box top down on the ground (rolled by pi plus
-    ``roll_offset_rad``), legs folded and pointing up.
+    ``roll_offset_rad``), legs folded and pointing up (``folded_rad`` None: the robot's
+    ``lying_rad``).
 
     Raises:
         OutOfRangeError: a folded angle outside the joint range, or ``roll_offset_rad``
@@ -152,31 +163,34 @@ def supine_state(
     if not -0.5 * np.pi <= roll_offset_rad <= 0.5 * np.pi:
         raise OutOfRangeError("roll_offset_rad", roll_offset_rad, "[-pi/2, pi/2] rad")
     # The box's corner when tilted off its face, with 1 mm to spare: it settles from there.
-    _, hy, hz = A1.trunk_half_extents_m()
+    _, hy, hz = robot.trunk_half_extents_m()
     a = abs(roll_offset_rad)
     base_z = ground_z_m + hz * np.cos(a) + hy * np.sin(a) + 0.001
     q = _pose(
         (base_xy_m[0], base_xy_m[1], base_z),
         (np.pi + roll_offset_rad, 0.0, yaw_rad),
-        leg_joints(folded_rad),
+        leg_joints(robot.lying_rad if folded_rad is None else folded_rad, robot),
     )
-    return InitialState(*validate_state(q, np.zeros(18)))
+    return InitialState(*validate_state(q, np.zeros(robot.nv), robot))
 
 
 def airborne_min_height_m(
     *,
     rpy_rad: Sequence[float] = (0.0, 0.0, 0.0),
-    stance_rad: Sequence[float] = NOMINAL_STANCE_RAD,
+    stance_rad: Sequence[float] | None = None,
+    robot: QuadrupedDescription = A1,
 ) -> float:
-    """The lowest base height above the ground (m) at which the pose's feet clear it.
+    """The lowest base height above the ground (m) at which the pose's feet clear it
+    (``stance_rad`` None: the robot's ``nominal_stance_rad``).
 
     The feet of a tilted stance hang lower, so a toss sampler lifts its draw to this.
     """
-    q = _pose((0.0, 0.0, 0.0), rpy_rad, leg_joints(stance_rad))
-    model, data, sites = _kinematics()
+    stance = robot.nominal_stance_rad if stance_rad is None else stance_rad
+    q = _pose((0.0, 0.0, 0.0), rpy_rad, leg_joints(stance, robot))
+    model, data, sites = _kinematics(robot)
     q_to_qpos(q, out=data.qpos)
     mujoco.mj_kinematics(model, data)
-    return A1.foot_radius_m() - float(data.site_xpos[sites, 2].min())
+    return robot.foot_radius_m() - float(data.site_xpos[sites, 2].min())
 
 
 def airborne_state(
@@ -186,10 +200,12 @@ def airborne_state(
     velocity_world_mps: Sequence[float] = (0.0, 0.0, 0.0),
     angular_velocity_world_radps: Sequence[float] = (0.0, 0.0, 0.0),
     rpy_rad: Sequence[float] = (0.0, 0.0, 0.0),
-    stance_rad: Sequence[float] = NOMINAL_STANCE_RAD,
+    stance_rad: Sequence[float] | None = None,
     base_xy_m: Sequence[float] = (0.0, 0.0),
+    robot: QuadrupedDescription = A1,
 ) -> InitialState:
-    """In the air: base ``height_m`` above the ground, given world-frame velocities.
+    """In the air: base ``height_m`` above the ground, given world-frame velocities
+    (``stance_rad`` None: the robot's ``nominal_stance_rad``).
 
     Velocities are given in the world frame (how a toss is described) and converted to
     pinocchio's base-frame ``v``.
@@ -198,21 +214,22 @@ def airborne_state(
         OutOfRangeError: the feet would start below the ground.
         OutOfRangeError: a stance angle outside the joint range.
     """
-    joints = leg_joints(stance_rad)
+    stance = robot.nominal_stance_rad if stance_rad is None else stance_rad
+    joints = leg_joints(stance, robot)
     q = _pose((base_xy_m[0], base_xy_m[1], ground_z_m + height_m), rpy_rad, joints)
-    model, data, _ = _kinematics()
-    min_height = airborne_min_height_m(rpy_rad=rpy_rad, stance_rad=stance_rad)
+    model, data, _ = _kinematics(robot)
+    min_height = airborne_min_height_m(rpy_rad=rpy_rad, stance_rad=stance, robot=robot)
     if height_m < min_height:
         raise OutOfRangeError(
             "height_m", height_m, f"[{min_height:.4f}, inf) m for this pose (feet below ground)"
         )
     q_to_qpos(q, out=data.qpos)
     mujoco.mj_kinematics(model, data)
-    rot = data.xmat[model.body("trunk").id].reshape(3, 3)
-    v = np.zeros(18)
+    rot = data.xmat[model.body(robot.trunk_body).id].reshape(3, 3)
+    v = np.zeros(robot.nv)
     v[0:3] = rot.T @ np.asarray(velocity_world_mps, dtype=np.float64)
     v[3:6] = rot.T @ np.asarray(angular_velocity_world_radps, dtype=np.float64)
-    return InitialState(*validate_state(q, v))
+    return InitialState(*validate_state(q, v, robot))
 
 
 #: Name-based lookup of the initial-state builders (the control CLI's ``--start``).

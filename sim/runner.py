@@ -12,7 +12,7 @@ import numpy as np
 from mp_ompl.errors import OutOfRangeError
 from sim.a1_sim import A1Sim
 from sim.controllers.base import SimController
-from sim.state import NQ, NV, qpos_to_q_batch, qvel_to_v_batch
+from sim.state import qpos_to_q_batch, qvel_to_v_batch
 
 #: Longest episode accepted, s of sim time.
 MAX_DURATION_S = 600.0
@@ -109,8 +109,8 @@ def run_episode(
     # Logging copies MuJoCo's raw rows (cheap) and converts to pinocchio's convention in
     # one batch at the end.
     if record:
-        qpos_log = np.empty((steps + 1, NQ))
-        qvel_log = np.empty((steps + 1, NV))
+        qpos_log = np.empty((steps + 1, sim.robot.nq))
+        qvel_log = np.empty((steps + 1, sim.robot.nv))
         contacts_log = np.empty((steps + 1, 4), dtype=bool)
         fell_log = np.empty(steps + 1, dtype=bool)
         tau_log = np.empty((steps, 12))

@@ -25,54 +25,66 @@ import numpy as np
 from mp_ompl.errors import MalformedArrayError, OutOfRangeError
 from robots import A1, QuadrupedDescription
 
-#: Sizes of the A1's q and v (the conversions below work for any quadruped's sizes).
+#: Sizes of the A1's q and v (kept for callers that name them; the conversions below take
+#: their sizes from their arguments or from ``robot``).
 NQ = A1.nq
 NV = A1.nv
 #: How far from 1 a quaternion's norm may be before it is rejected.
 QUATERNION_NORM_TOLERANCE = 1e-6
 
 
-def qpos_to_q(qpos: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """Pinocchio ``q`` (19,) from MuJoCo's robot ``qpos`` (the first 19 entries)."""
-    q = np.empty(NQ) if out is None else out
+def qpos_to_q(
+    qpos: np.ndarray, out: np.ndarray | None = None, robot: QuadrupedDescription = A1
+) -> np.ndarray:
+    """Pinocchio ``q`` (nq,) from MuJoCo's robot ``qpos`` (its first nq entries); nq is
+    ``out``'s size, or ``robot``'s without ``out``."""
+    q = np.empty(robot.nq) if out is None else out
+    nq = q.shape[0]
     q[0:3] = qpos[0:3]
     q[3:6] = qpos[4:7]
     q[6] = qpos[3]
-    q[7:] = qpos[7:NQ]
+    q[7:] = qpos[7:nq]
     return q
 
 
 def q_to_qpos(q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """MuJoCo robot ``qpos`` (19,) from pinocchio ``q`` (19,)."""
-    qpos = np.empty(NQ) if out is None else out
+    """MuJoCo robot ``qpos`` (nq,) from pinocchio ``q`` (nq,)."""
+    nq = q.shape[0]
+    qpos = np.empty(nq) if out is None else out
     qpos[0:3] = q[0:3]
     qpos[3] = q[6]
     qpos[4:7] = q[3:6]
-    qpos[7:NQ] = q[7:]
+    qpos[7:nq] = q[7:]
     return qpos
 
 
 def qvel_to_v(
-    qvel: np.ndarray, base_rot_world: np.ndarray, out: np.ndarray | None = None
+    qvel: np.ndarray,
+    base_rot_world: np.ndarray,
+    out: np.ndarray | None = None,
+    robot: QuadrupedDescription = A1,
 ) -> np.ndarray:
-    """Pinocchio ``v`` (18,) from MuJoCo's robot ``qvel`` and the base rotation (3, 3).
+    """Pinocchio ``v`` (nv,) from MuJoCo's robot ``qvel`` and the base rotation (3, 3); nv
+    is ``out``'s size, or ``robot``'s without ``out``.
 
     ``base_rot_world`` maps base-frame vectors to the world (MuJoCo's ``xmat`` of the trunk,
     reshaped to 3 x 3).
     """
-    v = np.empty(NV) if out is None else out
+    v = np.empty(robot.nv) if out is None else out
+    nv = v.shape[0]
     np.dot(base_rot_world.T, qvel[0:3], out=v[0:3])
-    v[3:] = qvel[3:NV]
+    v[3:] = qvel[3:nv]
     return v
 
 
 def v_to_qvel(
     v: np.ndarray, base_rot_world: np.ndarray, out: np.ndarray | None = None
 ) -> np.ndarray:
-    """MuJoCo robot ``qvel`` (18,) from pinocchio ``v`` (18,) and the base rotation (3, 3)."""
-    qvel = np.empty(NV) if out is None else out
+    """MuJoCo robot ``qvel`` (nv,) from pinocchio ``v`` (nv,) and the base rotation (3, 3)."""
+    nv = v.shape[0]
+    qvel = np.empty(nv) if out is None else out
     np.dot(base_rot_world, v[0:3], out=qvel[0:3])
-    qvel[3:NV] = v[3:]
+    qvel[3:nv] = v[3:]
     return qvel
 
 
@@ -120,17 +132,17 @@ def validate_state(
 
 
 def qpos_to_q_batch(qpos: np.ndarray) -> np.ndarray:
-    """Pinocchio ``q`` rows (N, 19) from MuJoCo robot ``qpos`` rows (N, 19)."""
-    q = np.empty((qpos.shape[0], NQ))
+    """Pinocchio ``q`` rows (N, nq) from MuJoCo robot ``qpos`` rows (N, nq)."""
+    q = np.empty(qpos.shape)
     q[:, 0:3] = qpos[:, 0:3]
     q[:, 3:6] = qpos[:, 4:7]
     q[:, 6] = qpos[:, 3]
-    q[:, 7:] = qpos[:, 7:NQ]
+    q[:, 7:] = qpos[:, 7:]
     return q
 
 
 def qvel_to_v_batch(qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
-    """Pinocchio ``v`` rows (N, 18) from MuJoCo robot ``qpos`` (N, 19) and ``qvel`` (N, 18).
+    """Pinocchio ``v`` rows (N, nv) from MuJoCo robot ``qpos`` (N, nq) and ``qvel`` (N, nv).
 
     The base-frame linear velocity is ``R^T qvel[0:3]``, computed with the quaternion
     (w, u) directly: ``R^T x = x - 2 w (u x x) + 2 u x (u x x)``.
@@ -139,7 +151,7 @@ def qvel_to_v_batch(qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
     u = qpos[:, 4:7]
     x = qvel[:, 0:3]
     ux = np.cross(u, x)
-    v = np.empty((qvel.shape[0], NV))
+    v = np.empty(qvel.shape)
     v[:, 0:3] = x - 2.0 * w * ux + 2.0 * np.cross(u, ux)
-    v[:, 3:] = qvel[:, 3:NV]
+    v[:, 3:] = qvel[:, 3:]
     return v

@@ -9,8 +9,6 @@ import numpy as np
 from dm_control.suite import base
 from dm_env import specs
 
-from sim.state import NQ, NV
-
 if TYPE_CHECKING:
     from sim.a1_sim import A1Sim
     from sim.physics import A1Physics
@@ -51,8 +49,8 @@ class A1Task(base.Task):
     def observation_spec(self, physics: A1Physics) -> collections.OrderedDict:
         del physics
         return collections.OrderedDict(
-            q=specs.Array((NQ,), np.float64, name="q"),
-            v=specs.Array((NV,), np.float64, name="v"),
+            q=specs.Array((self._host.robot.nq,), np.float64, name="q"),
+            v=specs.Array((self._host.robot.nv,), np.float64, name="v"),
             foot_contacts=specs.Array((4,), np.float64, name="foot_contacts"),
         )
 

@@ -157,9 +157,16 @@ def joints_for_feet(
 ROA_DATA_DIR = Path(__file__).resolve().parent.parent / "data" / "roa"
 
 
+def roa_data_dir(robot: Robot) -> Path:
+    """The folder of ``robot``'s identified safe RoAs: its params' ``roa_data_dir``, or
+    :data:`ROA_DATA_DIR` / its description's name."""
+    folder = robot.params.roa_data_dir
+    return Path(folder) if folder is not None else ROA_DATA_DIR / robot.description.name
+
+
 def roa_data_path(robot: Robot, primitive: str) -> Path:
     """The data file of ``primitive``'s identified safe RoA and convergence for ``robot``."""
-    return ROA_DATA_DIR / robot.description.name / f"{primitive}.json"
+    return roa_data_dir(robot) / f"{primitive}.json"
 
 
 def rest_floor(result: IdentifiedRoa) -> IdentifiedRoa:

@@ -8,6 +8,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mp_ompl.errors import OutOfRangeError
+from robots import QuadrupedDescription
 
 #: Longest disturbance window accepted, s.
 MAX_DURATION_S = 600.0
@@ -32,7 +33,7 @@ class ForceSchedule(NamedTuple):
 
 
 class Disturbance(abc.ABC):
-    """An external force on the A1, scheduled in simulation time.
+    """An external force on the robot, scheduled in simulation time.
 
     Subclasses are frozen dataclasses with ``start_s`` and ``duration_s`` fields. Times are
     rounded to the nearest physics step; the force acts in every step whose start time lies
@@ -53,6 +54,15 @@ class Disturbance(abc.ABC):
     @abc.abstractmethod
     def describe(self) -> dict[str, object]:
         """JSON-friendly summary."""
+
+    def check_robot(self, robot: QuadrupedDescription) -> None:
+        """Check that the disturbance can act on ``robot`` (the simulator calls it when
+        the disturbance is given); nothing to check by default.
+
+        Raises:
+            OutOfRangeError: it names a part ``robot`` does not have.
+        """
+        del robot
 
     def _step_window(self, timestep_s: float) -> tuple[int, int]:
         first = round(self.start_s / timestep_s)
