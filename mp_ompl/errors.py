@@ -30,12 +30,15 @@ class UnknownNameError(MpOmplError, KeyError):
         kind: what was being named (``"primitive"``, ``"planner"``...): the field.
         name: the offending name.
         allowed: the valid names.
+        hint: where the names come from or how to add one (may be empty), printed after
+            them.
     """
 
-    def __init__(self, kind: str, name: object, allowed: Iterable[str]) -> None:
+    def __init__(self, kind: str, name: object, allowed: Iterable[str], hint: str = "") -> None:
         self.kind = kind
         self.name = name
         self.allowed = tuple(allowed)
+        self.hint = hint
         super().__init__(kind, name)
 
     @property
@@ -43,7 +46,8 @@ class UnknownNameError(MpOmplError, KeyError):
         return self.kind
 
     def __str__(self) -> str:  # KeyError's own __str__ would print the args tuple
-        return f"{self.kind}={self.name!r} not in {{{', '.join(self.allowed)}}}"
+        text = f"{self.kind}={self.name!r} not in {{{', '.join(self.allowed)}}}"
+        return f"{text} ({self.hint})" if self.hint else text
 
 
 class OutOfRangeError(MpOmplError, ValueError):

@@ -6,6 +6,7 @@ tested primitive's run. The robot-agnostic statistics live in :mod:`mp_ompl.iden
 """
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -94,7 +95,9 @@ HANDOVER_MARGIN = 1.5
 
 
 def handover_minimums(
-    primitive: str, description: QuadrupedDescription | None = None
+    primitive: str,
+    description: QuadrupedDescription | None = None,
+    data_dir: Path | None = None,
 ) -> tuple[tuple[int, float], ...]:
     """``FitConfig.upper_minimums`` for ``primitive``: on each rest-floor feature (tilt and
     speeds), :data:`HANDOVER_MARGIN` × the widest ``above`` of the installed exit tubes of
@@ -106,6 +109,9 @@ def handover_minimums(
     0.15°, inside Land's and Stand's tubes (2.1°, 2.4°), so nothing could be planned into
     it. A tube that is refitted changes these values: refit what they constrain.
 
+    The files are read from ``data_dir`` (None: ``control/data/roa/<description name>``;
+    description None: the A1).
+
     Raises:
         UnavailableError: an installed file of those primitives is missing.
     """
@@ -116,11 +122,12 @@ def handover_minimums(
         from robots import A1
 
         description = A1
+    folder = ROA_DATA_DIR / description.name if data_dir is None else Path(data_dir)
     widest = dict.fromkeys(REST_FLOOR_FEATURES, 0.0)
     for name in AT_REST_PRIMITIVES:
         if name == primitive:
             continue
-        tube = IdentifiedRoa.load(ROA_DATA_DIR / description.name / f"{name}.json").exit_tube
+        tube = IdentifiedRoa.load(folder / f"{name}.json").exit_tube
         if tube is None:
             continue
         for i in widest:
@@ -133,6 +140,7 @@ def a1_fit(
     description: QuadrupedDescription | None = None,
     search: str = "grow",
     leg_fold: bool = False,
+    data_dir: Path | None = None,
 ) -> FitConfig:
     """How ``primitive``'s S is fitted: :data:`A1_FIT` with ``search`` (one of
     :data:`mp_ompl.identify.estimate.SEARCHES`: ``"grow"`` as the shipped sets, ``"peel"``
@@ -151,7 +159,8 @@ def a1_fit(
 
     ``leg_fold``: the features include the leg fold (:mod:`control.roa_features`); the
     resting centre takes the lying pose's, a peel floors its lower face, and Land gains a
-    third mode, :data:`LAND_CROUCHED_CENTER`.
+    third mode, :data:`LAND_CROUCHED_CENTER`. ``data_dir``: where the installed exit tubes
+    a peel reads are (:func:`handover_minimums`).
 
     Raises:
         UnknownNameError: ``primitive`` has no samplers, or ``search`` is not one of
@@ -173,7 +182,7 @@ def a1_fit(
             A1_FIT,
             search="peel",
             floor_features=floors,
-            upper_minimums=handover_minimums(primitive, description),
+            upper_minimums=handover_minimums(primitive, description, data_dir),
         )
     if primitive == "walk":
         config = replace(config, epsilon_margin=WALK_EPSILON_MARGIN)

@@ -1,6 +1,7 @@
-"""The A1's primitives as identification systems (:mod:`mp_ompl.identify`'s factories).
+"""A robot's primitives as identification systems (:mod:`mp_ompl.identify`'s factories).
 
-``loco.roa.system:a1_system`` with ``primitive=NAME`` gives the primitive, the sampler of its
+``loco.roa.system:a1_system`` with ``primitive=NAME`` (and ``robot=NAME``, a robot bundle
+of :mod:`loco.robots`, the A1 by default) gives the primitive, the sampler of its
 starts (:mod:`loco.roa.scenarios`, played in the simulator), the closed-loop rollout and
 the features of S (:mod:`control.roa_features`). Only the factory's name, its parameters
 and a seed cross to a campaign worker.
@@ -17,6 +18,7 @@ simulation there.
 from __future__ import annotations
 
 from functools import cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,19 +27,25 @@ from loco.roa.trial import TRIAL_DURATION_S, Prepared, continue_trial, prepare_t
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify.system import ClosedLoopRun, IdentificationSystem, StartSample
 
+if TYPE_CHECKING:
+    from loco.robots.bundle import RobotBundle
+
 
 class _A1Trials:
     """The sampler and the rollout of one primitive, sharing the prepared simulation."""
 
-    def __init__(self, primitive: A1Primitive, duration_s: float, record_hz: float) -> None:
+    def __init__(
+        self, primitive: A1Primitive, duration_s: float, record_hz: float, bundle: RobotBundle
+    ) -> None:
         self.primitive = primitive
+        self.bundle = bundle
         self.duration_s = float(duration_s)
         self.record_hz = float(record_hz)
         self._pending: Prepared | None = None
 
     def sample_start(self, rng: np.random.Generator) -> StartSample:
         seed = int(rng.integers(2**31))
-        self._pending = prepare_trial(self.primitive, seed)
+        self._pending = prepare_trial(self.primitive, seed, self.bundle)
         p = self._pending
         # The A1 primitives' setpoints run on the primitive's own clock (t0 = 0 at the
         # switch, t0_range (0, 0)); the controller keeps the sim's clock internally.
@@ -57,19 +65,22 @@ class _A1Trials:
 
     def _fresh(self, x0: np.ndarray, xi: np.ndarray) -> Prepared:
         from loco.roa.scenarios import Situation
-        from sim import A1Sim
 
         nq = self.primitive.robot.nq
-        sim = A1Sim("flat", 0, initial_state=(x0[:nq], x0[nq:]))
+        sim = self.bundle.make_sim("flat", 0, initial_state=(x0[:nq], x0[nq:]))
         situation = Situation("given", "flat", "custom", xi=tuple(float(v) for v in xi))
         return Prepared(sim, situation, np.asarray(x0, float), np.asarray(xi, float), 0.0)
 
 
 @cache
 def a1_system(
-    primitive: str, duration_s: float = 0.0, record_hz: float = 100.0, leg_fold: bool = False
+    primitive: str,
+    duration_s: float = 0.0,
+    record_hz: float = 100.0,
+    leg_fold: bool = False,
+    robot: str = "a1",
 ) -> IdentificationSystem:
-    """The identification system of the A1 primitive ``primitive``.
+    """The identification system of primitive ``primitive`` of the robot bundle ``robot``.
 
     Args:
         primitive: a name of ``control.primitives.PRIMITIVES``.
@@ -78,15 +89,23 @@ def a1_system(
         record_hz: record rate of the rollouts (Hz).
         leg_fold: S's features include the leg fold (:mod:`control.roa_features`). A data
             file records it in its system parameters, so validation measures it again.
+        robot: a robot bundle's name (:func:`loco.robots.robot_bundle`).
 
     Raises:
-        UnknownNameError: an unknown primitive.
+        UnknownNameError: an unknown primitive or robot.
     """
     if primitive not in PRIMITIVES:
         raise UnknownNameError("primitive", primitive, PRIMITIVES)
+    bundle = _robot_bundle(robot)
     # The primitive with the hand-set estimates: identification must not depend on the
     # S it is replacing (only C, the setpoint and W enter the labels).
-    prim = PRIMITIVES[primitive](identified=False)
-    trials = _A1Trials(prim, duration_s or TRIAL_DURATION_S[primitive], record_hz)
+    prim = PRIMITIVES[primitive](robot=bundle.robot(), identified=False)
+    trials = _A1Trials(prim, duration_s or TRIAL_DURATION_S[primitive], record_hz, bundle)
     features = prim.roa_features(bool(leg_fold))
     return IdentificationSystem(prim, trials.sample_start, trials.rollout, features)
+
+
+def _robot_bundle(name: str) -> RobotBundle:
+    from loco.robots import robot_bundle
+
+    return robot_bundle(name)

@@ -10,13 +10,16 @@ the identification in :mod:`mp_ompl.identify`.
 from __future__ import annotations
 
 import time
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from control.primitives import PRIMITIVES, A1Primitive
-from loco.roa.scenarios import Situation, draw_situation
+from loco.roa.scenarios import SamplingContext, Situation, draw_situation
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
+
+if TYPE_CHECKING:
+    from loco.robots.bundle import RobotBundle
 
 #: How long each primitive runs after the switch in a trial (s of sim time).
 TRIAL_DURATION_S: dict[str, float] = {"stand": 4.0, "walk": 4.0, "lie": 4.0, "land": 3.0}
@@ -110,21 +113,31 @@ class Continued(NamedTuple):
     qp_failures: int
 
 
-def _primitive(primitive: str | A1Primitive) -> A1Primitive:
+def _bundle(bundle: RobotBundle | None) -> RobotBundle:
+    if bundle is None:
+        from loco.robots.a1 import A1
+
+        return A1
+    return bundle
+
+
+def _primitive(primitive: str | A1Primitive, bundle: RobotBundle) -> A1Primitive:
     if isinstance(primitive, str):
         if primitive not in PRIMITIVES:
             raise UnknownNameError("primitive", primitive, PRIMITIVES)
-        return PRIMITIVES[primitive](identified=False)  # labels need C, x* and W only
+        # labels need C, x* and W only
+        return PRIMITIVES[primitive](robot=bundle.robot(), identified=False)
     return primitive
 
 
-def prepare_trial(primitive: A1Primitive, seed: int) -> Prepared:
-    """Play trial ``seed``'s situation for ``primitive`` up to the switch."""
-    from sim import A1Sim
-
+def prepare_trial(primitive: A1Primitive, seed: int, bundle: RobotBundle | None = None) -> Prepared:
+    """Play trial ``seed``'s situation for ``primitive`` up to the switch, simulating
+    ``bundle``'s robot (the A1 by default: it should be the robot of ``primitive``)."""
+    bundle = _bundle(bundle)
     box = primitive.args
-    situation = draw_situation(primitive.name, seed, box.low, box.high)
-    sim = A1Sim(situation.arena, int(seed) % 2**32, initial_state="standing")
+    ctx = SamplingContext(bundle.description, bundle.samplers)
+    situation = draw_situation(primitive.name, seed, box.low, box.high, ctx)
+    sim = bundle.make_sim(situation.arena, int(seed) % 2**32, initial_state="standing")
     state = sim.named_state(situation.initial, **situation.initial_kw)
     if situation.extra_v is not None:
         state = type(state)(state.q, state.v + np.asarray(situation.extra_v))
@@ -205,19 +218,22 @@ def run_trial(
     *,
     duration_s: float | None = None,
     record_hz: float = 100.0,
+    bundle: RobotBundle | None = None,
 ) -> TrialRun:
     """Replay trial ``seed`` of ``primitive`` (a name of ``control.primitives.PRIMITIVES``,
-    or an instance, e.g. with other sets) and record it.
+    or an instance, e.g. with other sets) of ``bundle``'s robot (the A1 by default) and
+    record it.
 
     Raises:
         UnknownNameError: an unknown primitive.
         OutOfRangeError: duration not in (0, 60] s, record rate not in [1, 1000] Hz.
     """
     wall0 = time.perf_counter()
-    primitive = _primitive(primitive)
+    bundle = _bundle(bundle)
+    primitive = _primitive(primitive, bundle)
     duration_s = TRIAL_DURATION_S.get(primitive.name, 4.0) if duration_s is None else duration_s
     _check_run_options(duration_s, record_hz)
-    prepared = prepare_trial(primitive, seed)
+    prepared = prepare_trial(primitive, seed, bundle)
     run = continue_trial(primitive, prepared, duration_s, record_hz)
     return TrialRun(
         primitive.name, int(seed), prepared.situation, prepared.x0, prepared.xi,
