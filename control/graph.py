@@ -43,9 +43,13 @@ def a1_state_bounds(robot: Robot | None = None) -> StateBounds:
     return StateBounds(tuple(low), tuple(high))
 
 
-def goal_args(primitive: str, args: Mapping[str, float] | Sequence[float] = ()) -> tuple:
+def goal_args(
+    primitive: str,
+    args: Mapping[str, float] | Sequence[float] = (),
+    robot: Robot | None = None,
+) -> tuple:
     """ξ_d of ``primitive`` from a mapping (missing names take 0 if 0 is in Ξ, else Ξ's
-    centre) or a full sequence, checked against Ξ.
+    centre) or a full sequence, checked against ``robot``'s Ξ (the A1's by default).
 
     Raises:
         UnknownNameError: unknown primitive or argument name.
@@ -53,7 +57,7 @@ def goal_args(primitive: str, args: Mapping[str, float] | Sequence[float] = ()) 
     """
     if primitive not in PRIMITIVES:
         raise UnknownNameError("primitive", primitive, PRIMITIVES)
-    box = PRIMITIVES[primitive].controller_class.argument_box(default_robot())
+    box = PRIMITIVES[primitive].controller_class.argument_box(robot or default_robot())
     if isinstance(args, Mapping):
         unknown = [k for k in args if k not in box.names]
         if unknown:
@@ -83,7 +87,7 @@ def a1_graph(
             entry that names no primitive or holds another primitive's data.
         ArgumentOutOfRangeError: ξ_d outside Ξ_d.
     """
-    xi = goal_args(goal, args)
+    xi = goal_args(goal, args, robot)
     return MotionPrimitiveGraph(
         a1_primitives(ground_z_m, robot, identified),
         WeightedDistanceCost(a1_cost_weights(robot)),

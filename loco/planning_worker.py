@@ -130,10 +130,12 @@ class PlannerFaults:
 
 
 class _GraphCache:
-    """A1 graphs by (goal, ground height); building one costs a few ms."""
+    """Graphs of ``robot`` (a :class:`control.model.Robot`; None: the A1) by (goal, ground
+    height); building one costs a few ms."""
 
-    def __init__(self) -> None:
+    def __init__(self, robot=None) -> None:
         self._graphs: dict[tuple, object] = {}
+        self._robot = robot
 
     def get(self, goal: tuple[str, tuple[float, ...]], ground_z_m: float):
         from control.graph import a1_graph
@@ -143,7 +145,7 @@ class _GraphCache:
         if graph is None:
             if len(self._graphs) > 64:
                 self._graphs.clear()
-            graph = a1_graph(goal[0], goal[1], ground_z_m=ground_z_m)
+            graph = a1_graph(goal[0], goal[1], ground_z_m=ground_z_m, robot=self._robot)
             self._graphs[key] = graph
         return graph
 
@@ -293,12 +295,18 @@ class PlannerEvent(NamedTuple):
     detail: str
 
 
-def _worker_main(conn, faults: PlannerFaults) -> None:
-    """Worker process: answer requests, newest first (older pending ones are dropped)."""
+def _worker_main(conn, faults: PlannerFaults, robot_spec=None) -> None:
+    """Worker process: answer requests, newest first (older pending ones are dropped).
+    ``robot_spec``: the robot's (description, control params), or None for the A1."""
     import mp_ompl.ompl
     import mp_ompl.refine  # noqa: F401
 
-    cache = _GraphCache()
+    robot = None
+    if robot_spec is not None:
+        from control.model import robot_for
+
+        robot = robot_for(*robot_spec)
+    cache = _GraphCache(robot)
     conn.send(("ready", None))
     while True:
         try:
@@ -326,6 +334,8 @@ class AsyncPlanner:
             faster than real time must not call a 1 s NLP refinement a hang).
         start_timeout_s: wall time :meth:`start` waits for the worker's first "ready".
         context: multiprocessing start method ("fork" is fastest to restart).
+        robot: the :class:`control.model.Robot` whose graphs are planned on (None: the
+            A1); the worker rebuilds it from its description and parameters.
 
     Raises:
         OutOfRangeError: a timeout not positive.
@@ -340,7 +350,9 @@ class AsyncPlanner:
         hang_timeout_s: float = 1.5,
         start_timeout_s: float = 60.0,
         context: str = "fork",
+        robot=None,
     ) -> None:
+        self._robot_spec = None if robot is None else (robot.description, robot.params)
         for name, value in (
             ("hang_timeout_s", hang_timeout_s),
             ("start_timeout_s", start_timeout_s),
@@ -377,7 +389,10 @@ class AsyncPlanner:
         parent, child = self._ctx.Pipe(duplex=True)
         self._generation += 1
         process = self._ctx.Process(
-            target=_worker_main, args=(child, self.faults), daemon=True, name="loco-planner"
+            target=_worker_main,
+            args=(child, self.faults, self._robot_spec),
+            daemon=True,
+            name="loco-planner",
         )
         process.start()
         child.close()
@@ -510,6 +525,7 @@ class LockstepPlanner:
             the release instead of sleeping.
         max_iterations: every search stops after this many iterations rather than at its
             time limit, so that the run does not depend on the machine's speed.
+        robot: the :class:`control.model.Robot` whose graphs are planned on (None: the A1).
 
     Raises:
         OutOfRangeError: latency negative or dt not positive.
@@ -523,6 +539,7 @@ class LockstepPlanner:
         dt_s: float = 0.001,
         faults: PlannerFaults | None = None,
         max_iterations: int = LOCKSTEP_MAX_ITERATIONS,
+        robot=None,
     ) -> None:
         if not (math.isfinite(latency_s) and latency_s >= 0.0):
             raise OutOfRangeError("latency_s", latency_s, "[0, inf) s")
@@ -534,7 +551,7 @@ class LockstepPlanner:
         self.latency_ticks = max(1, math.ceil(latency_s / dt_s - 1e-9))
         self.dt_s = float(dt_s)
         self.faults = faults or PlannerFaults()
-        self._cache = _GraphCache()
+        self._cache = _GraphCache(robot)
         self._queue: list[tuple[int, int, PlanReply]] = []  # (release tick, order, reply)
         self._order = 0
         self.restarts = 0
@@ -570,9 +587,10 @@ class LockstepPlanner:
 
 
 def make_planner(
-    mode: str, *, dt_s: float = 0.001, latency_s: float = 0.02, faults=None, **kw
+    mode: str, *, dt_s: float = 0.001, latency_s: float = 0.02, faults=None, robot=None, **kw
 ) -> AsyncPlanner | LockstepPlanner:
-    """``"async"`` → :class:`AsyncPlanner`, ``"lockstep"`` → :class:`LockstepPlanner`.
+    """``"async"`` → :class:`AsyncPlanner`, ``"lockstep"`` → :class:`LockstepPlanner`,
+    planning on ``robot``'s graphs (None: the A1).
 
     Raises:
         UnknownNameError: another mode.
@@ -580,9 +598,9 @@ def make_planner(
     from mp_ompl.errors import UnknownNameError
 
     if mode == "async":
-        return AsyncPlanner(faults, **kw)
+        return AsyncPlanner(faults, robot=robot, **kw)
     if mode == "lockstep":
-        return LockstepPlanner(latency_s, dt_s, faults)
+        return LockstepPlanner(latency_s, dt_s, faults, robot=robot)
     raise UnknownNameError("mode", mode, ("async", "lockstep"))
 
 

@@ -9,12 +9,12 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from control.kinematics import rpy_rows, world_velocity_rows
-from loco.executive import DAMPING, PRIMITIVE_INDEX, Command, Executive, ExecutiveConfig
+from loco.executive import DAMPING, PRIMITIVE_INDEX, Executive, ExecutiveConfig
 from loco.experiments import get_experiment
 from loco.experiments.base import (
     CONVERGED_WINDOW_S,
@@ -29,6 +29,9 @@ from loco.experiments.base import (
 from loco.ground import spawn_ground_height_m
 from loco.planning_worker import PlannerFaults, make_planner
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
+
+if TYPE_CHECKING:
+    from loco.robots.bundle import RobotBundle
 
 MODES: tuple[str, ...] = ("async", "lockstep")
 MAX_DURATION_S = 600.0
@@ -247,6 +250,7 @@ def run_experiment(
     progress: bool | None = None,
     pace: bool = False,
     method: str = "mpg",
+    robot: RobotBundle | str | None = None,
 ) -> ExperimentResult:
     """Run experiment ``name`` with ``seed`` for ``duration_s`` (s; None: its default) with
     the planner ``mode`` ("async": worker process; "lockstep": in-process after
@@ -262,26 +266,34 @@ def run_experiment(
     campaigns build theirs per trial). ``method``: ``mpg`` (the executive; its search is
     ``config.planner``), or a baseline on the same controllers, ``fsm`` (the recovery
     state machine) or ``single`` (the commanded primitive alone); the baselines never plan.
+    ``robot``: the robot bundle or its name (:func:`loco.robots.resolve_bundle`; None: the
+    A1); the experiment's command is its nominal one where the experiment names only the
+    primitive.
 
     Raises:
-        UnknownNameError: unknown experiment, mode or method.
+        UnknownNameError: unknown experiment, mode, method or robot.
         OutOfRangeError: seed or duration out of range.
     """
-    from sim import A1Sim, PhysicsDivergedError
+    from loco.robots import resolve_bundle
+    from sim import PhysicsDivergedError
 
     exp = name if isinstance(name, Experiment) else get_experiment(name)
+    bundle = resolve_bundle(robot)
+    command = exp.command_for(bundle)
     if method not in METHODS:
         raise UnknownNameError("method", method, METHODS)
     duration = _check_args(exp.name, seed, duration_s, mode, exp)
     faults = faults or FaultInjection()
     config = config or ExecutiveConfig()
     rng = np.random.default_rng(int(seed))
-    sim = A1Sim(exp.arena, int(seed))
+    sim = bundle.make_sim(exp.arena, int(seed))
     start = exp.start(sim, rng)
     disturbances = exp.disturbances(rng)
     sim.reset(initial_state=start, disturbances=disturbances)
     if method == "mpg":
-        planner = make_planner(mode, dt_s=sim.dt_s, latency_s=latency_s, faults=faults.planner)
+        planner = make_planner(
+            mode, dt_s=sim.dt_s, latency_s=latency_s, faults=faults.planner, robot=bundle.robot()
+        )
     else:
         planner = _NoPlanner()
     planner.start()
@@ -294,17 +306,23 @@ def run_experiment(
     )  # fmt: skip
     if method == "mpg":
         ex = Executive(
-            Command(*exp.command),
+            command,
             planner,
             ground_z_m=spawn_ground_height_m(sim),
             seed=int(seed),
             config=config,
+            robot=bundle.robot(),
         )
     else:
         from loco.baselines.policy import BaselinePolicy
 
         ex = BaselinePolicy(
-            method, Command(*exp.command), ground_z_m=spawn_ground_height_m(sim), config=config
+            method,
+            command,
+            ground_z_m=spawn_ground_height_m(sim),
+            config=config,
+            robot=bundle.robot(),
+            stand_up_xi=bundle.commands.stand_xi,
         )
     kills = sorted(round(t / sim.dt_s) for t in faults.kill_worker_at_s)
     nan_lo = nan_hi = -1

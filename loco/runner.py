@@ -7,13 +7,16 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from control.kinematics import world_velocity_rows
 from control.primitives import PRIMITIVES
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
+
+if TYPE_CHECKING:
+    from loco.robots.bundle import RobotBundle
 
 #: Starts the runner accepts (names of sim.initial_states.INITIAL_STATES).
 STARTS: tuple[str, ...] = ("lying", "standing", "airborne")
@@ -93,19 +96,22 @@ def run_primitive(
     disturbances: Sequence[object] = (),
     solver: str = "daqp",
     arena: str = "flat",
+    robot: RobotBundle | str | None = None,
 ) -> RunResult:
     """Run primitive ``name`` with arguments ``args`` (missing ones take Ξ's centre) in
     ``arena`` (a sim arena name; the controllers assume flat ground) from ``start`` (a name
     of STARTS or a (q, v) pair) for ``duration_s`` of sim time at 1 kHz, with the sim's
-    scheduled ``disturbances``.
+    scheduled ``disturbances``, on ``robot`` (a bundle or its name; None: the A1).
 
     Raises:
-        UnknownNameError: unknown primitive or start name, or an argument name not in Ξ.
+        UnknownNameError: unknown primitive, start or robot name, or an argument name not
+            in Ξ.
         ArgumentOutOfRangeError: an argument outside Ξ (gives the range).
         OutOfRangeError: duration not in (0, 600] s or seed not an int in [0, 2**32).
     """
-    from sim.a1_sim import A1Sim  # heavy: MuJoCo
+    from loco.robots import resolve_bundle
 
+    bundle = resolve_bundle(robot)
     if name not in PRIMITIVES:
         raise UnknownNameError("primitive", name, PRIMITIVES)
     if isinstance(start, str) and start not in STARTS:
@@ -114,11 +120,12 @@ def run_primitive(
         raise OutOfRangeError("duration_s", duration_s, f"(0, {MAX_DURATION_S:g}] s")
     if not (isinstance(seed, (int, np.integer)) and 0 <= int(seed) < 2**32):
         raise OutOfRangeError("seed", seed, "[0, 2**32) (int)")
-    primitive = PRIMITIVES[name](identified=False)  # a controller run: S plays no part
+    # a controller run: S plays no part
+    primitive = PRIMITIVES[name](robot=bundle.robot(), identified=False)
     xi = primitive.args.from_mapping(dict(args or {}), name)
     options = {"solver": solver} if "solver" in primitive.controller_options else {}
     controller = primitive.make_controller(**options)
-    sim = A1Sim(arena, int(seed), initial_state=start, disturbances=tuple(disturbances))
+    sim = bundle.make_sim(arena, int(seed), initial_state=start, disturbances=tuple(disturbances))
     ground_z = float(sim.arena.spawn_height_m)
     n = round(duration_s / sim.dt_s)
     robot = primitive.robot

@@ -22,7 +22,9 @@ from sim.controllers import CONTROLLERS
 from sim.scenarios import SCENARIOS
 
 if TYPE_CHECKING:
+    from robots import QuadrupedDescription
     from sim.a1_sim import A1Sim
+    from sim.model import A1Params
     from sim.render import OffscreenRenderer
     from sim.video import Mp4Writer
 
@@ -39,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``sim`` subcommand."""
     parser = subparsers.add_parser(
         "sim",
-        help="simulate the A1 in MuJoCo (dm-control): a scenario driven by a controller",
+        help="simulate a robot in MuJoCo (dm-control): a scenario driven by a controller",
         description="Run a scenario (arena, start, disturbances) with a controller and report.",
     )
     parser.add_argument(
@@ -64,7 +66,31 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "or with MUJOCO_GL=disable; one 'no video:' line says why)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--robot",
+        default="a1",
+        metavar="NAME",
+        help="the robot: an installed robot bundle (mp_ompl.robots entry point; default a1)",
+    )
     parser.set_defaults(run=run)
+
+
+def robot_sim_parts(name: str) -> tuple[QuadrupedDescription, A1Params]:
+    """The description and simulator parameters of the robot bundle ``name``, an entry
+    point of ``mp_ompl.robots`` (a plugin: ``sim`` reads the bundle's ``description`` and
+    ``sim`` attributes and imports none of the packages that define it).
+
+    Raises:
+        UnknownNameError: no such entry point (the message lists them).
+    """
+    import importlib.metadata
+
+    points = {p.name: p for p in importlib.metadata.entry_points(group="mp_ompl.robots")}
+    if name not in points:
+        hint = "robots are the 'mp_ompl.robots' entry points; reinstall after adding one"
+        raise UnknownNameError("robot", name, sorted(points), hint=hint)
+    bundle = points[name].load()
+    return bundle.description, bundle.sim
 
 
 def run(args: argparse.Namespace) -> int:
@@ -85,6 +111,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None and args.out.exists() and not args.out.is_dir():
         raise OutOfRangeError("out", str(args.out), "a directory (or a path to create)")
 
+    description, params = robot_sim_parts(args.robot)
     scenario = make_scenario(args.scenario)
     controller = make_controller(args.controller)
     duration_s = scenario.default_duration_s if args.duration is None else args.duration
@@ -94,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
     if not 0.0 < duration_s <= MAX_DURATION_S:
         raise OutOfRangeError("duration", duration_s, f"(0, {MAX_DURATION_S}] s")
 
-    sim = scenario.make_sim(args.seed)
+    sim = scenario.make_sim(args.seed, description, params)
     renderer = writer = None
     video_path: Path | None = None
     video_note: str | None = None

@@ -62,7 +62,7 @@ FOLD_HOLD_S = 0.3
 STAND_UP_S = 1.5
 #: Passive joint damping (N·m·s/rad).
 PASSIVE_DAMPING_NMS = 2.0
-#: Stand height of the recovery's stand-up (m).
+#: The A1's stand height of the recovery's stand-up (m): the default of ``stand_up_xi``.
 STAND_UP_HEIGHT_M = 0.25
 
 
@@ -105,6 +105,8 @@ class RecoveryStateMachine:
         command: the commanded primitive, ``"walk"`` or ``"stand"``.
         command_xi: its arguments ξ.
         robot: the robot (the A1 by default).
+        stand_up_xi: Stand's ξ of the stand-up (the robot's nominal Stand command; None:
+            the A1's, h = :data:`STAND_UP_HEIGHT_M`, level).
 
     Attributes:
         mode: the current :class:`Mode`; ``active`` the primitive running (or "passive").
@@ -112,9 +114,16 @@ class RecoveryStateMachine:
     """
 
     def __init__(
-        self, command: str, command_xi: Sequence[float], robot: Robot | None = None
+        self,
+        command: str,
+        command_xi: Sequence[float],
+        robot: Robot | None = None,
+        stand_up_xi: Sequence[float] | None = None,
     ) -> None:
         self.robot = robot or default_robot()
+        if stand_up_xi is None:
+            stand_up_xi = (STAND_UP_HEIGHT_M, 0.0, 0.0, 0.0)
+        self.stand_up_xi = tuple(float(a) for a in stand_up_xi)
         self.command = command
         self.command_xi = np.asarray(command_xi, dtype=float)
         self._controllers = {
@@ -162,7 +171,7 @@ class RecoveryStateMachine:
         elif mode is Mode.FOLD:
             self._controllers["lie"].reset(self._x, (), t_s)
         elif mode is Mode.STAND_UP:
-            self._controllers["stand"].reset(self._x, (STAND_UP_HEIGHT_M, 0.0, 0.0, 0.0), t_s)
+            self._controllers["stand"].reset(self._x, self.stand_up_xi, t_s)
         elif mode is Mode.COMMAND:
             self._controllers[self.command].reset(self._x, self.command_xi, t_s)
 

@@ -33,6 +33,8 @@ class BaselinePolicy:
         ground_z_m: the ground height the primitives assume at the start (m).
         config: only ``dt_s`` is used.
         robot: the robot (the A1 by default).
+        stand_up_xi: Stand's ξ of the state machine's stand-up (None: the A1's, see
+            :class:`loco.baselines.fsm.RecoveryStateMachine`).
 
     Raises:
         UnknownNameError: another method.
@@ -46,11 +48,13 @@ class BaselinePolicy:
         ground_z_m: float = 0.0,
         config: ExecutiveConfig | None = None,
         robot: Robot | None = None,
+        stand_up_xi: tuple[float, ...] | None = None,
     ) -> None:
         if method not in BASELINES:
             raise UnknownNameError("baseline", method, BASELINES)
         self.method = method
         self.robot = robot or default_robot()
+        self._stand_up_xi = stand_up_xi
         self.config = config or ExecutiveConfig()
         self.command = Command(command[0], tuple(float(a) for a in command[1]))
         self.ground = GroundEstimate(ground_z_m, self.robot.foot_radius_m)
@@ -101,7 +105,7 @@ class BaselinePolicy:
             self._controller.reset(np.concatenate([q, v]), cmd.args, t)
             self._note(t, cmd.primitive, cmd.args, "single: the command alone")
         else:
-            self._fsm = RecoveryStateMachine(cmd.primitive, cmd.args, self.robot)
+            self._fsm = RecoveryStateMachine(cmd.primitive, cmd.args, self.robot, self._stand_up_xi)
             self._fsm.reset(q, v, t)
 
     def tick(
@@ -126,7 +130,7 @@ class BaselinePolicy:
         name = fsm.active
         xi = self.command.args if name == self.command.primitive else ()
         if name == "stand" and fsm.mode.value == "stand-up":
-            xi = (0.25, 0.0, 0.0, 0.0)
+            xi = fsm.stand_up_xi
         reason = fsm.transitions[-1].reason if fsm.transitions else "start"
         self._note(t_s, DAMPING if name == "passive" else name, tuple(xi), f"fsm: {reason}")
         return tau

@@ -15,9 +15,9 @@ import numpy as np
 
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
-#: Commands of the campaigns (the paper's): Stand(h = 0.25) and Walk(0.25, 0.2).
-STAND_XI = (0.25, 0.0, 0.0, 0.0)
-WALK_XI = (0.25, 0.2, 0.0, 0.0)
+#: The robot a trial's params name when they name none (the params of another robot carry
+#: its name under ``"robot"``, so the A1's tables keep their columns).
+DEFAULT_ROBOT = "a1"
 
 
 @dataclass(frozen=True)
@@ -26,7 +26,9 @@ class Campaign:
 
     Attributes:
         name: ``kick-stand``, ``kick-walk``, ``leg-pull``, ``stones``, ``ledge``.
-        command, command_xi: the commanded primitive and its ξ.
+        command: the commanded primitive, at the robot's nominal ξ
+            (``RobotBundle.commands``: for the A1, Stand(h = 0.25) and Walk(0.25, 0.2),
+            the paper's).
         arena: the sim arena.
         level: the swept quantity's column name (``impulse_ns``...), and ``unit``.
         duration_s: sim time of a trial (s).
@@ -35,7 +37,6 @@ class Campaign:
 
     name: str
     command: str
-    command_xi: tuple[float, ...]
     arena: str
     level: str
     unit: str
@@ -55,11 +56,18 @@ class Campaign:
         return [dict(cell) for cell in self.cells() for _ in range(trials_per_cell)]
 
     def trial_params(
-        self, trials_per_cell: int, method: str = "mpg", planner: str = "mpg"
+        self,
+        trials_per_cell: int,
+        method: str = "mpg",
+        planner: str = "mpg",
+        robot: str = DEFAULT_ROBOT,
     ) -> list[dict[str, float | str]]:
-        """:meth:`grid` with the campaign, the method and the planner in every trial's
-        inputs: what :func:`loco.campaigns.trial.campaign_trial` takes."""
+        """:meth:`grid` with the campaign, the method, the planner and (unless it is
+        :data:`DEFAULT_ROBOT`) the robot in every trial's inputs: what
+        :func:`loco.campaigns.trial.campaign_trial` takes."""
         base = {"campaign": self.name, "method": method, "planner": planner}
+        if robot != DEFAULT_ROBOT:
+            base["robot"] = robot
         return [{**base, **cell} for cell in self.grid(trials_per_cell)]
 
 
@@ -96,11 +104,11 @@ CAMPAIGNS: dict[str, Campaign] = {
         # 8 s, like kick-walk, leg-pull and ledge: a robot kicked over (kick at 1-2 s) rolls
         # back onto its belly and has Stand running 3.5-4.5 s after the kick, so 6 s cut
         # short the recoveries of both methods (MIT's RecoveryStand alone takes 3.2-3.8 s).
-        Campaign("kick-stand", "stand", STAND_XI, "flat", "impulse_ns", "N·s", 8.0, _kick_cells),
-        Campaign("kick-walk", "walk", WALK_XI, "flat", "impulse_ns", "N·s", 8.0, _kick_cells),
-        Campaign("leg-pull", "walk", WALK_XI, "flat", "force_n", "N", 8.0, _pull_cells),
-        Campaign("stones", "walk", WALK_XI, "stones", "stones", "layout", 20.0, _stones_cells),
-        Campaign("ledge", "walk", WALK_XI, "ledge", "speed_mps", "m/s", 8.0, _ledge_cells),
+        Campaign("kick-stand", "stand", "flat", "impulse_ns", "N·s", 8.0, _kick_cells),
+        Campaign("kick-walk", "walk", "flat", "impulse_ns", "N·s", 8.0, _kick_cells),
+        Campaign("leg-pull", "walk", "flat", "force_n", "N", 8.0, _pull_cells),
+        Campaign("stones", "walk", "stones", "stones", "layout", 20.0, _stones_cells),
+        Campaign("ledge", "walk", "ledge", "speed_mps", "m/s", 8.0, _ledge_cells),
     )
 }
 

@@ -238,6 +238,16 @@ def plot_recovery_times(table: pd.DataFrame, campaign: str, path: Path) -> Path:
     return path
 
 
+def _nominal_xi(table: pd.DataFrame, primitive: str) -> tuple[float, ...]:
+    """The nominal ξ of ``primitive`` of the robot the table's trials ran (its ``robot``
+    column, or the A1 without one)."""
+    from loco.robots import resolve_bundle
+
+    robots = set(table["robot"].dropna()) if "robot" in table.columns else set()
+    name = str(robots.pop()) if len(robots) == 1 else None
+    return resolve_bundle(name).commands.xi(primitive)
+
+
 def summary_markdown(table: pd.DataFrame, campaigns: Sequence[str]) -> str:
     """One table per campaign: per method, trials, success with its interval, falls and
     the median time to recover; then the success per level."""
@@ -248,7 +258,7 @@ def summary_markdown(table: pd.DataFrame, campaigns: Sequence[str]) -> str:
         lines += [
             f"## {name}",
             "",
-            f"Command: {spec.command}{spec.command_xi}, arena {spec.arena}.",
+            f"Command: {spec.command}{_nominal_xi(sub, spec.command)}, arena {spec.arena}.",
             "",
         ]
         lines += ["| method | trials | success | 95% Wilson | fell | median recover (s) | errors |"]

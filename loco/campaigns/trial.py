@@ -16,8 +16,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from loco.campaigns.definitions import Campaign, campaign
-from loco.executive import Command, ExecutiveConfig
+from loco.campaigns.definitions import DEFAULT_ROBOT, Campaign, campaign  # noqa: F401
+from loco.executive import ExecutiveConfig
 from loco.experiments.base import Experiment, no_disturbances
 from loco.experiments.ledge import toss_state
 
@@ -66,7 +66,8 @@ def _standing(sim, rng: np.random.Generator):
 
 
 def cell_experiment(spec: Campaign, cell: Mapping[str, object]) -> Experiment:
-    """The experiment of one cell of ``spec``."""
+    """The experiment of one cell of ``spec`` (its command: the robot's nominal one of
+    ``spec.command``, resolved when it runs)."""
     start, disturbances = _standing, no_disturbances
     if spec.name in ("kick-stand", "kick-walk"):
         window = KICK_STAND_S if spec.name == "kick-stand" else KICK_WALK_S
@@ -78,7 +79,7 @@ def cell_experiment(spec: Campaign, cell: Mapping[str, object]) -> Experiment:
     return Experiment(
         name=spec.name,
         arena=spec.arena,
-        command=Command(spec.command, spec.command_xi),
+        command=spec.command,
         duration_s=spec.duration_s,
         start=start,
         disturbances=disturbances,
@@ -90,7 +91,8 @@ def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]
     """Run one trial; its row: success, fell, falls, recover_s (nan if never), distance_m,
     replans, plan_ms (median, nan without plans), primitives (those used, in order),
     switches, missed_handovers (hand-overs found missed, :class:`loco.executive.ExecutiveConfig`
-    ``missed_handover_s``)."""
+    ``missed_handover_s``). The robot is ``params["robot"]``, found through its entry
+    point (absent: :data:`DEFAULT_ROBOT`'s bundle)."""
     from loco.run import run_experiment
 
     spec = campaign(str(params["campaign"]))
@@ -99,6 +101,7 @@ def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]
     result = run_experiment(
         exp, int(seed) % 2**31, mode="lockstep", config=config,
         method=str(params["method"]), progress=False,
+        robot=params.get("robot"),  # None: the A1 (DEFAULT_ROBOT)
     )  # fmt: skip
     used = list(dict.fromkeys(e["primitive"] for e in result.timeline))
     plan = result.plan_ms["median"]

@@ -3,7 +3,9 @@
 
 Trials run on Dask (a local cluster of ``--workers`` processes, or ``--scheduler``), each
 seeded from its index; the table goes to ``DIR/<campaign>-<method>[-<planner>].parquet``
-and an interrupted campaign resumes from it, skipping the trials already there.
+and an interrupted campaign resumes from it, skipping the trials already there. Another
+robot than the A1 (``--robot``) writes under ``DIR/<robot>/``, so that tables of two
+robots never resume each other.
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ import json
 import math
 from pathlib import Path
 
-from loco.campaigns.definitions import CAMPAIGNS
+from loco.campaigns.definitions import CAMPAIGNS, DEFAULT_ROBOT
+from loco.cli import add_robot_argument, robot_of
 from mp_ompl.errors import MpOmplError, OutOfRangeError, UnknownNameError
 
 ERRORS: tuple[type[BaseException], ...] = (MpOmplError,)
@@ -35,6 +38,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=Path("campaigns"), metavar="DIR")
     p.add_argument("--json", action="store_true")
+    add_robot_argument(p)
     p.set_defaults(run=run_campaign_cli)
     r = subparsers.add_parser(
         "report", help="figures and a Markdown summary of the campaign tables in DIR"
@@ -75,9 +79,11 @@ def run_campaign_cli(args: argparse.Namespace) -> int:
     from mp_ompl.campaign import run_campaign
 
     spec = campaign(args.name)
-    params = spec.trial_params(args.trials_per_cell, args.method, args.planner)
-    args.out.mkdir(parents=True, exist_ok=True)
-    path = table_path(args.out, spec.name, args.method, args.planner)
+    robot_of(args)  # an unknown robot is bad input, before any trial runs
+    params = spec.trial_params(args.trials_per_cell, args.method, args.planner, args.robot)
+    out = args.out if args.robot == DEFAULT_ROBOT else args.out / args.robot
+    out.mkdir(parents=True, exist_ok=True)
+    path = table_path(out, spec.name, args.method, args.planner)
     backend = "serial" if args.workers == 1 and args.scheduler is None else "dask"
     table = run_campaign(
         _trial(), params, seed=args.seed,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from loco.cli import add_robot_argument, robot_of
 from mp_ompl.errors import MpOmplError
 
 ERRORS = (MpOmplError,)
@@ -18,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     names = tuple(EXPERIMENTS)
     parser = subparsers.add_parser(
         "experiment",
-        help="run one of the paper's experiments on the simulated A1 with replanning",
+        help="run one of the paper's experiments on a simulated robot with replanning",
         description="Run a named experiment (" + ", ".join(names) + ") closed loop: the "
         "executive at 1 kHz, the planner asynchronous (a worker process) or in lockstep "
         "(in-process, deterministic). Prints the primitive timeline; exit code 0 when the "
@@ -46,6 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="hold the loop to real time (default: as fast as it runs)",
     )  # fmt: skip
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_robot_argument(parser)
     parser.set_defaults(run=run)
 
 
@@ -53,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
     from loco.log import summary_json
     from loco.run import run_experiment
 
+    bundle = robot_of(args)
     result = run_experiment(
         args.name,
         args.seed,
@@ -61,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
         args.out,
         latency_s=args.latency,
         pace=args.realtime,
+        robot=bundle,
     )
     if args.json:
         print(summary_json(result))

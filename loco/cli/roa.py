@@ -16,11 +16,13 @@ import shutil
 import sys
 from pathlib import Path
 
+from loco.cli import add_robot_argument, robot_of
 from mp_ompl.errors import MpOmplError, OutOfRangeError, UnavailableError
 
 ERRORS: tuple[type[BaseException], ...] = (MpOmplError,)
 NAMES = ("lie", "stand", "walk", "land")
-#: The factory of the A1 identification systems.
+#: The factory of the A1's identification systems (a bundle names its own:
+#: ``RobotBundle.identification_system``).
 SYSTEM = "loco.roa.system:a1_system"
 
 
@@ -38,7 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``roa`` (``estimate`` and ``validate``) to the CLI."""
     p = subparsers.add_parser(
         "roa",
-        help="identify an A1 primitive's safe region of attraction in the simulation",
+        help="identify a robot primitive's safe region of attraction in the simulation",
         description=__doc__.splitlines()[0],
     )
     sub = p.add_subparsers(dest="roa_command", required=True)
@@ -60,6 +62,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "--scheduler", default=None, metavar="ADDR", help="an existing Dask scheduler"
         )
         q.add_argument("--json", action="store_true", help="print one JSON object")
+        add_robot_argument(q)
         if name == "estimate":
             q.add_argument(
                 "--out", type=Path, default=None, help="directory (default roa-PRIMITIVE)"
@@ -111,24 +114,26 @@ def _summary(result) -> dict[str, object]:
 
 def run_estimate(args: argparse.Namespace) -> int:
     """Estimate and write; exit 0 when S meets its target, 1 otherwise."""
-    from control.model import default_robot
     from control.primitives.base import roa_data_path
-    from loco.roa import a1_fit
     from mp_ompl.identify import estimate_roa
 
+    bundle = robot_of(args)
     kwargs = _campaign_kwargs(args)
     out = args.out or Path(f"roa-{args.primitive}")
     params: dict[str, object] = {"primitive": args.primitive}
     if args.leg_fold:  # recorded in the file, so validation measures the same features
         params["leg_fold"] = True
-    config = a1_fit(args.primitive, search=args.search, leg_fold=args.leg_fold)
+    if bundle.name != "a1":  # recorded too (the A1's files name none: the default)
+        params["robot"] = bundle.name
+    config = bundle.fit_config(args.primitive, search=args.search, leg_fold=args.leg_fold)
     result, _ = estimate_roa(
-        SYSTEM, params, n_samples=args.samples, seed=args.seed, config=config, out_dir=out,
+        bundle.identification_system, params, n_samples=args.samples, seed=args.seed,
+        config=config, out_dir=out,
         resume=True,  # the engine skips what the table or its parts already hold
         **kwargs,
     )  # fmt: skip
     if args.install:
-        target = roa_data_path(default_robot(), args.primitive)
+        target = roa_data_path(bundle.robot(), args.primitive)
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(out / f"{args.primitive}.json", target)
     summary = _summary(result)
@@ -147,13 +152,15 @@ def run_estimate(args: argparse.Namespace) -> int:
 
 
 def run_validate(args: argparse.Namespace) -> int:
-    """Validate; exit 0 when the fresh soundness lower bound meets the target, else 1."""
-    from control.model import default_robot
+    """Validate; exit 0 when the fresh soundness lower bound meets the target, else 1.
+    The robot simulated is the one the data file's system parameters name; ``--robot``
+    chooses where the default data file is."""
     from control.primitives.base import roa_data_path
     from mp_ompl.identify import IdentifiedRoa, validate_roa
 
+    bundle = robot_of(args)
     kwargs = _campaign_kwargs(args)
-    path = args.data or roa_data_path(default_robot(), args.primitive)
+    path = args.data or roa_data_path(bundle.robot(), args.primitive)
     result = IdentifiedRoa.load(path)
     record = {"leg_fold": True} if args.leg_fold else None
     validation, table = validate_roa(

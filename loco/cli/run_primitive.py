@@ -1,4 +1,5 @@
-"""``mp-ompl run-primitive``: one A1 primitive closed loop in the simulation.
+"""``mp-ompl run-primitive``: one primitive of a robot (``--robot``) closed loop in the
+simulation.
 
 Imports cheaply (the run imports MuJoCo, pinocchio and CasADi); ``ERRORS`` are the
 user's mistakes, printed by :mod:`mp_ompl.cli` as one line with exit code 2.
@@ -11,6 +12,7 @@ import json
 import sys
 from pathlib import Path
 
+from loco.cli import add_robot_argument, robot_of
 from mp_ompl.errors import MpOmplError, OutOfRangeError
 
 ERRORS: tuple[type[BaseException], ...] = (MpOmplError,)
@@ -30,7 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``run-primitive`` to the CLI."""
     p = subparsers.add_parser(
         "run-primitive",
-        help="run one A1 motion primitive closed loop in the simulation",
+        help="run one motion primitive of a robot closed loop in the simulation",
         description=__doc__.splitlines()[0],
     )
     # The names come from the registries themselves (cheap imports: no MuJoCo, no QP).
@@ -51,6 +53,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="simulation seed (default 0)")
     p.add_argument("--out", type=Path, help="directory for summary.json and log.npz")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_robot_argument(p)
     p.set_defaults(run=run)
 
 
@@ -58,12 +61,18 @@ def run(args: argparse.Namespace) -> int:
     """Run the primitive; prints the summary. Exit code 0."""
     from loco.runner import run_primitive, write_run
 
+    bundle = robot_of(args)
     values: dict[str, float] = {}
     for text in args.arg:
         key, value = _parse_arg(text)
         values[key] = value
     result = run_primitive(
-        args.name, values, start=args.start, duration_s=args.duration, seed=args.seed
+        args.name,
+        values,
+        start=args.start,
+        duration_s=args.duration,
+        seed=args.seed,
+        robot=bundle,
     )
     if args.out is not None:
         write_run(result, args.out)

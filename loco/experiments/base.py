@@ -4,10 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from loco.executive import Command
+
+if TYPE_CHECKING:
+    from loco.robots.bundle import RobotBundle
 
 #: Final window over which "converged" is judged (s).
 CONVERGED_WINDOW_S = 1.0
@@ -31,7 +35,8 @@ class Experiment:
     Attributes:
         name: registry name.
         arena: sim arena name.
-        command: the commanded primitive for the whole run.
+        command: the commanded primitive for the whole run: a :class:`Command`, or a
+            primitive's name, commanded at the robot's nominal ξ (:meth:`command_for`).
         duration_s: default length (s of sim time).
         start: ``(sim, np.random.Generator) -> InitialState`` on the sim's arena.
         disturbances: ``(np.random.Generator) -> tuple of sim disturbances``.
@@ -40,11 +45,22 @@ class Experiment:
 
     name: str
     arena: str
-    command: Command
+    command: Command | str
     duration_s: float
     start: Callable[[object, np.random.Generator], object]
     disturbances: Callable[[np.random.Generator], tuple]
     description: str
+
+    def command_for(self, bundle: RobotBundle) -> Command:
+        """The command of a run of ``bundle``'s robot: :attr:`command`, or the robot's
+        nominal command of the primitive it names.
+
+        Raises:
+            UnknownNameError: it names no primitive with a nominal command.
+        """
+        if isinstance(self.command, str):
+            return Command(self.command, bundle.commands.xi(self.command))
+        return Command(*self.command)
 
 
 def no_disturbances(rng: np.random.Generator) -> tuple:

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from loco.executive import Command
 from loco.experiments.base import Experiment
 
 KICK_TIMES_S = (2.0, 6.0, 10.0)
@@ -45,7 +44,7 @@ def kicks(rng: np.random.Generator) -> tuple:
 EXPERIMENT = Experiment(
     name="kick-stand",
     arena="flat",
-    command=Command("stand", (0.25, 0.0, 0.0, 0.0)),
+    command="stand",  # the robot's nominal command
     duration_s=15.0,
     start=lambda sim, rng: sim.named_state("standing"),
     disturbances=kicks,

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from loco.executive import Command
 from loco.experiments.base import Experiment, no_disturbances
 
 TOSS_X_M = 0.9
@@ -45,7 +44,7 @@ def toss(sim, rng: np.random.Generator):
 EXPERIMENT = Experiment(
     name="ledge",
     arena="ledge",
-    command=Command("walk", (0.25, 0.2, 0.0, 0.0)),
+    command="walk",  # the robot's nominal command
     duration_s=8.0,
     start=toss,
     disturbances=no_disturbances,

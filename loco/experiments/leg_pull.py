@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from loco.executive import Command
 from loco.experiments.base import Experiment
 
 PULL_START_S = 2.0
@@ -37,7 +36,7 @@ def pull(rng: np.random.Generator) -> tuple:
 EXPERIMENT = Experiment(
     name="leg-pull",
     arena="flat",
-    command=Command("walk", (0.25, 0.2, 0.0, 0.0)),
+    command="walk",  # the robot's nominal command
     duration_s=9.0,
     start=lambda sim, rng: sim.named_state("standing"),
     disturbances=pull,

@@ -15,27 +15,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from loco.executive import Command
 from loco.experiments.base import Experiment, no_disturbances
 
 FOLD_NOISE_RAD = 0.05
 
 
 def lying(sim, rng: np.random.Generator):
-    from sim import LYING_RAD
-
     yaw = float(rng.uniform(-np.pi, np.pi))
     # the folded calf sits at its joint limit: it may only unfold
     noise = rng.uniform(-FOLD_NOISE_RAD, FOLD_NOISE_RAD, size=3)
     noise[2] = abs(noise[2])
-    folded = np.asarray(LYING_RAD) + noise
+    folded = np.asarray(sim.robot.lying_rad) + noise
     return sim.named_state("lying", yaw_rad=yaw, folded_rad=tuple(folded))
 
 
 EXPERIMENT = Experiment(
     name="nominal",
     arena="flat",
-    command=Command("walk", (0.25, 0.2, 0.0, 0.0)),
+    command="walk",  # the robot's nominal command
     duration_s=8.0,
     start=lying,
     disturbances=no_disturbances,

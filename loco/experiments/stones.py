@@ -11,13 +11,12 @@ distance walked.
 
 from __future__ import annotations
 
-from loco.executive import Command
 from loco.experiments.base import Experiment, no_disturbances
 
 EXPERIMENT = Experiment(
     name="stones",
     arena="stones",
-    command=Command("walk", (0.25, 0.2, 0.0, 0.0)),
+    command="walk",  # the robot's nominal command
     duration_s=20.0,
     start=lambda sim, rng: sim.named_state("standing"),
     disturbances=no_disturbances,

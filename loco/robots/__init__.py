@@ -11,6 +11,7 @@ from loco.robots.registry import (
     DEFAULT_ROBOT,
     ENTRY_POINT_GROUP,
     default_bundle,
+    resolve_bundle,
     robot_bundle,
     robot_names,
 )
@@ -21,6 +22,7 @@ __all__ = [
     "NominalCommands",
     "RobotBundle",
     "default_bundle",
+    "resolve_bundle",
     "robot_bundle",
     "robot_names",
 ]

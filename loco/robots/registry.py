@@ -53,5 +53,21 @@ def robot_bundle(name: str) -> RobotBundle:
 
 
 def default_bundle() -> RobotBundle:
-    """The bundle of :data:`DEFAULT_ROBOT`."""
+    """The bundle of :data:`DEFAULT_ROBOT`, found through its entry point."""
     return robot_bundle(DEFAULT_ROBOT)
+
+
+def resolve_bundle(robot: RobotBundle | str | None) -> RobotBundle:
+    """``robot`` as a bundle: a bundle as it is, a name through :func:`robot_bundle`, and
+    None (a caller that names no robot) the A1's bundle, :data:`loco.robots.a1.A1`.
+
+    Raises:
+        UnknownNameError: an unknown name.
+    """
+    if isinstance(robot, RobotBundle):
+        return robot
+    if robot is None:
+        from loco.robots.a1 import A1
+
+        return A1
+    return robot_bundle(str(robot))

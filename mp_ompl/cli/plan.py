@@ -34,6 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--start", default=None, help="the problem's start, where it has several (a1: lying, "
         "standing, airborne, kicked)",
     )  # fmt: skip
+    parser.add_argument(
+        "--robot", default=None, metavar="NAME",
+        help="the robot of a robot's problem (a1: an installed robot bundle; default a1)",
+    )  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument(
         "--time-limit",
@@ -78,6 +82,8 @@ def run(args: argparse.Namespace) -> int:
     from mp_ompl.problems import load_problem
 
     options = {} if args.start is None else {"start": args.start}
+    if args.robot is not None:
+        options["robot"] = args.robot
     problem = load_problem(args.problem, **options)
     if args.planner not in PLANNERS:
         from mp_ompl.errors import UnknownNameError

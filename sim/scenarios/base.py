@@ -5,8 +5,11 @@ from __future__ import annotations
 import abc
 from typing import TYPE_CHECKING, ClassVar
 
+from robots import A1, QuadrupedDescription
+
 if TYPE_CHECKING:
     from sim.a1_sim import A1Sim
+    from sim.model import A1Params
 
 
 class Scenario(abc.ABC):
@@ -20,8 +23,11 @@ class Scenario(abc.ABC):
     default_duration_s: ClassVar[float]
 
     @abc.abstractmethod
-    def make_sim(self, seed: int) -> A1Sim:
-        """A reset simulator for this scenario; every random draw comes from ``seed``."""
+    def make_sim(
+        self, seed: int, robot: QuadrupedDescription = A1, params: A1Params | None = None
+    ) -> A1Sim:
+        """A reset simulator of ``robot`` (with the simulator parameters ``params``) for
+        this scenario; every random draw comes from ``seed``."""
 
     def describe(self) -> dict[str, object]:
         """JSON-friendly summary."""

@@ -1,12 +1,14 @@
-"""The passive drop: the A1 released in the air above flat ground."""
+"""The passive drop: the robot released in the air above flat ground."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import ClassVar
 
+from robots import A1, QuadrupedDescription
 from sim.a1_sim import A1Sim
 from sim.initial_states import airborne_state
+from sim.model import A1Params
 from sim.scenarios.base import Scenario
 
 
@@ -20,11 +22,14 @@ class DropScenario(Scenario):
 
     height_m: float = 0.5
     name: ClassVar[str] = "drop"
-    description: ClassVar[str] = "A1 released at rest with its base 0.5 m above flat ground"
+    description: ClassVar[str] = "robot released at rest with its base 0.5 m above flat ground"
     default_duration_s: ClassVar[float] = 2.0
 
-    def make_sim(self, seed: int) -> A1Sim:
-        return A1Sim("flat", seed, initial_state=airborne_state(height_m=self.height_m))
+    def make_sim(
+        self, seed: int, robot: QuadrupedDescription = A1, params: A1Params | None = None
+    ) -> A1Sim:
+        start = airborne_state(height_m=self.height_m, robot=robot)
+        return A1Sim("flat", seed, initial_state=start, robot=robot, params=params)
 
     def describe(self) -> dict[str, object]:
         return {"name": self.name, "height_m": self.height_m}
