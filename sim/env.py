@@ -8,6 +8,7 @@ import numpy as np
 from dm_control.rl import control
 
 from mp_ompl.errors import OutOfRangeError
+from robots import A1, QuadrupedDescription
 from sim.a1_sim import A1Sim, as_random_state
 from sim.arenas import Arena
 from sim.disturbances import Disturbance
@@ -32,6 +33,7 @@ class A1Env(control.Environment):
         control_timestep_s: time between actions, s (multiple of the 1 ms physics step).
         time_limit_s: episode length, s.
         params: model parameters.
+        robot: the robot's description (the A1's by default).
 
     Raises:
         OutOfRangeError: bad timestep or time limit, or any A1Sim argument error.
@@ -47,10 +49,16 @@ class A1Env(control.Environment):
         control_timestep_s: float = 0.001,
         time_limit_s: float = float("inf"),
         params: A1Params | None = None,
+        robot: QuadrupedDescription = A1,
     ) -> None:
         random = as_random_state(random_state)  # type: ignore[arg-type]
         sim = A1Sim(
-            arena, random, initial_state=initial_state, disturbances=disturbances, params=params
+            arena,
+            random,
+            initial_state=initial_state,
+            disturbances=disturbances,
+            params=params,
+            robot=robot,
         )
         ratio = control_timestep_s / sim.dt_s
         if not (np.isfinite(ratio) and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) < 1e-9):

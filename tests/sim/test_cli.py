@@ -186,7 +186,7 @@ def test_sim_never_imports_ompl() -> None:
         "import argparse\n"
         "from sim.cli import run\n"
         "args = argparse.Namespace(scenario='drop', controller='passive', seed=0,"
-        " duration=0.05, out=None, json=True)\n"
+        " duration=0.05, out=None, json=True, robot='a1')\n"
         "run(args)\n"
         "import sim.env, sim.render, sim.video, sim.runner\n"
         "assert not [m for m in sys.modules if m == 'ompl' or m.startswith('ompl.')]\n"
