@@ -165,3 +165,42 @@ def test_the_leg_pull_is_checked_against_the_simulated_robot():
     with pytest.raises(OutOfRangeError, match=r"^leg='RL' not in \{FL, FR, HL, HR\}$"):
         LegPull(leg="RL").check_robot(hexa_named)
     LegPull(leg="RL").check_robot(A1_DESCRIPTION)
+
+
+def test_the_samplers_draw_from_the_bundle_ranges():
+    """The lying sampler's calf is clipped to the ranges' calf interval (the A1's: inside
+    its -2.6965 rad joint limit); another bundle's interval moves every draw."""
+    from loco.roa.scenarios import SamplerRanges, SamplingContext, draw_situation
+
+    def lying_calves(ctx):
+        calves = []
+        for seed in range(40):
+            s = draw_situation("lie", seed, (), (), ctx)
+            if s.kind == "lying":
+                calves.append(s.initial_kw["folded_rad"][2])
+        return np.array(calves)
+
+    a1 = lying_calves(SamplingContext(A1_DESCRIPTION, A1.samplers))
+    assert a1.size >= 3
+    assert np.all((a1 >= -2.69) & (a1 <= A1_DESCRIPTION.lying_rad[2] + 0.25))
+    other = SamplingContext(
+        A1_DESCRIPTION, replace(SamplerRanges(), lying_calf_clip_rad=(-2.0, -1.0))
+    )
+    np.testing.assert_array_equal(lying_calves(other), np.full(a1.size, -2.0))
+
+
+def test_experiments_and_campaigns_command_the_bundle_nominal_commands():
+    from loco.campaigns.definitions import campaign
+    from loco.campaigns.trial import cell_experiment
+    from loco.experiments import get_experiment
+    from loco.robots import NominalCommands
+
+    other = replace(A1, commands=NominalCommands((0.27, 0.0, 0.0, 0.0), (0.27, 0.1, 0.0, 0.0)))
+    assert get_experiment("nominal").command_for(A1) == ("walk", (0.25, 0.2, 0.0, 0.0))
+    assert get_experiment("nominal").command_for(other) == ("walk", (0.27, 0.1, 0.0, 0.0))
+    assert get_experiment("kick-stand").command_for(other) == ("stand", (0.27, 0.0, 0.0, 0.0))
+    spec = campaign("leg-pull")
+    cell = spec.grid(1)[0]
+    assert cell_experiment(spec, cell).command_for(other) == ("walk", (0.27, 0.1, 0.0, 0.0))
+    assert "robot" not in spec.trial_params(1)[0]  # the A1's tables keep their columns
+    assert spec.trial_params(1, robot="go1")[0]["robot"] == "go1"
