@@ -5,7 +5,9 @@ Trials run on Dask (a local cluster of ``--workers`` processes, or ``--scheduler
 seeded from its index; the table goes to ``DIR/<campaign>-<method>[-<planner>].parquet``
 and an interrupted campaign resumes from it, skipping the trials already there.
 ``--cells`` and ``--max-trials`` try a campaign small first; the same command without
-them later runs the rest into the same table.
+them later runs the rest into the same table. Another
+robot than the A1 (``--robot``) writes under ``DIR/<robot>/``, so that tables of two
+robots never resume each other.
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ import json
 import math
 from pathlib import Path
 
-from loco.campaigns.definitions import CAMPAIGNS
+from loco.campaigns.definitions import CAMPAIGNS, DEFAULT_ROBOT
+from loco.cli import add_robot_argument, robot_of
 from mp_ompl.errors import MpOmplError, OutOfRangeError, UnknownNameError
 
 ERRORS: tuple[type[BaseException], ...] = (MpOmplError,)
@@ -64,6 +67,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="where the table goes (default campaigns)",
     )
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    add_robot_argument(p)
     p.set_defaults(run=run_campaign_cli)
     r = subparsers.add_parser(
         "report", help="figures and a Markdown summary of the campaign tables in DIR"
@@ -137,15 +141,17 @@ def run_campaign_cli(args: argparse.Namespace) -> int:
     from mp_ompl.campaign import run_campaign
 
     spec = campaign(args.name)
+    robot_of(args)  # an unknown robot is bad input, before any trial runs
     cells = spec.cells()
     if args.list_cells:
         for i, cell in enumerate(cells):
             print(i, " ".join(f"{k}={v}" for k, v in cell.items()))
         return 0
-    params = spec.trial_params(args.trials_per_cell, args.method, args.planner)
+    params = spec.trial_params(args.trials_per_cell, args.method, args.planner, args.robot)
     trials = selected_trials(len(cells), args.trials_per_cell, args.cells, args.max_trials)
-    args.out.mkdir(parents=True, exist_ok=True)
-    path = table_path(args.out, spec.name, args.method, args.planner)
+    out = args.out if args.robot == DEFAULT_ROBOT else args.out / args.robot
+    out.mkdir(parents=True, exist_ok=True)
+    path = table_path(out, spec.name, args.method, args.planner)
     backend = "serial" if args.workers == 1 and args.scheduler is None else "dask"
     table = run_campaign(
         _trial(), params, seed=args.seed,
