@@ -11,8 +11,8 @@ import numpy as np
 from loco.executive import Command
 
 if TYPE_CHECKING:
-    from sim.arenas import Arena
     from loco.robots.bundle import RobotBundle
+    from sim.arenas import Arena
 
 #: Final window over which "converged" is judged (s).
 CONVERGED_WINDOW_S = 1.0
