@@ -194,15 +194,27 @@ def compute_replies(
     cache: _GraphCache,
     faults: PlannerFaults | None = None,
     preempt: Callable[[], bool] | None = None,
+    timing: dict | None = None,
 ) -> Iterator[PlanReply]:
     """Plan (and then post-process) ``request``; yields the feasible reply, then the
     refined one when it is cheaper. ``preempt()`` True (a newer request is waiting) stops
     the search (status "preempted") and skips the refinement. Never raises: a failure
-    yields one "error" reply."""
+    yields one "error" reply.
+
+    ``timing`` (a dict, filled in as the stages end): request_id; graph_s (graph lookup
+    or build), search_s (the search), feasible_s (the feasible reply's compute_s);
+    refine_s (post-processing, pruning included, whether or not it was cheaper; None when
+    it did not run), prune_s, nlp_s (the refiner's share), cost_before, cost_after,
+    refined (a "refined" reply was yielded). All times wall (s) and thread CPU
+    (``*_cpu_s``)."""
     from mp_ompl.refine import postprocess
 
     x = np.asarray(request.x, dtype=float)
     t0 = time.perf_counter()
+    c0 = time.thread_time()
+    if timing is None:
+        timing = {}
+    timing.update(request_id=request.request_id, refine_s=None, refined=False)
     try:
         if faults is not None:
             if request.request_id in faults.raise_on:
@@ -213,7 +225,11 @@ def compute_replies(
         graph = cache.get(request.goal, request.ground_z_m)
         if request.exclude_first:
             graph = graph.excluding_at_start(request.exclude_first)
+        t_graph = time.perf_counter()
+        timing["graph_s"] = t_graph - t0
         result = _plan_with_stop(graph, x, request, preempt)
+        timing["search_s"] = time.perf_counter() - t_graph
+        timing["search_cpu_s"] = time.thread_time() - c0
         exact = result.status == "exact"
         status = result.status
         if not exact and preempt is not None and preempt():
@@ -229,11 +245,22 @@ def compute_replies(
             request.t_s,
             step_costs=_step_costs(graph, result.states) if exact else (),
         )
+        timing["feasible_s"] = time.perf_counter() - t0
         if not exact or (preempt is not None and preempt()):
             return
         t1 = time.perf_counter()
+        c1 = time.thread_time()
         out = postprocess(graph, x, result.steps, refine=request.refine, prune=True)
+        timing.update(
+            refine_s=time.perf_counter() - t1,
+            refine_cpu_s=time.thread_time() - c1,
+            prune_s=out.prune_time_s,
+            nlp_s=out.refine_time_s,
+            cost_before=float(out.cost_before),
+            cost_after=float(out.cost_after),
+        )
         if out.verified and out.cost_after < result.cost - 1e-9:
+            timing["refined"] = True
             yield PlanReply(
                 request.request_id,
                 "refined",
@@ -293,13 +320,37 @@ class PlannerEvent(NamedTuple):
     detail: str
 
 
-def _worker_main(conn, faults: PlannerFaults) -> None:
-    """Worker process: answer requests, newest first (older pending ones are dropped)."""
+def warm_planner(request: PlanRequest, cache: _GraphCache, search: bool = True) -> dict:
+    """Build what ``request`` needs before the loop asks: its graph (into ``cache``),
+    the refiner's transfer functions on it and, with ``search``, a throwaway search and
+    post-processing from its state (the NLP of the path found is then cached). Returns
+    its timing (see :func:`compute_replies`; ``prepare_s``: the refiner's preparation,
+    ``error``: one line if the search failed, which leaves the planner usable)."""
+    from mp_ompl.refine import get_refiner
+
+    t0 = time.perf_counter()
+    graph = cache.get(request.goal, request.ground_z_m)
+    refiner = get_refiner(request.refine)
+    if refiner is not None and hasattr(refiner, "prepare"):
+        refiner.prepare(graph)
+    timing: dict = {"prepare_s": time.perf_counter() - t0}
+    if search:
+        for reply in compute_replies(request, cache, timing=timing):
+            if reply.stage == "error":
+                timing["error"] = reply.error
+    timing["warm_up_s"] = time.perf_counter() - t0
+    return timing
+
+
+def _worker_main(conn, faults: PlannerFaults, warm: PlanRequest | None = None) -> None:
+    """Worker process: (warm up on ``warm``, then) answer requests, newest first (older
+    pending ones are dropped). Messages are (kind, payload, monotonic_ns at send)."""
     import mp_ompl.ompl
     import mp_ompl.refine  # noqa: F401
 
     cache = _GraphCache()
-    conn.send(("ready", None))
+    info = None if warm is None else warm_planner(warm, cache)
+    conn.send(("ready", info, time.monotonic_ns()))
     while True:
         try:
             request = conn.recv()
@@ -309,11 +360,13 @@ def _worker_main(conn, faults: PlannerFaults) -> None:
             return
         if request is None:
             return
-        for reply in compute_replies(request, cache, faults, conn.poll):
-            try:
-                conn.send(("reply", reply))
-            except (BrokenPipeError, OSError):
-                return
+        timing: dict = {}
+        try:
+            for reply in compute_replies(request, cache, faults, conn.poll, timing):
+                conn.send(("reply", reply, time.monotonic_ns()))
+            conn.send(("timing", timing, time.monotonic_ns()))
+        except (BrokenPipeError, OSError):
+            return
 
 
 class AsyncPlanner:
@@ -324,8 +377,16 @@ class AsyncPlanner:
         hang_timeout_s: time without any reply while a request is unanswered after which
             the worker counts as hung (s), in sim time and in wall time both (a run
             faster than real time must not call a 1 s NLP refinement a hang).
-        start_timeout_s: wall time :meth:`start` waits for the worker's first "ready".
+        start_timeout_s: wall time :meth:`start` waits for the worker's first "ready"
+            (after its warm-up, if any).
         context: multiprocessing start method ("fork" is fastest to restart).
+
+    Attributes:
+        timings: per answered request, the worker's timing dict (see
+            :func:`compute_replies`) plus ``handoff_s``: wall time from the worker's
+            send of the request's last reply to the receiver thread's receipt (s).
+        warm_up_info: the warm-up's timing (see :func:`warm_planner`), None without one.
+        ready: the worker said it is ready (after its warm-up).
 
     Raises:
         OutOfRangeError: a timeout not positive.
@@ -364,11 +425,19 @@ class AsyncPlanner:
         self._replies_seen = 0
         self._generation = 0
         self.restarts = 0
+        self.timings: list[dict] = []
+        self.warm_up_info: dict | None = None
+        self.ready = False
+        self._last_handoff_s = math.nan
 
     # -- lifecycle ---------------------------------------------------------------------
 
-    def start(self) -> None:
-        """Start (or restart) the worker; waits for its "ready" only on the first start."""
+    def start(self, warm_up: PlanRequest | None = None) -> None:
+        """Start (or restart) the worker; waits for its "ready" only on the first start.
+
+        ``warm_up``: a request the worker answers for itself (see :func:`warm_planner`) before
+        it reports ready, so that the loop's first request meets a warm planner.
+        """
         # Import the planner here so that a forked worker inherits it: a restart then
         # costs a fork (~ms), not OMPL's and CasADi's imports (~1 s).
         import mp_ompl.ompl
@@ -377,7 +446,10 @@ class AsyncPlanner:
         parent, child = self._ctx.Pipe(duplex=True)
         self._generation += 1
         process = self._ctx.Process(
-            target=_worker_main, args=(child, self.faults), daemon=True, name="loco-planner"
+            target=_worker_main,
+            args=(child, self.faults, warm_up),
+            daemon=True,
+            name="loco-planner",
         )
         process.start()
         child.close()
@@ -396,18 +468,25 @@ class AsyncPlanner:
     def _receive(self, conn, generation: int, ready: threading.Event) -> None:
         while True:
             try:
-                kind, payload = conn.recv()  # blocking read: releases the GIL
+                kind, payload, sent_ns = conn.recv()  # blocking read: releases the GIL
             except (EOFError, OSError, TypeError, ValueError):
                 return
+            handoff_s = 1e-9 * (time.monotonic_ns() - sent_ns)
             if generation != self._generation:
                 return
             if kind == "ready":
+                self.warm_up_info = payload
+                self.ready = True
                 ready.set()
                 self._replies += 1  # alive: restarts the hang clock
             elif kind == "reply":
                 self._answered_id = max(self._answered_id, payload.request_id)
                 self._replies += 1
+                self._last_handoff_s = handoff_s
                 self._buffer.put(payload)
+            elif kind == "timing":
+                payload["handoff_s"] = self._last_handoff_s
+                self.timings.append(payload)
 
     def close(self) -> None:
         """Stop the worker (joins it briefly, then kills it)."""
@@ -539,9 +618,15 @@ class LockstepPlanner:
         self._order = 0
         self.restarts = 0
         self.pid = None
+        self.timings: list[dict] = []
+        self.warm_up_info: dict | None = None
+        self.ready = True
 
-    def start(self) -> None:
-        pass
+    def start(self, warm_up: PlanRequest | None = None) -> None:
+        """With ``warm_up``: build its graph and the refiner's transfer functions (no
+        search: the run stays what it was without it)."""
+        if warm_up is not None:
+            self.warm_up_info = warm_planner(warm_up, self._cache, search=False)
 
     def close(self) -> None:
         self._queue.clear()
@@ -551,10 +636,12 @@ class LockstepPlanner:
         extra = math.ceil(self.faults.delay_s.get(request.request_id, 0.0) / self.dt_s - 1e-9)
         no_sleep = PlannerFaults(self.faults.raise_on, {})
         release = tick + self.latency_ticks + extra
-        for reply in compute_replies(request, self._cache, no_sleep):
+        timing: dict = {}
+        for reply in compute_replies(request, self._cache, no_sleep, timing=timing):
             self._queue.append((release, self._order, reply))
             self._order += 1
             release += self.latency_ticks
+        self.timings.append(timing)
         self._queue.sort(key=lambda item: (item[0], item[1]))
 
     def poll(self, tick: int) -> PlanReply | None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import gc
 import math
 import os
 import signal
@@ -27,7 +29,7 @@ from loco.experiments.base import (
     Experiment,
 )
 from loco.ground import spawn_ground_height_m
-from loco.planning_worker import PlannerFaults, make_planner
+from loco.planning_worker import PlannerFaults, PlanRequest, make_planner
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
 MODES: tuple[str, ...] = ("async", "lockstep")
@@ -39,6 +41,14 @@ VIDEO_SIZE = (480, 360)
 PACE_SLACK_S = 0.002
 #: Runs longer than this (s of sim time) show a progress bar on a terminal.
 PROGRESS_MIN_S = 3.0
+#: A tick over this much of the executive's time (s) counts in ``over_1ms``.
+TICK_BUDGET_S = 1e-3
+#: Generation-0 threshold of the garbage collector during the loop (Python's default is
+#: 700 allocations): with everything built before the loop frozen, the loop's own cyclic
+#: garbage is collected between ticks every :data:`GC_COLLECT_TICKS` ticks instead.
+LOOP_GC_THRESHOLD = 1_000_000
+#: The loop collects generation 0 between ticks this often (ticks).
+GC_COLLECT_TICKS = 1000
 
 
 @dataclass(frozen=True)
@@ -87,12 +97,23 @@ class ExperimentResult(NamedTuple):
 
     plan_ms: compute time of every request's first reply (the search, whatever its
     status: a search from a state no path leaves runs to its limit); plan_exact_ms: the
-    same over the replies that carried a path. tick_ms: the executive's wall time per
-    tick (controller + executive, physics excluded); tick_cpu_ms: the same in the loop
-    thread's CPU time. recover_s: from the onset of the last disturbance (the start if
-    none) to the final entry into the commanded primitive (0 if the disturbance never
-    took it out), None if it does not end there. responses: per disturbance, the
-    primitives entered until the next one.
+    same over the replies that carried a path. plan_refined_ms: compute time of the
+    post-processing (pruning + refinement) of every feasible path that got one, whether
+    or not it was cheaper (only cheaper ones are sent as "refined" replies); n: how many.
+    first_reply: the loop's first request's feasible reply: compute_ms (worker wall),
+    search_cpu_ms (its CPU time), latency_ms (sim time from the request to its receipt),
+    status; warm_up_ms: the planner's warm-up before the loop (None without one).
+    tick_ms: the executive's *wall* time per tick (controller + executive, physics
+    excluded): median, p99, p999, max (ms), over_1ms (ticks over 1 ms) and over_1ms_frac
+    (their share); tick_cpu_ms: the same statistics in the loop thread's *CPU* time (time
+    the OS gave to others excluded). deadline_misses: ticks whose executive wall time
+    exceeded the tick period dt_s, counted in the loop; paced_late_ticks: paced runs,
+    ticks that started more than one period behind real time (None unpaced). gc:
+    collections by generation during the loop and their longest pause (ms), the loop's
+    own between-tick collections included. recover_s: from the onset of the last
+    disturbance (the start if none) to the final entry into the commanded primitive (0
+    if the disturbance never took it out), None if it does not end there. responses: per
+    disturbance, the primitives entered until the next one.
     """
 
     experiment: str
@@ -103,10 +124,16 @@ class ExperimentResult(NamedTuple):
     replans: int
     plan_ms: dict[str, float | None]
     plan_exact_ms: dict[str, float | None]
+    plan_refined_ms: dict[str, float | None]
+    first_reply: dict[str, object] | None
+    warm_up_ms: float | None
     recover_s: float | None
     fell: bool
     tick_ms: dict[str, float]
     tick_cpu_ms: dict[str, float]
+    deadline_misses: int
+    paced_late_ticks: int | None
+    gc: dict[str, object]
     real_time_factor: float
     duration_s: float
     distance_m: float
@@ -211,6 +238,82 @@ def _thread_time_overhead_s() -> float:
     return float(np.median(samples))
 
 
+def tick_stats_ms(tick_s: np.ndarray, budget_s: float = TICK_BUDGET_S) -> dict[str, float]:
+    """Statistics of per-tick times ``tick_s`` (n,) (s; NaN entries ignored).
+
+    Returns:
+        median, p99, p999, max (ms); over_1ms: how many ticks took more than ``budget_s``
+        (the key keeps the 1 kHz budget's name); over_1ms_frac: their share of the ticks
+        (NaN for no ticks, as are the others).
+    """
+    t = np.asarray(tick_s, dtype=float)
+    t = t[np.isfinite(t)]
+    if t.size == 0:
+        nan = math.nan
+        return {"median": nan, "p99": nan, "p999": nan, "max": nan, "over_1ms": 0,
+                "over_1ms_frac": nan}  # fmt: skip
+    ms = t * 1e3
+    over = int(np.count_nonzero(t > budget_s))
+    return {
+        "median": float(np.median(ms)),
+        "p99": float(np.percentile(ms, 99)),
+        "p999": float(np.percentile(ms, 99.9)),
+        "max": float(ms.max()),
+        "over_1ms": over,
+        "over_1ms_frac": over / t.size,
+    }
+
+
+def median_p95_ms(values_s) -> dict[str, float | None]:
+    """{"median", "p95"} (ms) of ``values_s`` (s), None for none, and ``n``."""
+    v = np.asarray(list(values_s), dtype=float) * 1e3
+    if v.size == 0:
+        return {"median": None, "p95": None, "n": 0}
+    return {"median": float(np.median(v)), "p95": float(np.percentile(v, 95)), "n": int(v.size)}
+
+
+class GcWatch:
+    """Counts the garbage collector's runs (by generation) and their longest pause while
+    installed (``with GcWatch() as w``), in any thread of the process.
+
+    Attributes:
+        collections: runs per generation [gen0, gen1, gen2].
+        max_pause_s: the longest run (s, wall).
+        total_pause_s: all runs (s, wall).
+    """
+
+    def __init__(self) -> None:
+        self.collections = [0, 0, 0]
+        self.max_pause_s = 0.0
+        self.total_pause_s = 0.0
+        self._t0 = 0.0
+
+    def _callback(self, phase: str, info: dict) -> None:
+        if phase == "start":
+            self._t0 = time.perf_counter()
+            return
+        pause = time.perf_counter() - self._t0
+        self.collections[info["generation"]] += 1
+        self.total_pause_s += pause
+        if pause > self.max_pause_s:
+            self.max_pause_s = pause
+
+    def __enter__(self) -> GcWatch:
+        gc.callbacks.append(self._callback)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        gc.callbacks.remove(self._callback)
+
+    def summary(self) -> dict[str, object]:
+        """{"collections": [g0, g1, g2], "max_pause_ms", "total_pause_ms"}."""
+        return {
+            "collections": list(self.collections),
+            "max_pause_ms": 1e3 * self.max_pause_s,
+            "total_pause_ms": 1e3 * self.total_pause_s,
+        }
+
+
 def _disturbance_norms(disturbances, n: int, dt_s: float) -> np.ndarray:
     out = np.zeros(n)
     for d in disturbances:
@@ -247,6 +350,8 @@ def run_experiment(
     progress: bool | None = None,
     pace: bool = False,
     method: str = "mpg",
+    warm_up: bool = True,
+    gc_control: bool = True,
 ) -> ExperimentResult:
     """Run experiment ``name`` with ``seed`` for ``duration_s`` (s; None: its default) with
     the planner ``mode`` ("async": worker process; "lockstep": in-process after
@@ -262,6 +367,15 @@ def run_experiment(
     campaigns build theirs per trial). ``method``: ``mpg`` (the executive; its search is
     ``config.planner``), or a baseline on the same controllers, ``fsm`` (the recovery
     state machine) or ``single`` (the commanded primitive alone); the baselines never plan.
+    ``warm_up``: before the loop's clock starts, the planner builds the start's graph
+    and solvers and runs a throwaway search and refinement from the start state (async:
+    in the worker, waited for; lockstep: the graph and the refiner's transfer functions
+    only, which leaves the run as it was), so that the first request is not a cold one.
+    ``gc_control``: everything built before the loop is frozen out of the garbage
+    collector's reach (``gc.freeze``), automatic collection is held back during the loop
+    and the loop collects the young generation between ticks (every
+    :data:`GC_COLLECT_TICKS` ticks, outside the executive's timing); the collector's
+    settings are restored afterwards.
 
     Raises:
         UnknownNameError: unknown experiment, mode or method.
@@ -284,7 +398,6 @@ def run_experiment(
         planner = make_planner(mode, dt_s=sim.dt_s, latency_s=latency_s, faults=faults.planner)
     else:
         planner = _NoPlanner()
-    planner.start()
     n = round(duration / sim.dt_s)
     log = TickLog(
         np.zeros(n), np.zeros((n, 19)), np.zeros((n, 18)), np.zeros((n, 12)),
@@ -306,6 +419,10 @@ def run_experiment(
         ex = BaselinePolicy(
             method, Command(*exp.command), ground_z_m=spawn_ground_height_m(sim), config=config
         )
+    if method == "mpg" and warm_up:
+        planner.start(warm_up=_warm_up_request(ex, sim, int(seed)))
+    else:
+        planner.start()
     kills = sorted(round(t / sim.dt_s) for t in faults.kill_worker_at_s)
     nan_lo = nan_hi = -1
     if faults.nan_state_s is not None:
@@ -326,7 +443,15 @@ def run_experiment(
     perf = time.perf_counter
     cpu = time.thread_time
     cpu_overhead = _thread_time_overhead_s()
+    dt_s = sim.dt_s
     done = n
+    misses = late = 0
+    gc_threshold = gc.get_threshold()
+    if gc_control:
+        gc.collect()
+        gc.freeze()
+        gc.set_threshold(LOOP_GC_THRESHOLD, gc_threshold[1], gc_threshold[2])
+    watch = GcWatch().__enter__()
     wall0 = perf()
     try:
         for k in range(n):
@@ -337,15 +462,20 @@ def run_experiment(
                     ex.events.append({"t_s": sim.time_s, "type": "injected", "kind": "kill"})
             q, v, contacts, t = sim.q, sim.v, sim.foot_contacts, sim.time_s
             if pace:
-                ahead = k * sim.dt_s - (perf() - wall0)
+                ahead = k * dt_s - (perf() - wall0)
                 if ahead > PACE_SLACK_S:
                     time.sleep(ahead - 0.5 * PACE_SLACK_S)
+                elif ahead < -dt_s:
+                    late += 1
             q_in = q_bad if nan_lo <= k < nan_hi else q
             c0 = cpu()
             t0 = perf()
             tau = ex.tick(q_in, v, contacts, sim.foot_pos_world, t)
-            log.tick_s[k] = perf() - t0
+            tick_wall_s = perf() - t0
             log.tick_cpu_s[k] = cpu() - c0 - cpu_overhead
+            log.tick_s[k] = tick_wall_s
+            if tick_wall_s > dt_s:
+                misses += 1
             log.t_s[k] = t
             log.q[k] = q
             log.v[k] = v
@@ -365,8 +495,14 @@ def run_experiment(
                 writer.write(renderer.render(sim.data))
             if bar is not None and k % 500 == 499:
                 bar.update(500)
+            if gc_control and k % GC_COLLECT_TICKS == GC_COLLECT_TICKS - 1:
+                gc.collect(0)
     finally:
         wall = perf() - wall0
+        watch.__exit__(None, None, None)
+        if gc_control:
+            gc.set_threshold(*gc_threshold)
+            gc.unfreeze()
         if bar is not None:
             bar.close()
         restarts = planner.restarts
@@ -377,7 +513,14 @@ def run_experiment(
             writer.close()
     if done < n:
         log = TickLog(*(a[:done] for a in log))
-    result = _summarise(exp, int(seed), mode, duration, ex, log, wall, restarts)
+    loop = {
+        "deadline_misses": misses,
+        "paced_late_ticks": late if pace else None,
+        "gc": watch.summary(),
+        "plan_timings": list(getattr(planner, "timings", ())),
+        "warm_up": getattr(planner, "warm_up_info", None),
+    }
+    result = _summarise(exp, int(seed), mode, duration, ex, log, wall, restarts, loop)
     if out_dir is not None:
         from loco.log import write_outputs
 
@@ -385,13 +528,34 @@ def run_experiment(
     return result
 
 
+def _warm_up_request(ex: Executive, sim, seed: int) -> PlanRequest:
+    """The request the executive's first tick will make, as far as it can be known
+    before it (request id 0: its replies are never the loop's): the start state, the
+    command, the ground height the first tick's estimate will give."""
+    ground = copy.deepcopy(ex.ground)
+    ground.update(sim.foot_contacts, sim.foot_pos_world)
+    cfg = ex.config
+    return PlanRequest(
+        0,
+        np.concatenate([sim.q, sim.v]),
+        sim.time_s,
+        (ex.command.primitive, tuple(ex.command.args)),
+        float(ground.z_m),
+        seed % (2**31),
+        cfg.plan_time_limit_s,
+        cfg.refine,
+        planner=cfg.planner,
+    )
+
+
 class _NoPlanner:
     """The planner slot of a baseline: nothing to start, poll or close."""
 
     pid = None
     restarts = 0
+    timings = ()
 
-    def start(self) -> None:
+    def start(self, warm_up=None) -> None:
         pass
 
     def close(self) -> None:
@@ -400,7 +564,7 @@ class _NoPlanner:
 
 def _summarise(
     exp: Experiment, seed: int, mode: str, duration: float, ex: Executive, log: TickLog,
-    wall_s: float, restarts: int,
+    wall_s: float, restarts: int, loop: dict,
 ) -> ExperimentResult:  # fmt: skip
     n = log.t_s.size
     events = ex.events
@@ -416,6 +580,25 @@ def _summarise(
             plan_ms.append(e["compute_ms"])
             if e["status"] == "exact":
                 exact_ms.append(e["compute_ms"])
+    first = next(
+        (e for e in events if e["type"] == "result" and e["stage"] in ("feasible", "error")),
+        None,
+    )
+    first_reply = None
+    if first is not None:
+        cpu_s = next(
+            (tm.get("search_cpu_s") for tm in loop["plan_timings"]
+             if tm.get("request_id") == first["request_id"]),
+            None,
+        )  # fmt: skip
+        first_reply = {
+            "request_id": first["request_id"],
+            "status": first["status"],
+            "compute_ms": first["compute_ms"],
+            "search_cpu_ms": None if cpu_s is None else 1e3 * cpu_s,
+            "latency_ms": first["latency_ms"],
+        }
+    warm = loop["warm_up"]
     converged = judge_converged(exp, ex, log, n)
     # recover: from the onset of the last disturbance (or the start) to the final entry
     # into the commanded primitive (0 if it was never left after the disturbance).
@@ -446,7 +629,6 @@ def _summarise(
                     "fell": bool(log.fell[s:end].any()),
                 }
             )
-    ticks_ms = log.tick_s * 1e3
     xy = log.q[:, :2]
     return ExperimentResult(
         experiment=exp.name,
@@ -463,16 +645,18 @@ def _summarise(
             "median": float(np.median(exact_ms)) if exact_ms else None,
             "p95": float(np.percentile(exact_ms, 95)) if exact_ms else None,
         },
+        plan_refined_ms=median_p95_ms(
+            tm["refine_s"] for tm in loop["plan_timings"] if tm.get("refine_s") is not None
+        ),
+        first_reply=first_reply,
+        warm_up_ms=None if not warm else 1e3 * warm["warm_up_s"],
         recover_s=recover,
         fell=bool(log.fell.any()),
-        tick_ms={
-            "median": float(np.median(ticks_ms)) if n else math.nan,
-            "p99": float(np.percentile(ticks_ms, 99)) if n else math.nan,
-        },
-        tick_cpu_ms={
-            "median": float(np.nanmedian(log.tick_cpu_s * 1e3)) if n else math.nan,
-            "p99": float(np.nanpercentile(log.tick_cpu_s * 1e3, 99)) if n else math.nan,
-        },
+        tick_ms=tick_stats_ms(log.tick_s),
+        tick_cpu_ms=tick_stats_ms(log.tick_cpu_s),
+        deadline_misses=int(loop["deadline_misses"]),
+        paced_late_ticks=loop["paced_late_ticks"],
+        gc=loop["gc"],
         real_time_factor=float(log.t_s[-1] + ex.config.dt_s) / wall_s if n and wall_s > 0 else 0.0,
         duration_s=duration,
         distance_m=float(np.linalg.norm(xy[-1] - xy[0])) if n else 0.0,
@@ -492,6 +676,8 @@ __all__ = [
     "PRIMITIVE_INDEX",
     "ExperimentResult",
     "FaultInjection",
+    "GcWatch",
     "TickLog",
     "run_experiment",
+    "tick_stats_ms",
 ]
