@@ -134,6 +134,7 @@ class _GraphCache:
 
     def __init__(self) -> None:
         self._graphs: dict[tuple, object] = {}
+        self.builds = 0  # graphs built so far
 
     def get(self, goal: tuple[str, tuple[float, ...]], ground_z_m: float):
         from control.graph import a1_graph
@@ -145,6 +146,7 @@ class _GraphCache:
                 self._graphs.clear()
             graph = a1_graph(goal[0], goal[1], ground_z_m=ground_z_m)
             self._graphs[key] = graph
+            self.builds += 1
         return graph
 
 
@@ -205,9 +207,10 @@ def compute_replies(
     or build), search_s (the search), feasible_s (the feasible reply's compute_s);
     refine_s (post-processing, pruning included, whether or not it was cheaper; None when
     it did not run), prune_s, nlp_s (the refiner's share), cost_before, cost_after,
-    refined (a "refined" reply was yielded). All times wall (s) and thread CPU
-    (``*_cpu_s``)."""
-    from mp_ompl.refine import postprocess
+    refined (a "refined" reply was yielded); graph_built (the graph was built, not found
+    in ``cache``), solver_builds (refiner solvers built for this request). Times in s,
+    wall unless named ``*_cpu_s`` (the thread's CPU time)."""
+    from mp_ompl.refine import get_refiner, postprocess
 
     x = np.asarray(request.x, dtype=float)
     t0 = time.perf_counter()
@@ -222,7 +225,9 @@ def compute_replies(
             delay = faults.delay_s.get(request.request_id, 0.0)
             if delay > 0.0:
                 time.sleep(delay)
+        builds = cache.builds
         graph = cache.get(request.goal, request.ground_z_m)
+        timing["graph_built"] = cache.builds > builds
         if request.exclude_first:
             graph = graph.excluding_at_start(request.exclude_first)
         t_graph = time.perf_counter()
@@ -250,8 +255,11 @@ def compute_replies(
             return
         t1 = time.perf_counter()
         c1 = time.thread_time()
+        solvers = getattr(get_refiner(request.refine), "cache", None)
+        solver_builds = 0 if solvers is None else solvers.builds
         out = postprocess(graph, x, result.steps, refine=request.refine, prune=True)
         timing.update(
+            solver_builds=0 if solvers is None else solvers.builds - solver_builds,
             refine_s=time.perf_counter() - t1,
             refine_cpu_s=time.thread_time() - c1,
             prune_s=out.prune_time_s,
@@ -475,7 +483,8 @@ class AsyncPlanner:
             if generation != self._generation:
                 return
             if kind == "ready":
-                self.warm_up_info = payload
+                if payload is not None:  # a restart's worker is not warmed: keep the first's
+                    self.warm_up_info = payload
                 self.ready = True
                 ready.set()
                 self._replies += 1  # alive: restarts the hang clock

@@ -42,25 +42,46 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="write log.npz, events.jsonl, summary.json and timeline.png here",
     )  # fmt: skip
     parser.add_argument(
-        "--realtime", action="store_true",
-        help="hold the loop to real time (default: as fast as it runs)",
+        "--pace", "--realtime", dest="pace", action="store_true",
+        help="hold the loop to real time, wall clock = sim time, as on a robot: an async "
+        "planner's latency then meets the robot in sim time as it would on hardware "
+        "(default: as fast as it runs; --realtime is the old name)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--refine", default=None, metavar="KIND",
+        help="post-processing of every feasible path: nlp, gradient or none "
+        "(default: the executive's, nlp)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--no-warm-up", dest="warm_up", action="store_false",
+        help="start the planner cold (default: warm it up on the start state first)",
     )  # fmt: skip
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from loco.executive import ExecutiveConfig
     from loco.log import summary_json
     from loco.run import run_experiment
+    from mp_ompl.errors import UnknownNameError
+    from mp_ompl.refine import REFINERS
 
+    config = None
+    if args.refine is not None:
+        if args.refine not in REFINERS:
+            raise UnknownNameError("refine", args.refine, tuple(REFINERS))
+        config = ExecutiveConfig(refine=args.refine)
     result = run_experiment(
         args.name,
         args.seed,
         args.duration,
         args.mode,
         args.out,
+        config=config,
         latency_s=args.latency,
-        pace=args.realtime,
+        pace=args.pace,
+        warm_up=args.warm_up,
     )
     if args.json:
         print(summary_json(result))
