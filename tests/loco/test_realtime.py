@@ -75,9 +75,7 @@ def _start_request(request_id: int) -> PlanRequest:
     sim = A1Sim(exp.arena, 0)
     sim.reset(initial_state=exp.start(sim, np.random.default_rng(0)), disturbances=())
     x = np.concatenate([sim.q, sim.v])
-    return PlanRequest(
-        request_id, x, 0.0, exp.command, spawn_ground_height_m(sim), 7, 0.2, "nlp"
-    )
+    return PlanRequest(request_id, x, 0.0, exp.command, spawn_ground_height_m(sim), 7, 0.2, "nlp")
 
 
 def _timing_of(planner: AsyncPlanner, request_id: int, wait_s: float = 60.0) -> dict:
