@@ -675,6 +675,13 @@ class Executive:
         d = self.tick_count - path.start_tick
         i, r = divmod(d - path.pred_tick0, cfg.tube_check_ticks)
         if path.pred is None or path.pred_prim is not p or r or not 0 <= i < len(path.pred):
+            if getattr(p, "_batch_ok", None) is False:
+                # Its setpoint does not run on columns (Land's): B rows cost B calls, a
+                # 100-row batch was the tick's longest, so only this check's row.
+                row = p.setpoint(path.x_step0, xi, t0_s + d * cfg.dt_s)
+                path.pred = np.asarray(row, dtype=float).reshape(1, -1)
+                path.pred_prim, path.pred_tick0 = p, d
+                return path.pred[0]
             ticks = d + cfg.tube_check_ticks * np.arange(TUBE_HORIZON_CHECKS)
             n = ticks.size
             path.pred = p.setpoint_batch(

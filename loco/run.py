@@ -420,7 +420,9 @@ def run_experiment(
             method, Command(*exp.command), ground_z_m=spawn_ground_height_m(sim), config=config
         )
     if method == "mpg" and warm_up:
-        planner.start(warm_up=_warm_up_request(ex, sim, int(seed)))
+        request = _warm_up_request(ex, sim, int(seed))
+        _warm_up_predictions(ex, request)
+        planner.start(warm_up=request)
     else:
         planner.start()
     kills = sorted(round(t / sim.dt_s) for t in faults.kill_worker_at_s)
@@ -546,6 +548,16 @@ def _warm_up_request(ex: Executive, sim, seed: int) -> PlanRequest:
         cfg.refine,
         planner=cfg.planner,
     )
+
+
+def _warm_up_predictions(ex: Executive, request: PlanRequest) -> None:
+    """Let each primitive the first tick will use find out, before the loop, whether its
+    setpoint runs on columns (its first batched call checks rows against single calls:
+    Land's 100-row prediction took 47 ms inside a tick)."""
+    for p in ex.primitives_at(request.ground_z_m).values():
+        xi = np.asarray(p.args.from_mapping({}, p.name), dtype=float)
+        x0 = np.broadcast_to(request.x, (2, request.x.size))
+        p.setpoint_batch(x0, np.broadcast_to(xi, (2, xi.size)), np.array([0.0, ex.config.dt_s]))
 
 
 class _NoPlanner:
