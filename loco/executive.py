@@ -675,7 +675,7 @@ class Executive:
         d = self.tick_count - path.start_tick
         i, r = divmod(d - path.pred_tick0, cfg.tube_check_ticks)
         if path.pred is None or path.pred_prim is not p or r or not 0 <= i < len(path.pred):
-            if getattr(p, "_batch_ok", None) is False:
+            if not self._batches(p):
                 # Its setpoint does not run on columns (Land's): B rows cost B calls, a
                 # 100-row batch was the tick's longest, so only this check's row.
                 row = p.setpoint(path.x_step0, xi, t0_s + d * cfg.dt_s)
@@ -691,6 +691,16 @@ class Executive:
             )
             path.pred_prim, path.pred_tick0, i = p, d, 0
         return path.pred[i]
+
+    def _batches(self, p) -> bool:
+        """False once an instance of primitive ``p`` (at any ground height) found that its
+        setpoint does not run on columns (a primitive learns it on its first batched
+        call, which also computes rows one by one to check)."""
+        return all(
+            getattr(ps[p.name], "_batch_ok", None) is not False
+            for ps in self._prim_cache.values()
+            if p.name in ps
+        )
 
     def _step_reflex(self, x: np.ndarray, foot_pos_world: np.ndarray, t: float, prims) -> None:
         """Stand → Walk(h, 0, 0, 0) when the capture point leaves the feet; back to the
