@@ -97,7 +97,9 @@ def run(args: argparse.Namespace) -> int:
             f"success={result.success} fell={result.fell} replans={result.replans} "
             f"recover={recover} distance={result.distance_m:.2f} m "
             f"plan_ms(median/p95)={plan_text} "
-            f"tick_ms(median/p99)={result.tick_ms['median']:.3f}/{result.tick_ms['p99']:.3f} "
+            f"tick_ms(median/p99/p999)={result.tick_ms['median']:.3f}/"
+            f"{result.tick_ms['p99']:.3f}/{result.tick_ms['p999']:.3f} "
+            f"over_1ms={result.tick_ms['over_1ms']} "
             f"rtf={result.real_time_factor:.2f}"
         )
     return 0 if result.success else EXIT_FAILED

@@ -127,10 +127,26 @@ def test_experiment_flags_pace_and_its_old_name_realtime():
     assert args.pace is False and args.refine == "none" and args.warm_up is False
 
 
-def test_a_paced_run_keeps_wall_clock_at_sim_time():
+def test_a_paced_run_keeps_wall_clock_at_sim_time(monkeypatch):
+    """No tick starts ahead of real time by more than the pacing slack (2 ms). (A loop
+    that does not pace shows it only where the machine runs faster than real time: on a
+    machine too loaded for that, both pass.)"""
+    stamps = []
+    tick = Executive.tick
+
+    def stamped(self, *a, **kw):
+        stamps.append(time.perf_counter())
+        return tick(self, *a, **kw)
+
+    monkeypatch.setattr(Executive, "tick", stamped)
     duration_s = 1.0
     r = run_experiment(STAND, 0, duration_s, "lockstep", progress=False, pace=True)
-    # never ahead of real time by more than the pacing slack (2 ms): sim / wall <= ~1
+    wall_s = np.asarray(stamps) - stamps[0]
+    sim_s = r.log.t_s - r.log.t_s[0]
+    assert wall_s.size == sim_s.size == 1000
+    # never ahead of sim time beyond the slack (2 ms; the first tick may start late)
+    assert np.min(wall_s - sim_s) >= -0.02
+    # sim / wall <= ~1 over the run
     assert r.real_time_factor <= 1.01
     # ticks that started more than a period behind real time are counted (the machine's
     # load decides how many)
