@@ -27,7 +27,7 @@ import multiprocessing as mp
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from itertools import pairwise
 from typing import NamedTuple
@@ -328,19 +328,25 @@ class PlannerEvent(NamedTuple):
     detail: str
 
 
-def warm_planner(request: PlanRequest, cache: _GraphCache, search: bool = True) -> dict:
+def warm_planner(
+    request: PlanRequest, cache: _GraphCache, search: bool = True, sequences: bool = True
+) -> dict:
     """Build what ``request`` needs before the loop asks: its graph (into ``cache``),
-    the refiner's transfer functions on it and, with ``search``, a throwaway search and
-    post-processing from its state (the NLP of the path found is then cached). Returns
-    its timing (see :func:`compute_replies`; ``prepare_s``: the refiner's preparation,
-    ``error``: one line if the search failed, which leaves the planner usable)."""
+    the refiner's transfer functions on it, with ``sequences`` the refiner's solvers of
+    the short sequences (the goal alone, and each other primitive then the goal) and,
+    with ``search``, a throwaway search and post-processing from its state (the solver
+    of the path found is then built too). Returns its timing (see
+    :func:`compute_replies`; ``prepare_s``: the refiner's preparation, ``error``: one line
+    if the search failed, which leaves the planner usable)."""
     from mp_ompl.refine import get_refiner
 
     t0 = time.perf_counter()
     graph = cache.get(request.goal, request.ground_z_m)
     refiner = get_refiner(request.refine)
     if refiner is not None and hasattr(refiner, "prepare"):
-        refiner.prepare(graph)
+        goal = request.goal[0]
+        short = [(goal,), *((name, goal) for name in graph.names if name != goal)]
+        refiner.prepare(graph, short if sequences else ())
     timing: dict = {"prepare_s": time.perf_counter() - t0}
     if search:
         for reply in compute_replies(request, cache, timing=timing):
@@ -350,14 +356,27 @@ def warm_planner(request: PlanRequest, cache: _GraphCache, search: bool = True) 
     return timing
 
 
-def _worker_main(conn, faults: PlannerFaults, warm: PlanRequest | None = None) -> None:
+def _warm_all(requests: tuple[PlanRequest, ...], cache: _GraphCache) -> dict | None:
+    """:func:`warm_planner` on each request; the first's timing, with ``warm_up_s`` the
+    total and ``ground_z_m`` the heights warmed (m)."""
+    if not requests:
+        return None
+    t0 = time.perf_counter()
+    info = [warm_planner(r, cache) for r in requests]
+    out = dict(info[0])
+    out["warm_up_s"] = time.perf_counter() - t0
+    out["ground_z_m"] = [float(r.ground_z_m) for r in requests]
+    return out
+
+
+def _worker_main(conn, faults: PlannerFaults, warm: tuple[PlanRequest, ...] = ()) -> None:
     """Worker process: (warm up on ``warm``, then) answer requests, newest first (older
     pending ones are dropped). Messages are (kind, payload, monotonic_ns at send)."""
     import mp_ompl.ompl
     import mp_ompl.refine  # noqa: F401
 
     cache = _GraphCache()
-    info = None if warm is None else warm_planner(warm, cache)
+    info = _warm_all(warm, cache)
     conn.send(("ready", info, time.monotonic_ns()))
     while True:
         try:
@@ -440,12 +459,16 @@ class AsyncPlanner:
 
     # -- lifecycle ---------------------------------------------------------------------
 
-    def start(self, warm_up: PlanRequest | None = None) -> None:
+    def start(self, warm_up: PlanRequest | Sequence[PlanRequest] | None = None) -> None:
         """Start (or restart) the worker; waits for its "ready" only on the first start.
 
-        ``warm_up``: a request the worker answers for itself (see :func:`warm_planner`) before
-        it reports ready, so that the loop's first request meets a warm planner.
+        ``warm_up``: requests (one or several, e.g. one per ground height) the worker
+        answers for itself (see :func:`warm_planner`) before it reports ready, so that
+        the loop's first requests meet a warm planner.
         """
+        if isinstance(warm_up, PlanRequest):
+            warm_up = (warm_up,)
+        warm = tuple(warm_up or ())
         # Import the planner here so that a forked worker inherits it: a restart then
         # costs a fork (~ms), not OMPL's and CasADi's imports (~1 s).
         import mp_ompl.ompl
@@ -455,7 +478,7 @@ class AsyncPlanner:
         self._generation += 1
         process = self._ctx.Process(
             target=_worker_main,
-            args=(child, self.faults, warm_up),
+            args=(child, self.faults, warm),
             daemon=True,
             name="loco-planner",
         )
@@ -631,11 +654,18 @@ class LockstepPlanner:
         self.warm_up_info: dict | None = None
         self.ready = True
 
-    def start(self, warm_up: PlanRequest | None = None) -> None:
-        """With ``warm_up``: build its graph and the refiner's transfer functions (no
-        search: the run stays what it was without it)."""
-        if warm_up is not None:
-            self.warm_up_info = warm_planner(warm_up, self._cache, search=False)
+    def start(self, warm_up: PlanRequest | Sequence[PlanRequest] | None = None) -> None:
+        """With ``warm_up``: build its (their) graphs and the refiner's transfer functions
+        (no search, no solvers: the run stays what it was without them)."""
+        if isinstance(warm_up, PlanRequest):
+            warm_up = (warm_up,)
+        t0 = time.perf_counter()
+        for request in warm_up or ():
+            info = warm_planner(request, self._cache, search=False, sequences=False)
+            if self.warm_up_info is None:
+                self.warm_up_info = info
+        if self.warm_up_info is not None:
+            self.warm_up_info["warm_up_s"] = time.perf_counter() - t0
 
     def close(self) -> None:
         self._queue.clear()

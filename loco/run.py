@@ -28,7 +28,7 @@ from loco.experiments.base import (
     WALK_TILT_TOL_RAD,
     Experiment,
 )
-from loco.ground import spawn_ground_height_m
+from loco.ground import quantise_ground_m, spawn_ground_height_m
 from loco.planning_worker import PlannerFaults, PlanRequest, make_planner
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
@@ -420,9 +420,10 @@ def run_experiment(
             method, Command(*exp.command), ground_z_m=spawn_ground_height_m(sim), config=config
         )
     if method == "mpg" and warm_up:
-        request = _warm_up_request(ex, sim, int(seed))
-        _warm_up_predictions(ex, request)
-        planner.start(warm_up=request)
+        requests = _warm_up_requests(ex, sim, int(seed))
+        for request in requests:
+            _warm_up_predictions(ex, request)
+        planner.start(warm_up=requests)
     else:
         planner.start()
     kills = sorted(round(t / sim.dt_s) for t in faults.kill_worker_at_s)
@@ -530,14 +531,16 @@ def run_experiment(
     return result
 
 
-def _warm_up_request(ex: Executive, sim, seed: int) -> PlanRequest:
+def _warm_up_requests(ex: Executive, sim, seed: int) -> tuple[PlanRequest, ...]:
     """The request the executive's first tick will make, as far as it can be known
     before it (request id 0: its replies are never the loop's): the start state, the
-    command, the ground height the first tick's estimate will give."""
+    command, the ground height the first tick's estimate will give; then the same at the
+    arena's spawn height if that differs (a start whose feet are off or into the ground
+    estimates another height first, and the robot's later requests use the arena's)."""
     ground = copy.deepcopy(ex.ground)
     ground.update(sim.foot_contacts, sim.foot_pos_world)
     cfg = ex.config
-    return PlanRequest(
+    first = PlanRequest(
         0,
         np.concatenate([sim.q, sim.v]),
         sim.time_s,
@@ -548,6 +551,10 @@ def _warm_up_request(ex: Executive, sim, seed: int) -> PlanRequest:
         cfg.refine,
         planner=cfg.planner,
     )
+    spawn = quantise_ground_m(spawn_ground_height_m(sim))
+    if spawn == first.ground_z_m:
+        return (first,)
+    return first, first._replace(ground_z_m=spawn)
 
 
 def _warm_up_predictions(ex: Executive, request: PlanRequest) -> None:
