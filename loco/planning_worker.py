@@ -412,7 +412,9 @@ class AsyncPlanner:
         timings: per answered request, the worker's timing dict (see
             :func:`compute_replies`) plus ``handoff_s``: wall time from the worker's
             send of the request's last reply to the receiver thread's receipt (s).
-        warm_up_info: the warm-up's timing (see :func:`warm_planner`), None without one.
+        warm_up_info: the first warm-up request's timing (see :func:`warm_planner`),
+            with ``warm_up_s`` the whole warm-up's wall time and ``ground_z_m`` the
+            heights warmed; None without a warm-up.
         ready: the worker said it is ready (after its warm-up).
 
     Raises:
