@@ -13,6 +13,7 @@ from loco.ground import spawn_ground_height_m
 from loco.log import summary_json
 from loco.planning_worker import AsyncPlanner, PlanRequest
 from loco.run import run_experiment, tick_stats_ms
+from mp_ompl.errors import UnknownNameError
 
 STAND = "kick-stand"  # Stand(h = 0.25) from standing; its first kick is at t = 2 s
 TICK_KEYS = {"median", "p99", "p999", "max", "over_1ms", "over_1ms_frac"}
@@ -125,6 +126,8 @@ def test_experiment_flags_pace_and_its_old_name_realtime():
         assert args.pace is True
     args = parser.parse_args(["experiment", "nominal", "--refine", "none", "--no-warm-up"])
     assert args.pace is False and args.refine == "none" and args.warm_up is False
+    with pytest.raises(UnknownNameError, match="refine"):  # before anything runs
+        experiment.run(parser.parse_args(["experiment", "nominal", "--refine", "bogus"]))
 
 
 def test_a_paced_run_keeps_wall_clock_at_sim_time(monkeypatch):
