@@ -2,7 +2,7 @@
 
 Runs experiments closed loop with counters wrapped around the parts of the tick and of
 the planner (the wrappers are installed on the classes and functions the loop calls, so
-the run is the ordinary one plus the counters' own cost, about 1 µs a call) and prints,
+the run is the ordinary one plus the counters' own cost, four clock readings a call) and prints,
 per part, the thread-CPU and wall time it took: in total, per tick, and in the slowest
 ticks (those over the tick's p99.9 and over 1 ms), as exclusive times (a part's time
 excludes the parts it calls). Garbage-collector pauses come from ``gc.callbacks``;

@@ -559,8 +559,8 @@ def _warm_up_requests(ex: Executive, sim, seed: int) -> tuple[PlanRequest, ...]:
 
 def _warm_up_predictions(ex: Executive, request: PlanRequest) -> None:
     """Let each primitive the first tick will use find out, before the loop, whether its
-    setpoint runs on columns (its first batched call checks rows against single calls:
-    Land's 100-row prediction took 47 ms inside a tick)."""
+    setpoint runs on columns (its first batched call checks rows against single calls,
+    too much for a tick when the rows are many and the setpoint does not batch)."""
     for p in ex.primitives_at(request.ground_z_m).values():
         xi = np.asarray(p.args.from_mapping({}, p.name), dtype=float)
         x0 = np.broadcast_to(request.x, (2, request.x.size))
