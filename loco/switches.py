@@ -5,7 +5,7 @@ the primitive it starts (for that switch's arguments ξ): the paper's guarantee 
 what follows. Every other switch is *uncertified*: a primitive started outside its S, Roll
 (no S is identified for it) and joint damping (no primitive at all).
 
-The executive (:meth:`loco.executive.Executive._switch`) decides ``certified`` itself, by
+The executive (:meth:`loco.executive.Executive.switch`) decides ``certified`` itself, by
 testing the state against S of the primitive it starts, whatever path asked for the switch;
 the path only names its :class:`SwitchKind`. A kind with ``requires_s`` switches only after
 testing that S holds, so its switches are certified by construction: an uncertified switch
