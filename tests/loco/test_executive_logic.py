@@ -12,7 +12,8 @@ stepping reflex's capture point depends on the base velocity only.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from dataclasses import dataclass
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -23,8 +24,22 @@ from control.model import default_robot
 from loco import switches
 from loco.campaigns.report import certified_markdown, certified_rates
 from loco.campaigns.trial import uncertified_kinds
-from loco.executive import DAMPING, Command, Executive, ExecutiveConfig
-from loco.planning_worker import PlanReply, PlanRequest
+from loco.executive import (
+    DAMPING,
+    DEFAULT_FALLBACKS,
+    Command,
+    Executive,
+    ExecutiveConfig,
+    FallbackPolicy,
+    FallbackRule,
+    LieWhenDraggedSettings,
+    PlannerHost,
+    Plant,
+    RollSettings,
+    RuleSettings,
+)
+from loco.planning_worker import LockstepPlanner, PlanReply, PlanRequest
+from mp_ompl.errors import DuplicateNameError, OutOfRangeError, UnknownNameError
 from mp_ompl.path import Step
 
 NQ, NV = 19, 18
@@ -610,3 +625,207 @@ def test_the_certified_success_rate_counts_successes_with_no_uncertified_move():
     assert (
         "| mpg/mpg | 10 | 0.800 [0.490, 0.943] | 0.500 [0.237, 0.763] | 5/8 | step_reflex |" in md
     )
+
+
+# -- the fallback policy as data ------------------------------------------------------------
+
+#: Each default rule: (its switch kinds, certified).
+RULE_KINDS = {
+    "step_reflex": (("step_reflex", "step_reflex_return"), False),
+    "roll": (("roll",), False),
+    "lie_dragged": (("lie_dragged",), False),
+    "keep_in_c": ((), True),
+    "keep_land": ((), True),
+    "land_in_s": (("land_in_s",), True),
+    "land_outside_s": (("land_outside_s",), False),
+    "damping": (("damping",), False),
+}
+
+
+def test_each_rule_reports_its_switch_kinds_and_whether_it_is_certified():
+    assert DEFAULT_FALLBACKS.names == tuple(RULE_KINDS)
+    for rule in DEFAULT_FALLBACKS.rules:
+        kinds, certified = RULE_KINDS[rule.name]
+        assert tuple(k.name for k in rule.kinds) == kinds, rule.name
+        assert rule.certified is certified, rule.name
+        assert rule.kind is (rule.kinds[0] if kinds else None)
+        for k in rule.kinds:  # the kinds the switch events carry
+            assert switches.SWITCH_KINDS[k.name] is k
+
+
+def test_the_config_fields_build_the_policy_and_a_policy_replaces_them():
+    assert ExecutiveConfig().fallback_policy() == DEFAULT_FALLBACKS
+    assert "step_reflex" not in ExecutiveConfig(step_reflex_m=None).fallback_policy()
+    no_roll = ExecutiveConfig(fallback_roll_tilt_rad=None).fallback_policy()
+    assert no_roll.names == DEFAULT_FALLBACKS.without("roll").names
+    no_tilt = ExecutiveConfig(fallback_land_tilt_rad=None).fallback_policy()
+    assert no_tilt.names == DEFAULT_FALLBACKS.without("lie_dragged", "land_outside_s").names
+    cfg = ExecutiveConfig(
+        step_reflex_m=0.05, fallback_land_tilt_rad=0.3, fallback_lie_speed_mps=2.0,
+        fallback_lie_after_s=0.4, fallback_roll_tilt_rad=1.2,
+    )  # fmt: skip
+    policy = cfg.fallback_policy()
+    assert policy["step_reflex"].margin_m == 0.05
+    assert policy["roll"].tilt_rad == 1.2
+    assert (policy["lie_dragged"].speed_mps, policy["lie_dragged"].after_s) == (2.0, 0.4)
+    assert policy["lie_dragged"].upright_tilt_rad == 0.3
+    assert policy["land_outside_s"].max_tilt_rad == 0.3
+    custom = DEFAULT_FALLBACKS.without("roll")
+    assert ExecutiveConfig(fallbacks=custom).fallback_policy() is custom
+    with pytest.raises(OutOfRangeError, match=r"^step_reflex_m=0\.05 not in its default 0\.03"):
+        ExecutiveConfig(fallbacks=custom, step_reflex_m=0.05)
+
+
+def test_a_policy_is_checked_where_it_is_built():
+    with pytest.raises(DuplicateNameError, match="roll"):
+        FallbackPolicy((RollSettings(), RollSettings()))
+    with pytest.raises(UnknownNameError, match="'jump'"):
+        DEFAULT_FALLBACKS.without("jump")
+    with pytest.raises(OutOfRangeError, match="missing: damping"):
+        DEFAULT_FALLBACKS.reordered(DEFAULT_FALLBACKS.names[:-1])
+    with pytest.raises(OutOfRangeError, match=r"^tilt_rad=0\.0 not in \(0, pi\] rad$"):
+        RollSettings(tilt_rad=0.0)
+    with pytest.raises(OutOfRangeError, match=r"^speed_mps=-1\.0 not in \(0, inf\) m/s$"):
+        LieWhenDraggedSettings(speed_mps=-1.0)
+    with pytest.raises(OutOfRangeError, match=r"^rules\[0\]"):
+        FallbackPolicy(("roll",))
+    changed = DEFAULT_FALLBACKS.with_settings("roll", tilt_rad=1.0)
+    assert changed.names == DEFAULT_FALLBACKS.names and changed["roll"].tilt_rad == 1.0
+
+
+def _pushed_sideways(rig: Rig) -> None:
+    rig.put(v=(0.0, 1.5, 0.0))  # capture point 0.26 m out, past the feet's 0.13 m
+    rig.tick(50)
+
+
+def _on_its_side_at_rest(rig: Rig) -> None:
+    rig.put(tilt_rad=math.radians(90.0))
+    rig.tick(50)
+
+
+def _dragged(rig: Rig) -> None:
+    rig.put(c=OUT_OF_C, v=(1.5, 0.0, 0.0))  # 1.5 m/s and not slowing
+    rig.tick(300)
+
+
+def _out_of_c(rig: Rig) -> None:
+    rig.put(c=OUT_OF_C)
+    rig.tick(40)
+
+
+def _out_of_c_tilted(rig: Rig) -> None:
+    rig.put(c=OUT_OF_C, tilt_rad=math.radians(30.0))  # past Land's fallback tilt (20°)
+    rig.tick(40)
+
+
+def _switch_kinds(rig: Rig) -> list[str]:
+    return [e["kind"] for e in rig.switches()]
+
+
+@pytest.mark.parametrize(
+    ("rule", "scenario", "base", "with_rule", "without_rule"),
+    [
+        ("step_reflex", _pushed_sideways, (), ["step_reflex"], []),
+        ("roll", _on_its_side_at_rest, (), ["roll"], []),
+        ("lie_dragged", _dragged, ("step_reflex",), ["land_outside_s", "lie_dragged"],
+         ["land_outside_s"]),
+        ("land_outside_s", _out_of_c, (), ["land_outside_s"], ["damping"]),
+        ("damping", _out_of_c_tilted, (), ["damping"], []),
+    ],
+)  # fmt: skip
+def test_a_rule_dropped_from_the_policy_is_not_used(
+    robot, rule, scenario, base, with_rule, without_rule
+):
+    """A standing robot (Stand's path) in a scenario where the rule fires; without the
+    rule, the next rule in the order acts (or nothing does)."""
+    policy = DEFAULT_FALLBACKS.without(*base)
+    for fallbacks, expected in ((policy, with_rule), (policy.without(rule), without_rule)):
+        rig = _standing_rig(robot, fallbacks=fallbacks)
+        scenario(rig)
+        assert _switch_kinds(rig) == ["plan_first_step", *expected], fallbacks.names
+    assert rule in policy and rule not in policy.without(rule)
+
+
+def _land_in_c_dragged(robot, order: tuple[str, ...]) -> Rig:
+    """Land running inside its C with no path (it caught a robot that left Stand's C),
+    then dragged at 1.5 m/s."""
+    rig = _standing_rig(robot, fallbacks=DEFAULT_FALLBACKS.without("step_reflex").reordered(order))
+    _out_of_c(rig)
+    assert rig.ex.active == "land" and rig.ex.path is None
+    rig.put(c=0.0, v=(1.5, 0.0, 0.0))
+    rig.tick(300)
+    return rig
+
+
+def test_a_reordered_policy_changes_which_rule_fires(robot):
+    names = DEFAULT_FALLBACKS.without("step_reflex").names
+    assert names.index("lie_dragged") < names.index("keep_in_c")
+    rig = _land_in_c_dragged(robot, names)  # the drag rule first: Lie, even inside C
+    assert _switch_kinds(rig) == ["plan_first_step", "land_outside_s", "lie_dragged"]
+    in_c_first = [n for n in names if n != "keep_in_c"]
+    in_c_first.insert(in_c_first.index("lie_dragged"), "keep_in_c")
+    rig = _land_in_c_dragged(robot, in_c_first)  # keeping C first: Land stays
+    assert _switch_kinds(rig) == ["plan_first_step", "land_outside_s"]
+    assert rig.ex.active == "land"
+    # damping before Land outside S: an upright robot outside C and S is damped
+    damping_first = [n for n in DEFAULT_FALLBACKS.names if n != "damping"]
+    damping_first.insert(damping_first.index("land_outside_s"), "damping")
+    rig = _standing_rig(robot, fallbacks=DEFAULT_FALLBACKS.reordered(damping_first))
+    _out_of_c(rig)
+    assert _switch_kinds(rig) == ["plan_first_step", "damping"]
+
+
+#: A user's kind: Stand started because its S holds (tested before the switch).
+STAND_IN_S = switches.SwitchKind("stand_in_s", True, "Stand, its S holding the state")
+
+
+class _StandInSRule(FallbackRule):
+    def decide(self, x, t, prims) -> bool:
+        ex = self._ex
+        if ex.active == "stand" or not prims["stand"].safe_roa.contains(x, np.asarray(STAND_XI)):
+            return False
+        ex.switch("stand", STAND_XI, x, t, "fallback: no path, Stand's S holds", STAND_IN_S)
+        return True
+
+
+@dataclass(frozen=True)
+class _StandInS(RuleSettings):
+    name: ClassVar[str] = "stand_in_s"
+    kinds: ClassVar[tuple[switches.SwitchKind, ...]] = (STAND_IN_S,)
+    rule_class: ClassVar[type[FallbackRule]] = _StandInSRule
+
+
+def test_an_added_rule_acts_in_its_place(robot):
+    def walking_out_of_c(policy) -> list[dict]:
+        rig = Rig(robot, fallbacks=policy)
+        rig.put(s=2.5)  # Walk's S only: the added rule does not start Stand before the path
+        rig.start_path(("walk", WALK_XI, 10.0))
+        rig.put(s=0.5, c=OUT_OF_C)  # Stand's S only, outside Walk's C
+        rig.tick(31)  # the debounce: Walk's C left on the last tick
+        return rig.events("switch")
+
+    added = DEFAULT_FALLBACKS.inserted(_StandInS(), before="land_outside_s")
+    assert added.names.index("stand_in_s") == DEFAULT_FALLBACKS.names.index("land_outside_s")
+    assert _StandInS().certified
+    sw = walking_out_of_c(added)[-1]
+    assert (sw["primitive"], sw["kind"], sw["certified"]) == ("stand", "stand_in_s", True)
+    sw = walking_out_of_c(DEFAULT_FALLBACKS.inserted(_StandInS()))[-1]  # last: too late
+    assert (sw["primitive"], sw["kind"]) == ("land", "land_outside_s")
+
+
+# -- the protocols ------------------------------------------------------------------------------
+
+
+def test_the_planner_hosts_and_the_simulator_meet_the_executives_protocols(robot):
+    from sim import A1Sim
+
+    assert isinstance(ScriptedPlanner(), PlannerHost)
+    assert isinstance(LockstepPlanner(0.0), PlannerHost)
+    assert not isinstance(object(), PlannerHost)
+    sim = A1Sim("flat", 0)
+    assert isinstance(sim, Plant)
+    rig = Rig(robot)
+    rig.ex.tick_plant(sim)  # the first tick sends the start request from the plant's state
+    (request,) = rig.planner.requests
+    assert np.array_equal(request.x, np.concatenate([sim.q, sim.v]))
+    assert request.t_s == sim.time_s
