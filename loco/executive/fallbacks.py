@@ -569,15 +569,21 @@ class FallbackPolicy:
             raise OutOfRangeError("before/after", (before, after), "at most one of them")
         rules = list(self.rules)
         if before is not None:
-            rules.insert(self.names.index(self[before].name), rule)
+            rules.insert(self.rules.index(self[before]), rule)
         elif after is not None:
-            rules.insert(self.names.index(self[after].name) + 1, rule)
+            rules.insert(self.rules.index(self[after]) + 1, rule)
         else:
             rules.append(rule)
         return FallbackPolicy(tuple(rules))
 
     def with_settings(self, name: str, **changes) -> FallbackPolicy:
-        """This policy with fields of rule ``name`` changed (``dataclasses.replace``)."""
+        """This policy with fields of rule ``name`` changed (``dataclasses.replace``).
+
+        Raises:
+            UnknownNameError: no rule of that name in this policy.
+            OutOfRangeError: a changed field out of its range.
+            TypeError: a field the rule's settings do not have.
+        """
         return self.replaced(replace(self[name], **changes))
 
     def build(self, host: ExecutiveHost) -> FallbackChain:
