@@ -249,7 +249,7 @@ class A1Sim:
         self._schedule = []
         for disturbance in self._disturbances:
             plan = disturbance.schedule(dt)
-            body = m.body(plan.body).id
+            body = self._trunk_id if plan.body is None else m.body(plan.body).id
             point = d.xipos[body] if plan.site is None else d.site_xpos[m.site(plan.site).id]
             force = np.array(plan.force_world_n, dtype=np.float64)
             self._schedule.append((plan.first_step, plan.end_step, body, point, force))

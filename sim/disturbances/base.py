@@ -20,14 +20,15 @@ class ForceSchedule(NamedTuple):
     Attributes:
         first_step: index of the first physics step (from reset) the force acts in.
         end_step: one past the last such step.
-        body: MuJoCo body name the force acts on.
+        body: MuJoCo body name the force acts on, or ``None`` for the simulated robot's
+            trunk (its description's ``trunk_body``).
         site: MuJoCo site name where it acts, or ``None`` for the body's centre of mass.
         force_world_n: constant force (3,), world frame, N.
     """
 
     first_step: int
     end_step: int
-    body: str
+    body: str | None
     site: str | None
     force_world_n: np.ndarray
 

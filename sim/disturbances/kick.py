@@ -8,7 +8,6 @@ import numpy as np
 
 from mp_ompl.errors import OutOfRangeError
 from sim.disturbances.base import Disturbance, ForceSchedule, check_vector, check_window
-from sim.model import TRUNK_BODY
 
 #: Largest kick accepted, N·s (the A1 weighs 13.7 kg: 50 N·s is 3.6 m/s).
 MAX_IMPULSE_NS = 50.0
@@ -69,7 +68,7 @@ class TrunkKick(Disturbance):
     def schedule(self, timestep_s: float) -> ForceSchedule:
         first, end = self._step_window(timestep_s)
         force = self.impulse_ns / ((end - first) * timestep_s)
-        return ForceSchedule(first, end, TRUNK_BODY, None, force)
+        return ForceSchedule(first, end, None, None, force)  # None: the robot's trunk
 
     def impulse_world_ns(self, timestep_s: float) -> np.ndarray:
         del timestep_s
