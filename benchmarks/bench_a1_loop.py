@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from control.primitives import a1_primitives
+from control.primitives import quadruped_primitives
 from mp_ompl import GoalSpec, MotionPrimitiveGraph, StateBounds, WeightedDistanceCost
 from mp_ompl.ompl import plan
 from mp_ompl.refine import NlpRefiner, postprocess
@@ -30,14 +30,14 @@ from sim import initial_state
 N = 37  # x = (q, v)
 
 
-def a1_graph() -> MotionPrimitiveGraph:
+def quadruped_graph() -> MotionPrimitiveGraph:
     low, high = np.full(N, -50.0), np.full(N, 50.0)
     low[3:7], high[3:7] = -1.0, 1.0  # quaternion
     weights = np.zeros(N)
     weights[:3] = 1.0  # base position (m)
     weights[7:19] = 0.1  # joints (rad)
     return MotionPrimitiveGraph(
-        a1_primitives(),
+        quadruped_primitives(),
         WeightedDistanceCost(weights),
         GoalSpec("walk", (0.25, 0.2, 0.0, 0.0)),
         StateBounds(tuple(low), tuple(high)),
@@ -56,7 +56,7 @@ def main() -> int:
         help="sequences to build ahead of time (comma-separated primitive names)",
     )
     args = parser.parse_args()
-    graph = a1_graph()
+    graph = quadruped_graph()
     refiner = NlpRefiner()
     if not args.cold:
         t = time.perf_counter()

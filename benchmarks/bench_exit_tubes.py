@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from control.graph import a1_graph
+from control.graph import quadruped_graph
 from control.model import default_robot
 from control.primitives import PRIMITIVES
 from control.primitives.base import roa_data_path
@@ -47,7 +47,7 @@ def graph(
             data[name] = IdentifiedRoa.load(path or roa_data_path(default_robot(), name))
         if pointwise:
             data[name] = dataclasses.replace(data[name], exit_tube=None)
-    return a1_graph(goal, GOALS[goal], identified=data)
+    return quadruped_graph(goal, GOALS[goal], identified=data)
 
 
 def main() -> None:

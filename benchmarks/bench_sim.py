@@ -14,7 +14,7 @@ import timeit
 import mujoco
 import numpy as np
 
-from sim import A1Sim, airborne_state
+from sim import QuadrupedSim, airborne_state
 from sim.controllers import make_controller
 from sim.runner import run_episode
 from sim.scenarios import make_scenario
@@ -49,50 +49,52 @@ def main() -> None:
     print(f"MuJoCo {mujoco.__version__}; best of {repeats} runs of {steps} steps (1 ms each)")
     report(
         "flat, raw mujoco.mj_step (standing start, no torque)",
-        best_us_per_step(lambda: A1Sim("flat", 0), lambda s: mujoco.mj_step(s.model, s.data),
+        best_us_per_step(lambda: QuadrupedSim("flat", 0), lambda s: mujoco.mj_step(s.model, s.data),
                          steps, repeats),
     )  # fmt: skip
     report(
-        "flat, A1Sim.step(zeros) (standing start)",
-        best_us_per_step(lambda: A1Sim("flat", 0), lambda s: s.step(zeros), steps, repeats),
+        "flat, QuadrupedSim.step(zeros) (standing start)",
+        best_us_per_step(lambda: QuadrupedSim("flat", 0), lambda s: s.step(zeros), steps, repeats),
     )
 
-    def random_torque_step(s: A1Sim) -> None:
+    def random_torque_step(s: QuadrupedSim) -> None:
         s.step(torques[s.step_count])
 
     report(
-        "flat, A1Sim.step(random torques)",
-        best_us_per_step(lambda: A1Sim("flat", 0), random_torque_step, steps, repeats),
+        "flat, QuadrupedSim.step(random torques)",
+        best_us_per_step(lambda: QuadrupedSim("flat", 0), random_torque_step, steps, repeats),
     )
     report(
-        "flat, A1Sim.step + reads of q, v, foot_contacts",
+        "flat, QuadrupedSim.step + reads of q, v, foot_contacts",
         best_us_per_step(
-            lambda: A1Sim("flat", 0),
+            lambda: QuadrupedSim("flat", 0),
             lambda s: (s.step(zeros), s.q, s.v, s.foot_contacts),
             steps,
             repeats,
         ),
     )
     report(
-        "stones, A1Sim.step(zeros) (standing start, stones at rest)",
-        best_us_per_step(lambda: A1Sim("stones", 0), lambda s: s.step(zeros), steps, repeats),
+        "stones, QuadrupedSim.step(zeros) (standing start, stones at rest)",
+        best_us_per_step(
+            lambda: QuadrupedSim("stones", 0), lambda s: s.step(zeros), steps, repeats
+        ),
     )
     onto_stones = airborne_state(height_m=0.45, base_xy_m=(0.8, 0.0))
     report(
-        "stones, A1Sim.step_passive (dropped onto the stones)",
+        "stones, QuadrupedSim.step_passive (dropped onto the stones)",
         best_us_per_step(
-            lambda: A1Sim("stones", 0, initial_state=onto_stones),
+            lambda: QuadrupedSim("stones", 0, initial_state=onto_stones),
             lambda s: s.step_passive(),
             steps,
             repeats,
         ),
     )
     report(
-        "ledge, A1Sim.step(zeros) (standing start)",
-        best_us_per_step(lambda: A1Sim("ledge", 0), lambda s: s.step(zeros), steps, repeats),
+        "ledge, QuadrupedSim.step(zeros) (standing start)",
+        best_us_per_step(lambda: QuadrupedSim("ledge", 0), lambda s: s.step(zeros), steps, repeats),
     )
 
-    probe = A1Sim("flat", 0)
+    probe = QuadrupedSim("flat", 0)
     probe.step(zeros)
     for label, stmt in (
         ("read q (after a step)", "s._q_stamp = -1; s.q"),

@@ -108,7 +108,7 @@ def install(tick: Counters, plan: Counters) -> dict:
     from importlib import import_module  # the modules, not same-named functions
 
     from loco.executive import Executive
-    from sim import A1Sim
+    from sim import QuadrupedSim
 
     executive = import_module("loco.executive")
     pw = import_module("loco.planning_worker")
@@ -145,7 +145,7 @@ def install(tick: Counters, plan: Counters) -> dict:
     _wrap(Executive, "_log", tick, "logging", in_tick)
     _wrap(Executive, "_check_tube", tick, "tube_check", in_tick)
     _wrap(Executive, "_prediction", tick, "tube_prediction", in_tick)
-    orig_prims = executive.a1_primitives
+    orig_prims = executive.quadruped_primitives
 
     @functools.wraps(orig_prims)
     def prims_wrapper(*a, **kw):
@@ -157,9 +157,9 @@ def install(tick: Counters, plan: Counters) -> dict:
         finally:
             tick.pop()
 
-    executive.a1_primitives = prims_wrapper
+    executive.quadruped_primitives = prims_wrapper
 
-    step_fn = A1Sim.step
+    step_fn = QuadrupedSim.step
 
     def step_wrapper(self, tau):
         c0, w0 = time.thread_time_ns(), time.perf_counter_ns()
@@ -169,7 +169,7 @@ def install(tick: Counters, plan: Counters) -> dict:
             state["physics_cpu"] += time.thread_time_ns() - c0
             state["physics_wall"] += time.perf_counter_ns() - w0
 
-    A1Sim.step = step_wrapper
+    QuadrupedSim.step = step_wrapper
 
     # the planner's parts (in this process: lockstep)
     cr = pw.compute_replies

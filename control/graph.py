@@ -1,6 +1,6 @@
 """The A1's motion primitive graph for a commanded goal (Lie, Stand, Walk, Land over x (37,)).
 
-``a1_graph(goal)`` puts the four primitives of :mod:`control.primitives`, a weighted
+``quadruped_graph(goal)`` puts the four primitives of :mod:`control.primitives`, a weighted
 distance cost and the state bounds together with the commanded primitive
 ``Walk(h, vx, vy, wz)`` or ``Stand(h, theta_x, theta_y, theta_z)`` (or Lie / Land) as the
 graph's goal. OMPL-free (the planner lives in :mod:`mp_ompl.ompl`).
@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from control.model import Robot, default_robot
-from control.primitives import PRIMITIVES, a1_primitives
+from control.primitives import PRIMITIVES, quadruped_primitives
 from mp_ompl import GoalSpec, MotionPrimitiveGraph, StateBounds, WeightedDistanceCost
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify import IdentifiedRoa
@@ -26,7 +26,7 @@ BASE_POSITION_WEIGHT = 1.0
 JOINT_WEIGHT = 0.1
 
 
-def a1_cost_weights(robot: Robot | None = None) -> np.ndarray:
+def quadruped_cost_weights(robot: Robot | None = None) -> np.ndarray:
     """Weights (nx,) of the graph's J(x_a, x_b) = ||W (x_b - x_a)|| (smoothed)."""
     robot = robot or default_robot()
     w = np.zeros(robot.nx)
@@ -35,7 +35,7 @@ def a1_cost_weights(robot: Robot | None = None) -> np.ndarray:
     return w
 
 
-def a1_state_bounds(robot: Robot | None = None) -> StateBounds:
+def quadruped_state_bounds(robot: Robot | None = None) -> StateBounds:
     """Loose box bounds (nx,) of x; the quaternion within [-1, 1]."""
     nx = (robot or default_robot()).nx
     low, high = np.full(nx, -STATE_BOUND), np.full(nx, STATE_BOUND)
@@ -70,7 +70,7 @@ def goal_args(
     return tuple(float(v) for v in box.check(args, primitive))
 
 
-def a1_graph(
+def quadruped_graph(
     goal: str = "walk",
     args: Mapping[str, float] | Sequence[float] = (),
     *,
@@ -80,7 +80,7 @@ def a1_graph(
 ) -> MotionPrimitiveGraph:
     """The A1 graph with goal ``goal(args)`` over flat ground at ``ground_z_m`` (m), its
     primitives' S, convergence and tubes from the installed data files or, for those it
-    names, from ``identified`` (see :func:`control.primitives.a1_primitives`).
+    names, from ``identified`` (see :func:`control.primitives.quadruped_primitives`).
 
     Raises:
         UnknownNameError: unknown goal primitive or argument name, or an ``identified``
@@ -89,12 +89,12 @@ def a1_graph(
     """
     xi = goal_args(goal, args, robot)
     return MotionPrimitiveGraph(
-        a1_primitives(ground_z_m, robot, identified),
-        WeightedDistanceCost(a1_cost_weights(robot)),
+        quadruped_primitives(ground_z_m, robot, identified),
+        WeightedDistanceCost(quadruped_cost_weights(robot)),
         GoalSpec(goal, xi),
-        a1_state_bounds(robot),
+        quadruped_state_bounds(robot),
         projection_dims=(2, 0),
     )
 
 
-__all__ = ["a1_cost_weights", "a1_graph", "a1_state_bounds", "goal_args"]
+__all__ = ["goal_args", "quadruped_cost_weights", "quadruped_graph", "quadruped_state_bounds"]

@@ -139,14 +139,14 @@ class _GraphCache:
         self.builds = 0  # graphs built so far
 
     def get(self, goal: tuple[str, tuple[float, ...]], ground_z_m: float):
-        from control.graph import a1_graph
+        from control.graph import quadruped_graph
 
         key = (goal[0], tuple(goal[1]), float(ground_z_m))
         graph = self._graphs.get(key)
         if graph is None:
             if len(self._graphs) > 64:
                 self._graphs.clear()
-            graph = a1_graph(goal[0], goal[1], ground_z_m=ground_z_m, robot=self._robot)
+            graph = quadruped_graph(goal[0], goal[1], ground_z_m=ground_z_m, robot=self._robot)
             self._graphs[key] = graph
             self.builds += 1
         return graph

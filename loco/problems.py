@@ -1,7 +1,7 @@
 """A robot as a shipped planning problem: ``mp-ompl plan --problem a1 [--start S]
 [--robot NAME]`` (the problem is named after the A1, its default robot).
 
-The graph is :func:`control.graph.a1_graph` of the robot's bundle with its nominal Walk
+The graph is :func:`control.graph.quadruped_graph` of the robot's bundle with its nominal Walk
 command (the A1's: the paper's Walk(h = 0.25 m, vx = 0.2 m/s)); the start is a real
 simulator state: ``lying`` (unactuated on the ground), ``standing``, ``airborne`` (0.5 m
 up) or ``kicked`` (nominal Stand, 0.1 s after a 14 N·s lateral kick, simulated).
@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from control.graph import a1_graph
+from control.graph import quadruped_graph
 from control.primitives import PRIMITIVES
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.problems.base import Problem
@@ -66,7 +66,7 @@ def a1_problem(start: str = "lying", robot: str | None = None) -> Problem:
     who = "the A1" if bundle.name == "a1" else f"the {bundle.name}"
     return Problem(
         "a1",
-        a1_graph("walk", xi, robot=bundle.robot()),
+        quadruped_graph("walk", xi, robot=bundle.robot()),
         a1_start(start, bundle),
         f"{who} from {start} to Walk(h={xi[0]:g}, vx={xi[1]:g})",
         2.0,

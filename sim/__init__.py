@@ -6,7 +6,7 @@ stones a few cm high) and ``"ledge"`` (a 0.5 m platform). Physics step: 1 ms.
 
 Contract for controllers (names are stable):
 
-``A1Sim(arena, random_state, *, initial_state="standing", disturbances=(), params=None,
+``QuadrupedSim(arena, random_state, *, initial_state="standing", disturbances=(), params=None,
 passive_damping_nms_per_rad=0.0)``
     The fast host for a 1 kHz loop, no dm_env overhead.
 
@@ -44,7 +44,7 @@ Disturbances, scheduled in sim time after reset: ``TrunkKick(impulse_ns, start_s
 duration_s=0.01)`` and ``LegPull(leg, segment="foot" | "calf", force_n, start_s,
 duration_s)``; ``TrunkKick.random(random_state, ...)`` draws a seeded kick.
 
-``A1Env(arena, random_state, *, initial_state="standing", control_timestep_s=0.001,
+``QuadrupedEnv(arena, random_state, *, initial_state="standing", control_timestep_s=0.001,
 time_limit_s=inf, ...)``: a dm_env ``Environment`` (dm_control ``control.Environment``)
 over the same model, with observation specs ``q``, ``v``, ``foot_contacts`` and a
 (12,) torque action spec bounded by the limits.
@@ -70,12 +70,12 @@ choose_gl_backend()
 from sim.errors import PhysicsDivergedError  # noqa: E402  (after the GL choice, by design)
 
 _LAZY: dict[str, str] = {
-    "A1Sim": "sim.a1_sim",
-    "A1Env": "sim.env",
-    "A1Task": "sim.task",
-    "A1Physics": "sim.physics",
-    "A1Params": "sim.model",
-    "build_a1_spec": "sim.model",
+    "QuadrupedSim": "sim.quadruped_sim",
+    "QuadrupedEnv": "sim.env",
+    "QuadrupedTask": "sim.task",
+    "QuadrupedPhysics": "sim.physics",
+    "SimParams": "sim.model",
+    "build_spec": "sim.model",
     "Arena": "sim.arenas",
     "ARENAS": "sim.arenas",
     "FlatArena": "sim.arenas",

@@ -23,8 +23,8 @@ from sim.scenarios import SCENARIOS
 
 if TYPE_CHECKING:
     from robots import QuadrupedDescription
-    from sim.a1_sim import A1Sim
-    from sim.model import A1Params
+    from sim.model import SimParams
+    from sim.quadruped_sim import QuadrupedSim
     from sim.render import OffscreenRenderer
     from sim.video import Mp4Writer
 
@@ -75,7 +75,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def robot_sim_parts(name: str) -> tuple[QuadrupedDescription, A1Params]:
+def robot_sim_parts(name: str) -> tuple[QuadrupedDescription, SimParams]:
     """The description and simulator parameters of the robot bundle ``name``, an entry
     point of ``mp_ompl.robots`` (a plugin: ``sim`` reads the bundle's ``description`` and
     ``sim`` attributes and imports none of the packages that define it).
@@ -131,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
         if writer is not None:
             video_path = writer.path
 
-    def on_frame(current: A1Sim) -> None:
+    def on_frame(current: QuadrupedSim) -> None:
         writer.write(renderer.render(current.data))
 
     try:
@@ -188,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _open_video(
-    sim: A1Sim, path: Path
+    sim: QuadrupedSim, path: Path
 ) -> tuple[OffscreenRenderer | None, Mp4Writer | None, str | None]:
     """(renderer, writer, None) or (None, None, reason) when video cannot be made here."""
     from sim.render import OffscreenRenderer, rendering_unavailable_reason

@@ -9,26 +9,26 @@ from dm_control.rl import control
 
 from mp_ompl.errors import OutOfRangeError
 from robots import A1, QuadrupedDescription
-from sim.a1_sim import A1Sim, as_random_state
 from sim.arenas import Arena
 from sim.disturbances import Disturbance
 from sim.initial_states import InitialState
-from sim.model import A1Params
-from sim.task import A1Task
+from sim.model import SimParams
+from sim.quadruped_sim import QuadrupedSim, as_random_state
+from sim.task import QuadrupedTask
 
 
-class A1Env(control.Environment):
-    """dm_env ``Environment`` over the same model and simulator as :class:`~sim.A1Sim`.
+class QuadrupedEnv(control.Environment):
+    """dm_env ``Environment`` over the same model and simulator as :class:`~sim.QuadrupedSim`.
 
     ``reset()`` starts an episode (arena layout drawn from ``random_state``), ``step(tau)``
     holds the torques for ``control_timestep_s`` (an integer number of 1 ms physics steps,
-    disturbances applied in each). Specs: see :class:`~sim.task.A1Task`. The simulator is
+    disturbances applied in each). Specs: see :class:`~sim.task.QuadrupedTask`. The simulator is
     available as :attr:`sim` for anything beyond the dm_env interface.
 
     Args:
         arena: ``"flat"``, ``"stones"``, ``"ledge"`` or an Arena.
         random_state: int seed or ``np.random.RandomState`` (required).
-        initial_state: as for :class:`~sim.A1Sim`.
+        initial_state: as for :class:`~sim.QuadrupedSim`.
         disturbances: scheduled forces (times after each reset).
         control_timestep_s: time between actions, s (multiple of the 1 ms physics step).
         time_limit_s: episode length, s.
@@ -36,7 +36,7 @@ class A1Env(control.Environment):
         robot: the robot's description (the A1's by default).
 
     Raises:
-        OutOfRangeError: bad timestep or time limit, or any A1Sim argument error.
+        OutOfRangeError: bad timestep or time limit, or any QuadrupedSim argument error.
     """
 
     def __init__(
@@ -48,11 +48,11 @@ class A1Env(control.Environment):
         disturbances: Sequence[Disturbance] = (),
         control_timestep_s: float = 0.001,
         time_limit_s: float = float("inf"),
-        params: A1Params | None = None,
+        params: SimParams | None = None,
         robot: QuadrupedDescription = A1,
     ) -> None:
         random = as_random_state(random_state)  # type: ignore[arg-type]
-        sim = A1Sim(
+        sim = QuadrupedSim(
             arena,
             random,
             initial_state=initial_state,
@@ -70,12 +70,12 @@ class A1Env(control.Environment):
         self._sim = sim
         super().__init__(
             sim.physics,
-            A1Task(sim, random),
+            QuadrupedTask(sim, random),
             time_limit=time_limit_s,
             n_sub_steps=round(ratio),
         )
 
     @property
-    def sim(self) -> A1Sim:
+    def sim(self) -> QuadrupedSim:
         """The simulator stepping this environment's physics."""
         return self._sim

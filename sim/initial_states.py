@@ -26,7 +26,7 @@ import numpy as np
 
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from robots import A1, QuadrupedDescription
-from sim.model import build_a1_spec
+from sim.model import build_spec
 from sim.state import q_to_qpos, validate_state
 
 #: The A1's nominal stance per leg (hip, thigh, calf), rad (its description's; the builders
@@ -62,7 +62,7 @@ def leg_joints(per_leg_rad: Sequence[float], robot: QuadrupedDescription = A1) -
 def _kinematics(
     robot: QuadrupedDescription = A1,
 ) -> tuple[mujoco.MjModel, mujoco.MjData, np.ndarray]:
-    model = build_a1_spec(None, robot).compile()
+    model = build_spec(None, robot).compile()
     sites = np.array([model.site(name).id for name in robot.foot_frames])
     return model, mujoco.MjData(model), sites
 

@@ -4,7 +4,7 @@ example-robot-data's URDF.
 MuJoCo parses a copy of the URDF that :func:`robots.urdf.mujoco_urdf` prepares (only the
 robot's links and joints; dummy root links and inertias MuJoCo rejects merged into real
 bodies; collision meshes resolved to files, COLLADA ones replaced by bounding boxes;
-visuals dropped; the A1's needs none of these edits); :func:`build_a1_spec` then edits the
+visuals dropped; the A1's needs none of these edits); :func:`build_spec` then edits the
 resulting :class:`mujoco.MjSpec`:
 
 - the legs' URDF elements are reordered to the description's leg order before parsing, so
@@ -76,7 +76,7 @@ _ROBOT_RGBA = {
 
 
 @dataclass(frozen=True)
-class A1Params:
+class SimParams:
     """Physical parameters the URDF does not give, and simulation options.
 
     Attributes:
@@ -199,9 +199,7 @@ def _name_robot_geoms(spec: mujoco.MjSpec, robot: QuadrupedDescription) -> None:
             contact.rgba = rgba
 
 
-def build_a1_spec(
-    params: A1Params | None = None, robot: QuadrupedDescription = A1
-) -> mujoco.MjSpec:
+def build_spec(params: SimParams | None = None, robot: QuadrupedDescription = A1) -> mujoco.MjSpec:
     """An editable spec of ``robot`` (the A1 by default) alone (no ground), ready for an
     arena to add to.
 
@@ -212,7 +210,7 @@ def build_a1_spec(
             (its first link with mass), or the URDF is malformed.
         mp_ompl.errors.SolverError: MuJoCo rejects the URDF.
     """
-    params = params or A1Params()
+    params = params or SimParams()
     free, _ = robot.urdf().free_body()
     if robot.trunk_body != free:
         raise OutOfRangeError(

@@ -7,20 +7,20 @@ from typing import TYPE_CHECKING
 from dm_control import mujoco as dm_mujoco
 
 if TYPE_CHECKING:
-    from sim.a1_sim import A1Sim
+    from sim.quadruped_sim import QuadrupedSim
 
 
-class A1Physics(dm_mujoco.Physics):
-    """A dm_control ``Physics`` whose :meth:`step` is the owning :class:`~sim.A1Sim`'s.
+class QuadrupedPhysics(dm_mujoco.Physics):
+    """A dm_control ``Physics`` whose :meth:`step` is the owning :class:`~sim.QuadrupedSim`'s.
 
     Every physics step then applies the scheduled disturbances, keeps MuJoCo's derived
     quantities (kinematics, contacts, sensors) in sync with the new state, counts warnings
     and raises :class:`~sim.errors.PhysicsDivergedError` on a diverged state — whether it
-    is driven by :class:`~sim.A1Sim` or by a dm_control ``Environment``
-    (:class:`~sim.A1Env`).
+    is driven by :class:`~sim.QuadrupedSim` or by a dm_control ``Environment``
+    (:class:`~sim.QuadrupedEnv`).
     """
 
-    _host: A1Sim | None = None
+    _host: QuadrupedSim | None = None
 
     def step(self, nstep: int = 1) -> None:
         """Advance ``nstep`` physics steps holding the current controls."""

@@ -114,7 +114,7 @@ class OffscreenRenderer:
     collector reliably.
 
     Args:
-        model: the MuJoCo model (``A1Sim.model``).
+        model: the MuJoCo model (``QuadrupedSim.model``).
         width, height: frame size, pixels (at most the model's offscreen buffer).
         camera: camera name, or ``None`` for MuJoCo's default free camera.
 

@@ -10,8 +10,8 @@ from typing import NamedTuple
 import numpy as np
 
 from mp_ompl.errors import OutOfRangeError
-from sim.a1_sim import A1Sim
 from sim.controllers.base import SimController
+from sim.quadruped_sim import QuadrupedSim
 from sim.state import qpos_to_q_batch, qvel_to_v_batch
 
 #: Longest episode accepted, s of sim time.
@@ -74,12 +74,12 @@ class EpisodeLog(NamedTuple):
 
 
 def run_episode(
-    sim: A1Sim,
+    sim: QuadrupedSim,
     controller: SimController,
     duration_s: float,
     *,
     record: bool = True,
-    on_frame: Callable[[A1Sim], None] | None = None,
+    on_frame: Callable[[QuadrupedSim], None] | None = None,
     frame_period_s: float = 1.0 / 30.0,
 ) -> tuple[EpisodeResult, EpisodeLog | None]:
     """Drive ``sim`` (from its current state) with ``controller`` for ``duration_s``.

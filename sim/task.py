@@ -1,4 +1,5 @@
-"""The dm_control Task behind :class:`~sim.A1Env`: torques in, pinocchio-convention state out."""
+"""The dm_control Task behind :class:`~sim.QuadrupedEnv`: torques in, pinocchio-convention
+state out."""
 
 from __future__ import annotations
 
@@ -10,12 +11,12 @@ from dm_control.suite import base
 from dm_env import specs
 
 if TYPE_CHECKING:
-    from sim.a1_sim import A1Sim
-    from sim.physics import A1Physics
+    from sim.physics import QuadrupedPhysics
+    from sim.quadruped_sim import QuadrupedSim
 
 
-class A1Task(base.Task):
-    """Delegates to an :class:`~sim.A1Sim` sharing the environment's physics.
+class QuadrupedTask(base.Task):
+    """Delegates to an :class:`~sim.QuadrupedSim` sharing the environment's physics.
 
     Observations (float64): ``q`` (19,), ``v`` (18,) in pinocchio's convention,
     ``foot_contacts`` (4,) as 0/1. Action: joint torques (12,), N·m, JOINT_NAMES order,
@@ -29,24 +30,24 @@ class A1Task(base.Task):
         random: the random state episodes draw the arena layout from (dm-control style).
     """
 
-    def __init__(self, host: A1Sim, random: np.random.RandomState) -> None:
+    def __init__(self, host: QuadrupedSim, random: np.random.RandomState) -> None:
         super().__init__(random=random)
         self._host = host
 
-    def initialize_episode(self, physics: A1Physics) -> None:
+    def initialize_episode(self, physics: QuadrupedPhysics) -> None:
         del physics
         self._host.reset(random_state=self.random)
 
-    def before_step(self, action: np.ndarray, physics: A1Physics) -> None:
+    def before_step(self, action: np.ndarray, physics: QuadrupedPhysics) -> None:
         del physics
         self._host.set_torque(np.asarray(action, dtype=np.float64))
 
-    def action_spec(self, physics: A1Physics) -> specs.BoundedArray:
+    def action_spec(self, physics: QuadrupedPhysics) -> specs.BoundedArray:
         del physics
         limit = np.array(self._host.torque_limit_nm)
         return specs.BoundedArray((12,), np.float64, -limit, limit, name="joint_torques_nm")
 
-    def observation_spec(self, physics: A1Physics) -> collections.OrderedDict:
+    def observation_spec(self, physics: QuadrupedPhysics) -> collections.OrderedDict:
         del physics
         return collections.OrderedDict(
             q=specs.Array((self._host.robot.nq,), np.float64, name="q"),
@@ -54,7 +55,7 @@ class A1Task(base.Task):
             foot_contacts=specs.Array((4,), np.float64, name="foot_contacts"),
         )
 
-    def get_observation(self, physics: A1Physics) -> collections.OrderedDict:
+    def get_observation(self, physics: QuadrupedPhysics) -> collections.OrderedDict:
         del physics
         host = self._host
         return collections.OrderedDict(
@@ -63,6 +64,6 @@ class A1Task(base.Task):
             foot_contacts=host.foot_contacts.astype(np.float64),
         )
 
-    def get_reward(self, physics: A1Physics) -> float:
+    def get_reward(self, physics: QuadrupedPhysics) -> float:
         del physics
         return 0.0 if self._host.fell else 1.0

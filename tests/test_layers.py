@@ -169,8 +169,10 @@ def test_module_level_imports_form_no_cycle(graph) -> None:
 def test_the_checker_sees_a_violation_and_a_cycle() -> None:
     # The checks above must be able to fail: feed them a made-up sim module importing
     # control, and two modules importing each other.
-    every, top = _imports("sim.fake", ast.parse("import control.model\nfrom sim import a1_sim"))
-    assert "control.model" in every and "sim.a1_sim" in top
+    every, top = _imports(
+        "sim.fake", ast.parse("import control.model\nfrom sim import quadruped_sim")
+    )
+    assert "control.model" in every and "sim.quadruped_sim" in top
     fake = {"a.x": (set(), {"a.y"}), "a.y": (set(), {"a.x"})}
     with pytest.raises(AssertionError):
         test_module_level_imports_form_no_cycle(fake)

@@ -3,7 +3,7 @@
 from collections.abc import Mapping
 
 from control.model import Robot
-from control.primitives.base import A1Primitive
+from control.primitives.base import QuadrupedPrimitive
 from control.primitives.land import LandPrimitive
 from control.primitives.lie import LiePrimitive
 from control.primitives.stand import StandPrimitive
@@ -12,7 +12,7 @@ from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify import IdentifiedRoa
 
 #: Primitive classes by name, in the order the CLI lists them.
-PRIMITIVES: dict[str, type[A1Primitive]] = {
+PRIMITIVES: dict[str, type[QuadrupedPrimitive]] = {
     "lie": LiePrimitive,
     "stand": StandPrimitive,
     "walk": WalkPrimitive,
@@ -20,11 +20,11 @@ PRIMITIVES: dict[str, type[A1Primitive]] = {
 }
 
 
-def a1_primitives(
+def quadruped_primitives(
     ground_z_m: float = 0.0,
     robot: Robot | None = None,
     identified: Mapping[str, IdentifiedRoa] | None = None,
-) -> list[A1Primitive]:
+) -> list[QuadrupedPrimitive]:
     """One instance of each primitive for ``robot`` (the A1 by default) over flat ground at
     ``ground_z_m`` (m), with its identified S and convergence: the installed data file's,
     or ``identified[name]`` for the primitives it names (a candidate estimate, a tube
@@ -48,10 +48,10 @@ def a1_primitives(
 
 __all__ = [
     "PRIMITIVES",
-    "A1Primitive",
     "LandPrimitive",
     "LiePrimitive",
+    "QuadrupedPrimitive",
     "StandPrimitive",
     "WalkPrimitive",
-    "a1_primitives",
+    "quadruped_primitives",
 ]

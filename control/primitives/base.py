@@ -184,7 +184,7 @@ def rest_floor(result: IdentifiedRoa) -> IdentifiedRoa:
     return replace(result, region=result.region.floored(dict.fromkeys(REST_FLOOR_FEATURES, 0.0)))
 
 
-class A1Primitive(MotionPrimitive):
+class QuadrupedPrimitive(MotionPrimitive):
     """A motion primitive of a quadruped over x = (q, v) (nx,), with its 1 kHz controller.
 
     Its safe RoA S and convergence (M, α, ε) are data: identified in the simulator

@@ -21,7 +21,7 @@ from control.kinematics import (
 from control.model import GRAVITY_MPS2, Robot, default_robot
 from control.plans import ballistic_touchdown_s
 from control.primitives.base import (
-    A1Primitive,
+    QuadrupedPrimitive,
     full_state,
     joints_for_feet,
     limits_set,
@@ -151,7 +151,7 @@ def land_joints(robot: Robot, depth_m: float, ops: Ops) -> list[Scalar]:
     return out
 
 
-class LandPrimitive(A1Primitive):
+class LandPrimitive(QuadrupedPrimitive):
     """Land: fall on four damped legs and come to rest.
 
     Setpoint x*(x0, t), the controller's own motion:
@@ -179,7 +179,7 @@ class LandPrimitive(A1Primitive):
     Safe set C: joint limits only.
     Safe RoA S and convergence (M, α, ε): identified in the simulator from the situations
     of :mod:`loco.roa.scenarios` (``control/data/roa/<robot>/land.json``; see
-    :class:`~control.primitives.base.A1Primitive`).
+    :class:`~control.primitives.base.QuadrupedPrimitive`).
     """
 
     controller_class = LandController

@@ -6,7 +6,7 @@ from control.controllers.lie import LieController, lie_duration_s
 from control.kinematics import feet_base, quat_to_rpy
 from control.model import Robot, default_robot
 from control.primitives.base import (
-    A1Primitive,
+    QuadrupedPrimitive,
     contact_set,
     full_state,
     limits_set,
@@ -25,7 +25,7 @@ def lie_height_m(robot: Robot) -> float:
     return robot.foot_radius_m - min(float(f[2]) for f in feet)
 
 
-class LiePrimitive(A1Primitive):
+class LiePrimitive(QuadrupedPrimitive):
     """Lie: rest low on folded legs (``robot.params.lie_leg_rad``).
 
     Setpoint: the joints follow the controller's cubic from x0's joints to the lying pose;
@@ -37,7 +37,7 @@ class LiePrimitive(A1Primitive):
     Safe set C: joint limits ∩ at least one foot within 1 cm of the ground.
     Safe RoA S and convergence (M, α, ε): identified in the simulator from the situations
     of :mod:`loco.roa.scenarios` (``control/data/roa/<robot>/lie.json``; see
-    :class:`~control.primitives.base.A1Primitive`).
+    :class:`~control.primitives.base.QuadrupedPrimitive`).
     """
 
     controller_class = LieController

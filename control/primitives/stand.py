@@ -11,7 +11,7 @@ from control.kinematics import feet_world, quat_to_rpy, rpy_rows, rpy_to_matrix
 from control.model import Robot, default_robot
 from control.plans import stand_plan
 from control.primitives.base import (
-    A1Primitive,
+    QuadrupedPrimitive,
     contact_set,
     full_state,
     joints_for_feet,
@@ -64,7 +64,7 @@ def rolled_feet(
     return out
 
 
-class StandPrimitive(A1Primitive):
+class StandPrimitive(QuadrupedPrimitive):
     """Stand: trunk to height h above the ground under the feet, roll θx, pitch θy, yaw θz
     relative to the feet's heading, CoM over the feet's centroid (Ξ from
     :mod:`control.arguments`: bounds from the leg kinematics).
@@ -81,7 +81,7 @@ class StandPrimitive(A1Primitive):
     Safe set C: joint limits ∩ all four feet within 1 cm of the ground.
     Safe RoA S and convergence (M, α, ε): identified in the simulator from the situations
     of :mod:`loco.roa.scenarios` (``control/data/roa/<robot>/stand.json``; see
-    :class:`~control.primitives.base.A1Primitive`).
+    :class:`~control.primitives.base.QuadrupedPrimitive`).
     """
 
     controller_class = StandController

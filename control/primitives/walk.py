@@ -9,7 +9,7 @@ from control.kinematics import leg_inverse, quat_to_rpy, rpy_rows, world_velocit
 from control.model import Robot, default_robot
 from control.plans import stance_ground_z
 from control.primitives.base import (
-    A1Primitive,
+    QuadrupedPrimitive,
     contact_set,
     full_state,
     limits_set,
@@ -58,7 +58,7 @@ def walk_joints(robot: Robot, h: Scalar, ops: Ops) -> list[Scalar]:
 WALK_YAW_WEIGHT = 2.0
 
 
-class WalkPrimitive(A1Primitive):
+class WalkPrimitive(QuadrupedPrimitive):
     """Walk: trot at (vx, vy) (m/s, heading frame) turning at wz (rad/s), trunk at h (m).
 
     Setpoint x*(x0, ξ, t): the controller's own trunk reference. Its commands ramp up as
@@ -81,7 +81,7 @@ class WalkPrimitive(A1Primitive):
     (the stance pair; the schedule's phase is not part of x).
     Safe RoA S and convergence (M, α, ε): identified in the simulator from the situations
     of :mod:`loco.roa.scenarios` (``control/data/roa/<robot>/walk.json``; see
-    :class:`~control.primitives.base.A1Primitive`).
+    :class:`~control.primitives.base.QuadrupedPrimitive`).
     """
 
     controller_class = WalkController

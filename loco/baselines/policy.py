@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from control.model import Robot, default_robot
-from control.primitives import PRIMITIVES, a1_primitives
+from control.primitives import PRIMITIVES, quadruped_primitives
 from loco.baselines.fsm import RecoveryStateMachine
 from loco.executive import DAMPING, PRIMITIVE_INDEX, Command, ExecutiveConfig
 from loco.ground import GroundEstimate
@@ -83,7 +83,7 @@ class BaselinePolicy:
         """The identified primitives over flat ground at ``ground_z_m`` (cached)."""
         prims = self._prim_cache.get(ground_z_m)
         if prims is None:
-            prims = {p.name: p for p in a1_primitives(ground_z_m, self.robot)}
+            prims = {p.name: p for p in quadruped_primitives(ground_z_m, self.robot)}
             self._prim_cache[ground_z_m] = prims
         return prims
 

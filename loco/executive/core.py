@@ -8,7 +8,7 @@ import numpy as np
 
 from control.controllers.roll import RollController
 from control.model import Robot, default_robot
-from control.primitives import a1_primitives
+from control.primitives import quadruped_primitives
 from loco import switches
 from loco.executive.common import DAMPING, PRIMITIVE_INDEX, ROLL, Command, same_args
 from loco.executive.config import ExecutiveConfig
@@ -309,6 +309,6 @@ class Executive:
     def _primitives(self, ground_z_m: float) -> dict[str, object]:
         prims = self._prim_cache.get(ground_z_m)
         if prims is None:
-            prims = {p.name: p for p in a1_primitives(ground_z_m, self.robot)}
+            prims = {p.name: p for p in quadruped_primitives(ground_z_m, self.robot)}
             self._prim_cache[ground_z_m] = prims
         return prims

@@ -3,7 +3,7 @@
 - :class:`PlannerHost`: the planning host the executive sends requests to and polls for
   replies (:class:`loco.planning_worker.AsyncPlanner`, ``LockstepPlanner``, a test's
   scripted planner).
-- :class:`Plant`: the robot the 1 kHz loop measures and drives (:class:`sim.A1Sim`);
+- :class:`Plant`: the robot the 1 kHz loop measures and drives (:class:`sim.QuadrupedSim`);
   :meth:`loco.executive.Executive.tick_plant` reads one.
 - :class:`Primitive`, :class:`Controller`, :class:`StateSet`, :class:`Convergence`: what
   the executive reads from the robot's primitives and their controllers.

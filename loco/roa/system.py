@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from control.primitives import PRIMITIVES, A1Primitive
+from control.primitives import PRIMITIVES, QuadrupedPrimitive
 from loco.roa.trial import TRIAL_DURATION_S, Prepared, continue_trial, prepare_trial
 from mp_ompl.errors import UnknownNameError
 from mp_ompl.identify.system import ClosedLoopRun, IdentificationSystem, StartSample
@@ -35,7 +35,11 @@ class _A1Trials:
     """The sampler and the rollout of one primitive, sharing the prepared simulation."""
 
     def __init__(
-        self, primitive: A1Primitive, duration_s: float, record_hz: float, bundle: RobotBundle
+        self,
+        primitive: QuadrupedPrimitive,
+        duration_s: float,
+        record_hz: float,
+        bundle: RobotBundle,
     ) -> None:
         self.primitive = primitive
         self.bundle = bundle

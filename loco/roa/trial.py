@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from control.primitives import PRIMITIVES, A1Primitive
+from control.primitives import PRIMITIVES, QuadrupedPrimitive
 from loco.roa.scenarios import SamplingContext, Situation, draw_situation
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
@@ -121,7 +121,7 @@ def _bundle(bundle: RobotBundle | None) -> RobotBundle:
     return bundle
 
 
-def _primitive(primitive: str | A1Primitive, bundle: RobotBundle) -> A1Primitive:
+def _primitive(primitive: str | QuadrupedPrimitive, bundle: RobotBundle) -> QuadrupedPrimitive:
     if isinstance(primitive, str):
         if primitive not in PRIMITIVES:
             raise UnknownNameError("primitive", primitive, PRIMITIVES)
@@ -130,7 +130,9 @@ def _primitive(primitive: str | A1Primitive, bundle: RobotBundle) -> A1Primitive
     return primitive
 
 
-def prepare_trial(primitive: A1Primitive, seed: int, bundle: RobotBundle | None = None) -> Prepared:
+def prepare_trial(
+    primitive: QuadrupedPrimitive, seed: int, bundle: RobotBundle | None = None
+) -> Prepared:
     """Play trial ``seed``'s situation for ``primitive`` up to the switch, simulating
     ``bundle``'s robot (the A1 by default: it should be the robot of ``primitive``)."""
     bundle = _bundle(bundle)
@@ -163,7 +165,7 @@ def prepare_trial(primitive: A1Primitive, seed: int, bundle: RobotBundle | None 
 
 
 def continue_trial(
-    primitive: A1Primitive, prepared: Prepared, duration_s: float, record_hz: float = 100.0
+    primitive: QuadrupedPrimitive, prepared: Prepared, duration_s: float, record_hz: float = 100.0
 ) -> Continued:
     """Switch ``prepared``'s simulator to ``primitive`` and run it for ``duration_s``."""
     sim, xi, t0 = prepared.sim, prepared.xi, prepared.t0_s
@@ -213,7 +215,7 @@ def _check_run_options(duration_s: float, record_hz: float) -> None:
 
 
 def run_trial(
-    primitive: str | A1Primitive,
+    primitive: str | QuadrupedPrimitive,
     seed: int,
     *,
     duration_s: float | None = None,

@@ -2,7 +2,7 @@
 
 A bundle combines the layers below ``loco`` that never import each other: the
 description (:mod:`robots`), the control parameters (:class:`control.model.ControlParams`)
-and the simulator parameters (:class:`sim.model.A1Params`), plus what ``loco`` itself
+and the simulator parameters (:class:`sim.model.SimParams`), plus what ``loco`` itself
 chooses per robot: the nominal commands, the identification fit policy and the samplers'
 ranges. Commands build one bundle at the top (``--robot NAME``, :mod:`loco.robots.registry`)
 and pass its parts down.
@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from control.model import ControlParams, Robot
     from loco.roa.scenarios import SamplerRanges
     from mp_ompl.identify.estimate import FitConfig
-    from sim.model import A1Params
+    from sim.model import SimParams
 
 #: ``fit(primitive, description, *, search, leg_fold, data_dir) -> FitConfig``: how a
 #: primitive's safe RoA is fitted (:func:`loco.roa.a1_fit` is the A1's).
@@ -73,7 +73,7 @@ class RobotBundle:
     name: str
     description: QuadrupedDescription
     control: ControlParams
-    sim: A1Params
+    sim: SimParams
     commands: NominalCommands
     fit: FitPolicy
     samplers: SamplerRanges
@@ -108,8 +108,8 @@ class RobotBundle:
         )
 
     def make_sim(self, arena: object = "flat", random_state: object = 0, **kwargs: object):
-        """A :class:`sim.A1Sim` of this robot with its simulator parameters; keyword
+        """A :class:`sim.QuadrupedSim` of this robot with its simulator parameters; keyword
         arguments go to the simulator (``initial_state``, ``disturbances``...)."""
-        from sim import A1Sim
+        from sim import QuadrupedSim
 
-        return A1Sim(arena, random_state, robot=self.description, params=self.sim, **kwargs)
+        return QuadrupedSim(arena, random_state, robot=self.description, params=self.sim, **kwargs)

@@ -6,11 +6,11 @@ import abc
 from typing import TYPE_CHECKING, ClassVar
 
 if TYPE_CHECKING:
-    from sim.a1_sim import A1Sim
+    from sim.quadruped_sim import QuadrupedSim
 
 
 class SimController(abc.ABC):
-    """Something that drives an :class:`~sim.A1Sim`, one physics step (1 ms) per call.
+    """Something that drives an :class:`~sim.QuadrupedSim`, one physics step (1 ms) per call.
 
     :meth:`step` reads the simulator (``sim.q``, ``sim.v``, ``sim.foot_contacts``,
     ``sim.time_s``) and advances it exactly one step, with ``sim.step(tau_nm)`` or
@@ -20,12 +20,12 @@ class SimController(abc.ABC):
     #: Registry name (``"passive"``).
     name: ClassVar[str]
 
-    def reset(self, sim: A1Sim) -> None:
+    def reset(self, sim: QuadrupedSim) -> None:
         """Prepare for an episode starting at ``sim``'s current (reset) state."""
         del sim
 
     @abc.abstractmethod
-    def step(self, sim: A1Sim) -> None:
+    def step(self, sim: QuadrupedSim) -> None:
         """Advance ``sim`` by one physics step."""
 
     def describe(self) -> dict[str, object]:

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, ClassVar
 from sim.controllers.base import SimController
 
 if TYPE_CHECKING:
-    from sim.a1_sim import A1Sim
+    from sim.quadruped_sim import QuadrupedSim
 
 
 @dataclass(frozen=True)
@@ -22,10 +22,10 @@ class PassiveController(SimController):
     damping_nms_per_rad: float = 0.0
     name: ClassVar[str] = "passive"
 
-    def reset(self, sim: A1Sim) -> None:
+    def reset(self, sim: QuadrupedSim) -> None:
         sim.passive_damping_nms_per_rad = self.damping_nms_per_rad
 
-    def step(self, sim: A1Sim) -> None:
+    def step(self, sim: QuadrupedSim) -> None:
         sim.step_passive()
 
     def describe(self) -> dict[str, object]:

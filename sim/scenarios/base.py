@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING, ClassVar
 from robots import A1, QuadrupedDescription
 
 if TYPE_CHECKING:
-    from sim.a1_sim import A1Sim
-    from sim.model import A1Params
+    from sim.model import SimParams
+    from sim.quadruped_sim import QuadrupedSim
 
 
 class Scenario(abc.ABC):
@@ -24,8 +24,8 @@ class Scenario(abc.ABC):
 
     @abc.abstractmethod
     def make_sim(
-        self, seed: int, robot: QuadrupedDescription = A1, params: A1Params | None = None
-    ) -> A1Sim:
+        self, seed: int, robot: QuadrupedDescription = A1, params: SimParams | None = None
+    ) -> QuadrupedSim:
         """A reset simulator of ``robot`` (with the simulator parameters ``params``) for
         this scenario; every random draw comes from ``seed``."""
 

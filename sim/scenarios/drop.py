@@ -6,9 +6,9 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from robots import A1, QuadrupedDescription
-from sim.a1_sim import A1Sim
 from sim.initial_states import airborne_state
-from sim.model import A1Params
+from sim.model import SimParams
+from sim.quadruped_sim import QuadrupedSim
 from sim.scenarios.base import Scenario
 
 
@@ -26,10 +26,10 @@ class DropScenario(Scenario):
     default_duration_s: ClassVar[float] = 2.0
 
     def make_sim(
-        self, seed: int, robot: QuadrupedDescription = A1, params: A1Params | None = None
-    ) -> A1Sim:
+        self, seed: int, robot: QuadrupedDescription = A1, params: SimParams | None = None
+    ) -> QuadrupedSim:
         start = airborne_state(height_m=self.height_m, robot=robot)
-        return A1Sim("flat", seed, initial_state=start, robot=robot, params=params)
+        return QuadrupedSim("flat", seed, initial_state=start, robot=robot, params=params)
 
     def describe(self) -> dict[str, object]:
         return {"name": self.name, "height_m": self.height_m}

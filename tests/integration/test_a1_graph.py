@@ -3,20 +3,20 @@
 import numpy as np
 import pytest
 
-from control.graph import a1_graph as _a1_graph
+from control.graph import quadruped_graph as _a1_graph
 from mp_ompl import MotionPrimitiveGraph, reaches_goal
 from mp_ompl.ompl import plan
 from mp_ompl.refine import postprocess
 from sim import initial_state
 
 
-def a1_graph() -> MotionPrimitiveGraph:
+def quadruped_graph() -> MotionPrimitiveGraph:
     return _a1_graph("walk", {"h": 0.25, "vx": 0.2})
 
 
 @pytest.mark.parametrize("start", ["standing", "airborne"])
 def test_plan_and_refine_on_the_a1_graph(start):
-    graph = a1_graph()
+    graph = quadruped_graph()
     s = initial_state(start)
     x0 = np.concatenate([s.q, s.v])
     result = plan(graph, x0, seed=0, time_limit_s=2.0)
@@ -35,7 +35,7 @@ def test_from_the_exact_lying_pose_the_search_gets_up_through_a_measured_s():
     """The unactuated lying pose (trunk on the ground, base 0.057 m high) lies in the
     resting mode of Land's identified S (Land got up from every sampled lying start), so
     the search finds a path from it, and every transfer on it applies."""
-    graph = a1_graph()
+    graph = quadruped_graph()
     s = initial_state("lying")
     x0 = np.concatenate([s.q, s.v])
     prims = {p.name: p for p in graph.primitives}

@@ -817,12 +817,12 @@ def test_an_added_rule_acts_in_its_place(robot):
 
 
 def test_the_planner_hosts_and_the_simulator_meet_the_executives_protocols(robot):
-    from sim import A1Sim
+    from sim import QuadrupedSim
 
     assert isinstance(ScriptedPlanner(), PlannerHost)
     assert isinstance(LockstepPlanner(0.0), PlannerHost)
     assert not isinstance(object(), PlannerHost)
-    sim = A1Sim("flat", 0)
+    sim = QuadrupedSim("flat", 0)
     assert isinstance(sim, Plant)
     rig = Rig(robot)
     rig.ex.tick_plant(sim)  # the first tick sends the start request from the plant's state

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from control.graph import a1_cost_weights, a1_graph, goal_args
+from control.graph import goal_args, quadruped_cost_weights, quadruped_graph
 from mp_ompl import reaches_goal
 from mp_ompl.errors import ArgumentOutOfRangeError, UnknownNameError
 from mp_ompl.ompl import plan
@@ -26,7 +26,7 @@ def test_goal_args_reject_bad_input():
 
 
 def test_cost_weights_cover_position_and_joints_only():
-    w = a1_cost_weights()
+    w = quadruped_cost_weights()
     assert w.shape == (37,)
     assert np.all(w[:3] == 1.0) and np.all(w[7:19] == 0.1)
     assert np.all(w[3:7] == 0.0) and np.all(w[19:] == 0.0)
@@ -44,7 +44,7 @@ def test_cost_weights_cover_position_and_joints_only():
     ],
 )
 def test_the_graph_plans_to_its_goal(goal, args, start):
-    graph = a1_graph(goal, args)
+    graph = quadruped_graph(goal, args)
     s = initial_state(start)
     x0 = np.concatenate([s.q, s.v])
     result = plan(graph, x0, seed=0, time_limit_s=2.0)
@@ -58,7 +58,7 @@ def test_stand_and_lie_hand_over_from_level_predictions():
     # and enter the next S from their predictions (level, at rest). Their tubes reach
     # below 0 tilt and 0 ω, which no state can: moving the faces at 0 by them left no path
     # (approximate, 5 of 5 seeds).
-    graph = a1_graph("walk", {"h": 0.25, "vx": 0.2}).excluding_at_start(["walk", "land"])
+    graph = quadruped_graph("walk", {"h": 0.25, "vx": 0.2}).excluding_at_start(["walk", "land"])
     s = initial_state("standing")
     x0 = np.concatenate([s.q, s.v])
     for seed in range(5):
@@ -99,7 +99,7 @@ def test_a_start_that_only_a_barred_primitive_holds_is_proved_infeasible():
     # alone. With Land barred (its hand-over missed), no S can hold the start for
     # any ξ, and the planner says so at once. Walk's S reads ξ (speed about the command),
     # so before its tilt face counted as ξ-free every such search ran to its time limit.
-    graph = a1_graph("walk", {"h": 0.25, "vx": 0.2})
+    graph = quadruped_graph("walk", {"h": 0.25, "vx": 0.2})
     x0 = _rocked_on_diagonal(9.0)
     walk = graph.primitive("walk")
     assert walk.safe_set.contains(x0, np.array([0.25, 0.2, 0.0, 0.0]))  # C holds
@@ -116,8 +116,8 @@ def test_a_start_that_only_a_barred_primitive_holds_is_proved_infeasible():
 def test_ground_height_moves_the_contact_sets():
     s = initial_state("standing")
     x0 = np.concatenate([s.q, s.v])
-    stand_low = a1_graph("stand", {"h": 0.25}).primitive("stand")
-    stand_high = a1_graph("stand", {"h": 0.25}, ground_z_m=-0.5).primitive("stand")
+    stand_low = quadruped_graph("stand", {"h": 0.25}).primitive("stand")
+    stand_high = quadruped_graph("stand", {"h": 0.25}, ground_z_m=-0.5).primitive("stand")
     xi = np.array([0.25, 0.0, 0.0, 0.0])
     assert stand_low.safe_set.contains(x0, xi)
     assert not stand_high.safe_set.contains(x0, xi)  # feet 0.5 m above that ground
@@ -138,7 +138,7 @@ def test_identified_data_replaces_the_installed_file_for_the_primitives_it_names
     x[19 + 6 :] = 0.6 * face / np.sqrt(12)  # joint velocities: |qdot| = 0.6 x face
     xi = np.asarray(goal_args("stand", {"h": 0.25}))
     for data, inside in ((None, True), (half, False)):
-        graph = a1_graph("stand", {"h": 0.25}, identified={"stand": data} if data else None)
+        graph = quadruped_graph("stand", {"h": 0.25}, identified={"stand": data} if data else None)
         stand = graph.primitives[graph.index("stand")]
         assert stand.identification == (data or installed)
         assert graph.primitives[graph.index("walk")].identification is not None
@@ -150,6 +150,6 @@ def test_identified_data_must_name_a_primitive_and_be_its_own():
 
     walk = PRIMITIVES["walk"]().identification
     with pytest.raises(UnknownNameError, match="trot"):
-        a1_graph("stand", {"h": 0.25}, identified={"trot": walk})
+        quadruped_graph("stand", {"h": 0.25}, identified={"trot": walk})
     with pytest.raises(UnknownNameError, match=r"identified\['stand'\]\.primitive"):
-        a1_graph("stand", {"h": 0.25}, identified={"stand": walk})
+        quadruped_graph("stand", {"h": 0.25}, identified={"stand": walk})

@@ -71,10 +71,10 @@ def test_the_loop_counts_the_ticks_that_miss_their_deadline(monkeypatch):
 
 def _start_request(request_id: int) -> PlanRequest:
     """The kick-stand start: standing, Stand commanded (a path exists at once)."""
-    from sim import A1Sim
+    from sim import QuadrupedSim
 
     exp = get_experiment(STAND)
-    sim = A1Sim(exp.arena, 0)
+    sim = QuadrupedSim(exp.arena, 0)
     sim.reset(initial_state=exp.start(sim, np.random.default_rng(0)), disturbances=())
     x = np.concatenate([sim.q, sim.v])
     command = exp.command_for(resolve_bundle(None))

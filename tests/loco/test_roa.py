@@ -19,7 +19,7 @@ from loco.roa.trial import prepare_trial, run_trial
 from mp_ompl.errors import OutOfRangeError
 from mp_ompl.identify.system import identification_trial, tracking_errors
 from robots import A1
-from sim import A1Sim, airborne_min_height_m, airborne_state
+from sim import QuadrupedSim, airborne_min_height_m, airborne_state
 from sim.initial_states import standing_state
 
 
@@ -49,7 +49,7 @@ def test_every_toss_starts_with_its_feet_clear_of_the_ground():
         assert clear_m >= TOSS_MIN_CLEARANCE_M - 1e-12
         lifted += abs(clear_m - TOSS_MIN_CLEARANCE_M) < 1e-12
         if clear_m < 0.02:  # the lowest foot really starts off the ground
-            sim = A1Sim("flat", seed, initial_state=airborne_state(**kw))
+            sim = QuadrupedSim("flat", seed, initial_state=airborne_state(**kw))
             assert sim.foot_contacts.tolist() == [False] * 4
             assert float(sim.foot_pos_world[:, 2].min()) > A1.foot_radius_m()
     assert lifted >= 3
@@ -319,7 +319,7 @@ def test_an_exit_tube_in_the_data_file_reaches_the_planner(tmp_path):
     entry sets shrink S's faces by it (the C part is tested at the prediction)."""
     import dataclasses
 
-    from control.graph import a1_graph
+    from control.graph import quadruped_graph
     from mp_ompl.identify import IdentifiedRoa
     from mp_ompl.tube import ExitTube
 
@@ -332,7 +332,9 @@ def test_an_exit_tube_in_the_data_file_reaches_the_planner(tmp_path):
     assert walk_loaded.exit_tube == tube
     # Stand without its tube, to check that a primitive without one yields S itself.
     stand_data = dataclasses.replace(PRIMITIVES["stand"]().identification, exit_tube=None)
-    graph = a1_graph("stand", {"h": 0.25}, identified={"walk": walk_loaded, "stand": stand_data})
+    graph = quadruped_graph(
+        "stand", {"h": 0.25}, identified={"walk": walk_loaded, "stand": stand_data}
+    )
     stand = graph.primitives[graph.index("stand")]
     assert graph.primitives[graph.index("walk")].exit_tube == tube
     assert graph.has_exit_tubes

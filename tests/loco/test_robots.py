@@ -105,9 +105,9 @@ def _first_swing_peak_s(robot, leg: str, duration_s: float) -> float:
     """Walk(0.25, 0.2) of ``robot`` from standing in the simulator: the time (s) at which
     ``leg``'s foot is highest in its first swing."""
     from control.primitives import WalkPrimitive
-    from sim import A1Sim
+    from sim import QuadrupedSim
 
-    sim = A1Sim("flat", 0, initial_state="standing")
+    sim = QuadrupedSim("flat", 0, initial_state="standing")
     controller = WalkPrimitive(robot=robot, identified=False).make_controller()
     controller.reset(np.concatenate([sim.q, sim.v]), (0.25, 0.2, 0.0, 0.0), 0.0)
     i = A1_DESCRIPTION.leg_names.index(leg)

@@ -21,7 +21,7 @@ from loco.executive import Command
 from loco.experiments.base import Experiment, no_disturbances
 from loco.run import run_experiment
 from loco.step_reflex import tilt_rad
-from sim import A1Sim
+from sim import QuadrupedSim
 from sim.initial_states import LYING_RAD, supine_state
 
 #: A robot counts as righted when its tilt is below this at the end (rad).
@@ -53,7 +53,7 @@ def _roll_from(kind: str, n: int) -> list[tuple[float, int]]:
     controller = RollController()
     out = []
     for k in range(n):
-        sim = A1Sim("flat", k, initial_state=supine_state(**_start(kind, rng)))
+        sim = QuadrupedSim("flat", k, initial_state=supine_state(**_start(kind, rng)))
         for _ in range(400):
             sim.step_passive()
         controller.reset(np.concatenate([sim.q, sim.v]), (), sim.time_s)

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from control.primitives import PRIMITIVES
-from control.primitives.base import A1Primitive
+from control.primitives.base import QuadrupedPrimitive
 from loco.runner import RunResult, run_primitive
 from loco.setpoint_tracking import Setpoint, TrackingTrace, tracking_trace
 from sim.initial_states import airborne_state, standing_state
@@ -73,13 +73,13 @@ def compare(trace: TrackingTrace, tol: Tolerance) -> dict[str, float]:
 
 def _run(
     name: str, args: dict, start, duration_s: float, seed: int
-) -> tuple[RunResult, A1Primitive]:
+) -> tuple[RunResult, QuadrupedPrimitive]:
     r = run_primitive(name, args, start=start, duration_s=duration_s, seed=seed)
     assert not r.fell and r.qp_failures == 0, (name, args, r.fall_time_s, r.qp_failures)
     return r, PRIMITIVES[name]()
 
 
-def _trace(r: RunResult, p: A1Primitive, setpoint: Setpoint | None = None) -> TrackingTrace:
+def _trace(r: RunResult, p: QuadrupedPrimitive, setpoint: Setpoint | None = None) -> TrackingTrace:
     xi = p.args.from_mapping(r.args, p.name)
     return tracking_trace(p, xi, r.log.t_s, r.log.q, r.log.v, setpoint=setpoint, stride=10)
 

@@ -25,7 +25,7 @@ def _a1_graph():
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
-    return module.a1_graph()
+    return module.quadruped_graph()
 
 
 def test_land_walk_refines_without_nan(capfd):

@@ -5,7 +5,7 @@ The robots are discovered from the installed example-robot-data (every URDF unde
 (:func:`robots.describe_urdf`); URDFs that are not quadrupeds with three joints per leg, or
 whose names do not fit one ``{leg}_{part}`` pattern, are skipped with the reason. For the
 others both builders of the project run — :class:`control.model.Robot` (pinocchio) and
-:func:`sim.model.build_a1_spec` (MuJoCo) — and must agree on total mass, joint order and
+:func:`sim.model.build_spec` (MuJoCo) — and must agree on total mass, joint order and
 limits, and the feet and trunk at random non-zero poses.
 """
 
@@ -74,12 +74,12 @@ def test_pinocchio_and_mujoco_models_agree(relative: str) -> None:
     if not URDFS:
         pytest.skip("example-robot-data is not installed")
     from control.model import Robot
-    from sim.model import ROOT_JOINT, build_a1_spec
+    from sim.model import ROOT_JOINT, build_spec
 
     description = describe_or_skip(relative)
     robot = Robot(description)  # pinocchio
     try:
-        spec = build_a1_spec(robot=description)
+        spec = build_spec(robot=description)
     except UnavailableError as exc:
         pytest.skip(f"{relative}: a file the MuJoCo model needs is missing: {exc}")
     model = spec.compile()

@@ -16,7 +16,7 @@ from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from robots import A1, QuadrupedDescription, describe_urdf
 from robots.go1 import GO1
 from robots.urdf import Urdf, mesh_vertices, mujoco_urdf, rpy_matrix
-from sim.model import build_a1_spec
+from sim.model import build_spec
 
 GO1_URDF = "go1_description/urdf/go1.urdf"
 
@@ -28,7 +28,7 @@ def _urdf(text: str) -> Urdf:
 def _feet_agree(description: QuadrupedDescription, seed: int) -> float:
     """Largest |foot position pinocchio - MuJoCo| (m) over random poses."""
     robot = Robot(description)
-    model = build_a1_spec(robot=description).compile()
+    model = build_spec(robot=description).compile()
     data, pin_data = mujoco.MjData(model), robot.model.createData()
     frames = [robot.model.getFrameId(f) for f in description.foot_frames]
     sites = [model.site(f).id for f in description.foot_frames]
@@ -68,7 +68,7 @@ def test_go1_limits_come_from_its_joints_not_its_transmissions() -> None:
 def test_go1_free_joint_sits_on_the_trunk_and_keeps_every_gram() -> None:
     urdf = GO1.urdf()
     assert urdf.free_body() == ("trunk", ("base",))  # base: 1e-6 kg, singular inertia
-    model = build_a1_spec(robot=GO1).compile()
+    model = build_spec(robot=GO1).compile()
     assert model.body(int(model.jnt_bodyid[0])).name == "trunk"
     bodies = {model.body(i).name for i in range(model.nbody)}
     assert not {b for b in bodies if "rotor" in b or "camera" in b or b == "base"}  # fused
@@ -96,7 +96,7 @@ def test_dummy_root_offset_is_composed_into_the_free_body(tmp_path: Path) -> Non
         **{**GO1.__dict__, "name": "go1_offset", "urdf_relative": str(path)}
     )
     assert _feet_agree(moved, seed=3) < 1e-9
-    model = build_a1_spec(robot=moved).compile()
+    model = build_spec(robot=moved).compile()
     assert float(model.body_mass.sum()) == pytest.approx(moved.urdf().total_mass_kg(), rel=1e-13)
 
 
@@ -105,7 +105,7 @@ def test_dummy_root_offset_is_composed_into_the_free_body(tmp_path: Path) -> Non
 
 def test_stl_collision_meshes_load_from_example_robot_data_and_give_the_foot_radius() -> None:
     go2 = describe_urdf("go2", "go2_description/urdf/go2.urdf")
-    model = build_a1_spec(robot=go2).compile()
+    model = build_spec(robot=go2).compile()
     foot = model.geom(go2.foot_frames[0])
     assert foot.type == mujoco.mjtGeom.mjGEOM_MESH
     # MuJoCo's own copy of the mesh, placed in the foot body: its lowest point lies one
@@ -125,7 +125,7 @@ def test_stl_collision_meshes_load_from_example_robot_data_and_give_the_foot_rad
 
 def test_mesh_trunk_half_extents_hold_mujocos_mesh() -> None:
     go2 = describe_urdf("go2", "go2_description/urdf/go2.urdf")
-    model = build_a1_spec(robot=go2).compile()
+    model = build_spec(robot=go2).compile()
     geom = model.geom(go2.trunk_body)
     assert geom.type == mujoco.mjtGeom.mjGEOM_MESH
     mesh = int(model.geom_dataid[geom.id])
@@ -265,7 +265,7 @@ def test_a_file_that_is_not_xml_is_named(tmp_path: Path) -> None:
 def test_a_trunk_body_that_is_not_the_free_body_is_rejected() -> None:
     wrong = QuadrupedDescription(**{**GO1.__dict__, "trunk_body": "base"})
     with pytest.raises(OutOfRangeError, match=r"go1: trunk_body='base' not in \{'trunk'\}"):
-        build_a1_spec(robot=wrong)
+        build_spec(robot=wrong)
 
 
 def test_a1_urdf_needs_no_edit() -> None:

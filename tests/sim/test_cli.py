@@ -62,8 +62,8 @@ def test_drop_passive_json(main, capsys) -> None:
 
 
 def test_the_report_is_the_simulators_state_and_the_same_for_the_same_seed(main, capsys) -> None:
-    from sim.a1_sim import A1Sim
     from sim.initial_states import airborne_state
+    from sim.quadruped_sim import QuadrupedSim
 
     a = run_json(main, capsys, "--duration", "0.4", "--seed", "5")
     b = run_json(main, capsys, "--duration", "0.4", "--seed", "5")
@@ -73,7 +73,7 @@ def test_the_report_is_the_simulators_state_and_the_same_for_the_same_seed(main,
     c = run_json(main, capsys, "--duration", "0.4", "--seed", "6")
     assert [a[k] for k in keys] == [c[k] for k in keys]
     # What it reports is the simulator's own state after 400 passive steps from 0.5 m.
-    sim = A1Sim("flat", 5, initial_state=airborne_state(height_m=0.5))
+    sim = QuadrupedSim("flat", 5, initial_state=airborne_state(height_m=0.5))
     for _ in range(400):
         sim.step_passive()
     assert a["final_base_height"] == sim.base_height_m

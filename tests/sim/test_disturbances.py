@@ -7,18 +7,18 @@ import numpy as np
 import pytest
 
 from mp_ompl.errors import OutOfRangeError
-from sim import A1Sim, LegPull, TrunkKick, airborne_state
+from sim import LegPull, QuadrupedSim, TrunkKick, airborne_state
 from sim.model import TRUNK_BODY
 
 
-def linear_momentum_ns(sim: A1Sim) -> np.ndarray:
+def linear_momentum_ns(sim: QuadrupedSim) -> np.ndarray:
     """Total linear momentum (3,) of the robot, world, N·s: mass times its CoM velocity."""
     mujoco.mj_subtreeVel(sim.model, sim.data)
     trunk = sim.model.body(TRUNK_BODY).id
     return sim.model.body_subtreemass[trunk] * sim.data.subtree_linvel[trunk].copy()
 
 
-def momentum_change_over(sim: A1Sim, start_step: int, end_step: int) -> np.ndarray:
+def momentum_change_over(sim: QuadrupedSim, start_step: int, end_step: int) -> np.ndarray:
     """Momentum change (3,) between two step indices, gravity's impulse removed, N·s."""
     while sim.step_count < start_step:
         sim.step_passive()
@@ -63,7 +63,7 @@ def test_disturbance_changes_momentum_by_the_commanded_impulse(disturbance) -> N
     conserves momentum only to O(dt) when the legs swing: measured 1e-4 (kicks) and up to
     7e-3 (a pull on a foot) of the impulse.
     """
-    sim = A1Sim("flat", 0, initial_state=HIGH_UP, disturbances=[disturbance])
+    sim = QuadrupedSim("flat", 0, initial_state=HIGH_UP, disturbances=[disturbance])
     plan = disturbance.schedule(sim.dt_s)
     change = momentum_change_over(sim, plan.first_step, plan.end_step)
     impulse = disturbance.impulse_world_ns(sim.dt_s)
@@ -75,7 +75,7 @@ def test_disturbance_changes_momentum_by_the_commanded_impulse(disturbance) -> N
 
 def test_nothing_acts_before_the_window() -> None:
     kick = TrunkKick(impulse_ns=np.array([10.0, 0.0, 0.0]), start_s=0.1)
-    sim = A1Sim("flat", 0, initial_state=HIGH_UP, disturbances=[kick])
+    sim = QuadrupedSim("flat", 0, initial_state=HIGH_UP, disturbances=[kick])
     np.testing.assert_allclose(momentum_change_over(sim, 0, 100), 0.0, atol=1e-5)
 
 
@@ -88,7 +88,7 @@ def test_short_kick_impulse_is_exact_despite_rounding() -> None:
 
 def test_kick_pushes_a_standing_robot_sideways() -> None:
     kick = TrunkKick(impulse_ns=np.array([0.0, 15.0, 0.0]), start_s=0.01)
-    sim = A1Sim("flat", 0, disturbances=[kick])
+    sim = QuadrupedSim("flat", 0, disturbances=[kick])
     for _ in range(60):
         sim.step(np.zeros(12))
     base_vel_world = sim.data.qvel[1]
@@ -96,7 +96,7 @@ def test_kick_pushes_a_standing_robot_sideways() -> None:
 
 
 def test_disturbances_given_at_reset_replace_the_schedule() -> None:
-    sim = A1Sim("flat", 0, initial_state=HIGH_UP)
+    sim = QuadrupedSim("flat", 0, initial_state=HIGH_UP)
     pull = LegPull(
         leg="FL", segment="foot", force_n=np.array([0.0, 0.0, 50.0]), start_s=0.0, duration_s=0.1
     )
@@ -136,4 +136,4 @@ def test_bad_disturbances_are_rejected(build, message: str) -> None:
 
 def test_non_disturbances_are_rejected() -> None:
     with pytest.raises(OutOfRangeError, match=r"^disturbances\[0\]="):
-        A1Sim("flat", 0, disturbances=["kick"])
+        QuadrupedSim("flat", 0, disturbances=["kick"])

@@ -1,4 +1,4 @@
-"""A1Env is a conforming dm_env.Environment over the same simulator."""
+"""QuadrupedEnv is a conforming dm_env.Environment over the same simulator."""
 
 from __future__ import annotations
 
@@ -9,18 +9,18 @@ from absl.testing import absltest
 from dm_env import test_utils
 
 from mp_ompl.errors import OutOfRangeError
-from sim import A1Env, TrunkKick
+from sim import QuadrupedEnv, TrunkKick
 
 
 class A1EnvConformanceTest(test_utils.EnvironmentTestMixin, absltest.TestCase):
     """dm_env's own conformance checks (specs, FIRST/MID/LAST sequencing)."""
 
-    def make_object_under_test(self) -> A1Env:
-        return A1Env("stones", 0, control_timestep_s=0.002, time_limit_s=0.02)
+    def make_object_under_test(self) -> QuadrupedEnv:
+        return QuadrupedEnv("stones", 0, control_timestep_s=0.002, time_limit_s=0.02)
 
 
 def test_specs() -> None:
-    env = A1Env("flat", 0)
+    env = QuadrupedEnv("flat", 0)
     action = env.action_spec()
     assert action.shape == (12,) and action.dtype == np.float64
     np.testing.assert_array_equal(action.maximum, np.full(12, 33.5))
@@ -32,7 +32,7 @@ def test_specs() -> None:
 
 def test_episode_is_deterministic_and_matches_a1sim() -> None:
     def run(seed: int) -> list[np.ndarray]:
-        env = A1Env("stones", seed, control_timestep_s=0.005, time_limit_s=0.2)
+        env = QuadrupedEnv("stones", seed, control_timestep_s=0.005, time_limit_s=0.2)
         rng = np.random.default_rng(seed)
         timestep = env.reset()
         observations = [timestep.observation["q"]]
@@ -49,12 +49,12 @@ def test_episode_is_deterministic_and_matches_a1sim() -> None:
 
 
 def test_observations_are_copies_and_reward_tracks_falls() -> None:
-    env = A1Env("flat", 0, initial_state="lying")
+    env = QuadrupedEnv("flat", 0, initial_state="lying")
     first = env.reset()
     second = env.step(np.zeros(12))
     assert first.observation["q"] is not second.observation["q"]
     assert second.reward == 0.0  # lying: the trunk touches the ground
-    standing = A1Env("flat", 0)
+    standing = QuadrupedEnv("flat", 0)
     standing.reset()
     step = standing.step(np.zeros(12))
     assert step.reward == 1.0 and step.step_type == dm_env.StepType.MID
@@ -62,7 +62,7 @@ def test_observations_are_copies_and_reward_tracks_falls() -> None:
 
 
 def test_invalid_action_raises_instead_of_clipping() -> None:
-    env = A1Env("flat", 0)
+    env = QuadrupedEnv("flat", 0)
     env.reset()
     action = np.zeros(12)
     action[4] = 40.0
@@ -72,7 +72,9 @@ def test_invalid_action_raises_instead_of_clipping() -> None:
 
 def test_disturbances_apply_in_every_substep() -> None:
     kick = TrunkKick(impulse_ns=np.array([0.0, 0.0, 30.0]), start_s=0.0, duration_s=0.01)
-    env = A1Env("flat", 0, initial_state="airborne", disturbances=[kick], control_timestep_s=0.01)
+    env = QuadrupedEnv(
+        "flat", 0, initial_state="airborne", disturbances=[kick], control_timestep_s=0.01
+    )
     env.reset()
     env.step(np.zeros(12))
     # 30 N·s up minus 10 ms of gravity on 13.741 kg: the CoM rises instead of falling.
@@ -81,4 +83,4 @@ def test_disturbances_apply_in_every_substep() -> None:
 
 def test_bad_control_timestep_is_rejected() -> None:
     with pytest.raises(OutOfRangeError, match=r"^control_timestep_s=0\.0015 not in "):
-        A1Env("flat", 0, control_timestep_s=0.0015)
+        QuadrupedEnv("flat", 0, control_timestep_s=0.0015)

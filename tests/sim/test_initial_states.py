@@ -9,7 +9,7 @@ from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from robots import A1
 from sim import (
     INITIAL_STATES,
-    A1Sim,
+    QuadrupedSim,
     airborne_state,
     initial_state,
     lying_state,
@@ -19,7 +19,7 @@ from sim import (
 from sim.initial_states import STANDING_PENETRATION_M
 
 
-def lowest_geom_points_m(sim: A1Sim) -> dict[str, float]:
+def lowest_geom_points_m(sim: QuadrupedSim) -> dict[str, float]:
     """Lowest point (world z, m) of each robot collision geom, exact for box/sphere/cylinder."""
     model, data = sim.model, sim.data
     lowest = {}
@@ -48,7 +48,7 @@ def test_standing_feet_touch_flat_ground_at_nominal_height() -> None:
     q, v = standing_state()
     assert 0.25 <= q[2] <= 0.30
     assert within_limits(q) and np.all(v == 0.0)
-    sim = A1Sim("flat", 0, initial_state=(q, v))
+    sim = QuadrupedSim("flat", 0, initial_state=(q, v))
     depth = STANDING_PENETRATION_M
     np.testing.assert_allclose(sim.foot_pos_world[:, 2], A1.foot_radius_m() - depth, atol=1e-12)
     lowest = lowest_geom_points_m(sim)
@@ -60,7 +60,7 @@ def test_standing_feet_touch_flat_ground_at_nominal_height() -> None:
 def test_lying_trunk_rests_on_the_ground_legs_above_it() -> None:
     q, v = lying_state()
     assert within_limits(q) and np.all(v == 0.0)
-    sim = A1Sim("flat", 0, initial_state="lying")
+    sim = QuadrupedSim("flat", 0, initial_state="lying")
     lowest = lowest_geom_points_m(sim)
     assert lowest["trunk"] == pytest.approx(0.0, abs=1e-12)
     legs = [z for name, z in lowest.items() if name != "trunk"]
@@ -78,13 +78,13 @@ def test_airborne_pose_and_world_velocity() -> None:
     q, v = airborne_state(height_m=0.5, velocity_world_mps=(1.0, 0.0, 0.0), rpy_rad=(0, 0, np.pi))
     assert q[2] == 0.5 and within_limits(q)
     np.testing.assert_allclose(v[0:3], [-1.0, 0.0, 0.0], atol=1e-12)  # yawed 180 deg
-    sim = A1Sim("flat", 0, initial_state=(q, v))
+    sim = QuadrupedSim("flat", 0, initial_state=(q, v))
     assert float(sim.foot_pos_world[:, 2].min()) > 0.2
     assert sim.foot_contacts.tolist() == [False] * 4
 
 
 def test_supine_lies_on_its_back_and_settles_there() -> None:
-    sim = A1Sim("flat", 0, initial_state="supine")
+    sim = QuadrupedSim("flat", 0, initial_state="supine")
     for _ in range(500):
         sim.step_passive()
     up = 1.0 - 2.0 * (sim.q[3] ** 2 + sim.q[4] ** 2)  # world z of the trunk's z axis
@@ -103,7 +103,7 @@ def test_airborne_too_low_is_rejected() -> None:
 def test_named_lookup_and_arena_spawn_height() -> None:
     assert set(INITIAL_STATES) == {"lying", "supine", "standing", "airborne"}
     np.testing.assert_array_equal(initial_state("standing").q, standing_state().q)
-    ledge = A1Sim("ledge", 0, initial_state="standing")
+    ledge = QuadrupedSim("ledge", 0, initial_state="standing")
     assert ledge.q[2] == pytest.approx(0.5 + standing_state().q[2], abs=1e-12)
     feet_z = 0.5 + A1.foot_radius_m() - STANDING_PENETRATION_M
     np.testing.assert_allclose(ledge.foot_pos_world[:, 2], feet_z, atol=1e-12)

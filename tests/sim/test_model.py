@@ -9,7 +9,7 @@ import pytest
 
 from mp_ompl.errors import OutOfRangeError
 from robots import A1
-from sim import A1Params, A1Sim
+from sim import QuadrupedSim, SimParams
 from sim.model import TRUNK_BODY
 from sim.state import q_to_qpos, rotation_from_q, v_to_qvel
 
@@ -17,8 +17,8 @@ FOOT_FRAMES, JOINT_NAMES, LEG_NAMES = A1.foot_frames, A1.joint_names, A1.leg_nam
 
 
 @pytest.fixture(scope="module")
-def sim_flat() -> A1Sim:
-    return A1Sim("flat", 0)
+def sim_flat() -> QuadrupedSim:
+    return QuadrupedSim("flat", 0)
 
 
 def random_states(pin_model: pin.Model, seed: int, n: int):
@@ -34,19 +34,21 @@ def random_states(pin_model: pin.Model, seed: int, n: int):
         yield q, rng.normal(scale=2.0, size=18)
 
 
-def set_state(sim: A1Sim, q: np.ndarray, v: np.ndarray) -> None:
+def set_state(sim: QuadrupedSim, q: np.ndarray, v: np.ndarray) -> None:
     q_to_qpos(q, out=sim.mujoco_qpos)
     v_to_qvel(v, rotation_from_q(q), out=sim.mujoco_qvel)
     sim.forward()
 
 
-def test_total_mass_matches_pinocchio(sim_flat: A1Sim, pin_model: pin.Model) -> None:
+def test_total_mass_matches_pinocchio(sim_flat: QuadrupedSim, pin_model: pin.Model) -> None:
     mujoco_mass = sim_flat.model.body_subtreemass[sim_flat.model.body(TRUNK_BODY).id]
     assert mujoco_mass == pytest.approx(pin.computeTotalMass(pin_model), abs=1e-12)
     assert mujoco_mass == pytest.approx(13.741, abs=1e-9)  # sum of the URDF's link masses
 
 
-def test_joint_and_actuator_order_is_pinocchios(sim_flat: A1Sim, pin_model: pin.Model) -> None:
+def test_joint_and_actuator_order_is_pinocchios(
+    sim_flat: QuadrupedSim, pin_model: pin.Model
+) -> None:
     model = sim_flat.model
     assert tuple(pin_model.names[2:]) == JOINT_NAMES
     mujoco_joints = tuple(model.joint(i).name for i in range(1, model.njnt))
@@ -58,7 +60,7 @@ def test_joint_and_actuator_order_is_pinocchios(sim_flat: A1Sim, pin_model: pin.
     assert tuple(model.site(i).name for i in range(4)) == FOOT_FRAMES
 
 
-def test_limits_come_from_the_urdf(sim_flat: A1Sim, pin_model: pin.Model) -> None:
+def test_limits_come_from_the_urdf(sim_flat: QuadrupedSim, pin_model: pin.Model) -> None:
     model = sim_flat.model
     limits = A1.joint_limits()
     np.testing.assert_array_equal(limits.lower_rad, pin_model.lowerPositionLimit[7:])
@@ -74,9 +76,9 @@ def test_limits_come_from_the_urdf(sim_flat: A1Sim, pin_model: pin.Model) -> Non
     np.testing.assert_array_equal(limits.velocity_radps, np.full(12, 21.0))
 
 
-def test_physics_options_and_joint_parameters(sim_flat: A1Sim) -> None:
+def test_physics_options_and_joint_parameters(sim_flat: QuadrupedSim) -> None:
     model = sim_flat.model
-    params = A1Params()
+    params = SimParams()
     assert model.opt.timestep == 0.001
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     np.testing.assert_array_equal(model.dof_damping[6:], np.tile([0.0, 0.1, 0.1], 4))
@@ -90,7 +92,7 @@ def test_physics_options_and_joint_parameters(sim_flat: A1Sim) -> None:
         assert foot.condim == 6 and foot.priority == 1
 
 
-def test_robot_geoms_do_not_collide_with_each_other(sim_flat: A1Sim) -> None:
+def test_robot_geoms_do_not_collide_with_each_other(sim_flat: QuadrupedSim) -> None:
     model = sim_flat.model
     robot = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0]
     for a in robot:
@@ -99,7 +101,7 @@ def test_robot_geoms_do_not_collide_with_each_other(sim_flat: A1Sim) -> None:
 
 
 def test_foot_positions_match_pinocchio_on_random_configurations(
-    sim_flat: A1Sim, pin_model: pin.Model
+    sim_flat: QuadrupedSim, pin_model: pin.Model
 ) -> None:
     data = pin_model.createData()
     frame_ids = [pin_model.getFrameId(f) for f in FOOT_FRAMES]
@@ -115,7 +117,9 @@ def test_foot_positions_match_pinocchio_on_random_configurations(
     assert worst < 1e-6
 
 
-def test_velocity_convention_matches_pinocchio(sim_flat: A1Sim, pin_model: pin.Model) -> None:
+def test_velocity_convention_matches_pinocchio(
+    sim_flat: QuadrupedSim, pin_model: pin.Model
+) -> None:
     """Foot velocities from pinocchio's (q, v) equal MuJoCo's from the converted qvel, and
     the base's linear velocity in ``v`` is expressed in the base frame."""
     data = pin_model.createData()
@@ -139,7 +143,9 @@ def test_velocity_convention_matches_pinocchio(sim_flat: A1Sim, pin_model: pin.M
         np.testing.assert_allclose(sim_flat.v, v, atol=1e-12)
 
 
-def test_integration_follows_pinocchio_integrate(sim_flat: A1Sim, pin_model: pin.Model) -> None:
+def test_integration_follows_pinocchio_integrate(
+    sim_flat: QuadrupedSim, pin_model: pin.Model
+) -> None:
     """Over one free-flight step, q advances as pinocchio's integrate(q, v dt) to O(dt²)."""
     for q, v in random_states(pin_model, seed=3, n=20):
         q[2] = 5.0  # far from the ground
@@ -152,7 +158,7 @@ def test_integration_follows_pinocchio_integrate(sim_flat: A1Sim, pin_model: pin
         np.testing.assert_allclose(sim_flat.q[:7], predicted[:7], atol=5e-5)
 
 
-def test_foot_sites_are_the_urdf_foot_frames(sim_flat: A1Sim) -> None:
+def test_foot_sites_are_the_urdf_foot_frames(sim_flat: QuadrupedSim) -> None:
     model = sim_flat.model
     for foot, site in zip(FOOT_FRAMES, A1.foot_frames, strict=True):
         geom = model.geom(foot)
@@ -172,4 +178,4 @@ def test_foot_sites_are_the_urdf_foot_frames(sim_flat: A1Sim) -> None:
 )
 def test_bad_params_are_rejected_naming_the_field(field: str, value: float) -> None:
     with pytest.raises(OutOfRangeError, match=f"^{field}="):
-        A1Params(**{field: value})
+        SimParams(**{field: value})

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnknownNameError
-from sim import A1Sim, Mp4Writer, OffscreenRenderer, airborne_state
+from sim import Mp4Writer, OffscreenRenderer, QuadrupedSim, airborne_state
 from sim._gl import osmesa_unavailable_reason
 from sim.model import TRACKING_CAMERA
 from sim.video import find_encoder, video_unavailable_reason
@@ -58,7 +58,9 @@ def project_px(model: mujoco.MjModel, data: mujoco.MjData, p_world: np.ndarray) 
     return np.stack([col, row], axis=1)  # (n, 2)
 
 
-def robot_silhouette(sim: A1Sim, renderer: OffscreenRenderer) -> tuple[np.ndarray, np.ndarray]:
+def robot_silhouette(
+    sim: QuadrupedSim, renderer: OffscreenRenderer
+) -> tuple[np.ndarray, np.ndarray]:
     """(frame, mask): the frame, and where it differs from the same view with the robot's
     geoms made invisible (alpha 0) — the robot's silhouette, (HEIGHT, WIDTH) bool."""
     frame = renderer.render(sim.data).astype(int)
@@ -77,7 +79,7 @@ def robot_silhouette(sim: A1Sim, renderer: OffscreenRenderer) -> tuple[np.ndarra
 def test_the_robot_is_where_the_camera_geometry_puts_it() -> None:
     """Standing A1: its silhouette is a blob of plausible size that contains the projected
     trunk centre and whose bounding box holds the projected feet."""
-    sim = A1Sim("flat", 0)
+    sim = QuadrupedSim("flat", 0)
     with OffscreenRenderer(sim.model, width=WIDTH, height=HEIGHT) as renderer:
         frame, mask = robot_silhouette(sim, renderer)
     assert frame.shape == (HEIGHT, WIDTH, 3)
@@ -98,7 +100,7 @@ def test_the_robot_is_where_the_camera_geometry_puts_it() -> None:
 def test_a_fallen_robot_has_a_flatter_silhouette() -> None:
     """Dropped from 0.5 m with motors off the A1 ends folded on the floor: its silhouette is
     less tall than standing, and the frames differ."""
-    sim = A1Sim("flat", 0, initial_state=airborne_state(height_m=0.5))
+    sim = QuadrupedSim("flat", 0, initial_state=airborne_state(height_m=0.5))
     with OffscreenRenderer(sim.model, width=WIDTH, height=HEIGHT) as renderer:
         first, mask_first = robot_silhouette(sim, renderer)
         for _ in range(1500):
@@ -112,8 +114,8 @@ def test_a_fallen_robot_has_a_flatter_silhouette() -> None:
 
 @needs_gl
 def test_stone_field_is_visible_in_front_of_the_robot() -> None:
-    flat = A1Sim("flat", 0)
-    stones = A1Sim("stones", 0)
+    flat = QuadrupedSim("flat", 0)
+    stones = QuadrupedSim("stones", 0)
     with OffscreenRenderer(flat.model, width=WIDTH, height=HEIGHT) as a:
         frame_flat = a.render(flat.data).astype(int)
     with OffscreenRenderer(stones.model, width=WIDTH, height=HEIGHT) as b:
@@ -124,7 +126,7 @@ def test_stone_field_is_visible_in_front_of_the_robot() -> None:
 
 
 def test_renderer_checks_its_arguments_before_needing_a_backend() -> None:
-    sim = A1Sim("flat", 0)
+    sim = QuadrupedSim("flat", 0)
     with pytest.raises(UnknownNameError, match=r"^camera='nope' not in \{track\}$"):
         OffscreenRenderer(sim.model, camera="nope")
     with pytest.raises(OutOfRangeError, match=r"^width=5000 not in \[16, "):
@@ -184,9 +186,9 @@ def test_headless_import_is_silent_and_picks_osmesa_only_where_it_loads() -> Non
     code = (
         "import os, sim\n"
         "import dm_control.mujoco\n"
-        "from sim import A1Env, A1Sim\n"
-        "A1Sim('flat', 0).step_passive()\n"
-        "A1Env('flat', 0).reset()\n"
+        "from sim import QuadrupedEnv, QuadrupedSim\n"
+        "QuadrupedSim('flat', 0).step_passive()\n"
+        "QuadrupedEnv('flat', 0).reset()\n"
         "print(os.environ['MUJOCO_GL'])\n"
     )
     out = run_python(code, headless_env())
@@ -232,11 +234,11 @@ def test_missing_backend_is_one_line_and_raises(mujoco_gl: str, expected: str) -
     one line naming it, and the renderer raises UnavailableError("rendering", reason)."""
     code = (
         "from mp_ompl.errors import UnavailableError\n"
-        "from sim import A1Sim, OffscreenRenderer, rendering_unavailable_reason\n"
+        "from sim import QuadrupedSim, OffscreenRenderer, rendering_unavailable_reason\n"
         "reason = rendering_unavailable_reason()\n"
         "print(repr(reason))\n"
         "try:\n"
-        "    OffscreenRenderer(A1Sim('flat', 0).model)\n"
+        "    OffscreenRenderer(QuadrupedSim('flat', 0).model)\n"
         "except UnavailableError as e:\n"
         "    print('raised', e.feature, e.reason == reason)\n"
     )
@@ -256,11 +258,11 @@ def test_rendering_does_not_depend_on_import_order() -> None:
         "import mujoco, dm_control.mujoco\n"
         "import sim._gl\n"
         "backend = sim._gl.preferred_backend()\n"
-        "from sim import A1Sim, OffscreenRenderer, rendering_unavailable_reason\n"
+        "from sim import QuadrupedSim, OffscreenRenderer, rendering_unavailable_reason\n"
         "reason = rendering_unavailable_reason()\n"
         "std = -1.0\n"
         "if reason is None:\n"
-        "    s = A1Sim('flat', 0)\n"
+        "    s = QuadrupedSim('flat', 0)\n"
         "    with OffscreenRenderer(s.model, width=64, height=48) as r:\n"
         "        std = float(r.render(s.data).std())\n"
         "print(backend, reason is None, std)\n"

@@ -1,4 +1,4 @@
-"""A1Sim: torque input, determinism, arenas without warnings, the passive drop, errors."""
+"""QuadrupedSim: torque input, determinism, arenas without warnings, the passive drop, errors."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pytest
 from mp_ompl.errors import MalformedArrayError, OutOfRangeError, UnknownNameError
 from robots import A1
 from sim import (
-    A1Sim,
     PhysicsDivergedError,
+    QuadrupedSim,
     StonesArena,
     TrunkKick,
     airborne_state,
@@ -21,7 +21,7 @@ JOINT_NAMES = A1.joint_names
 LIMIT_NM = 33.5
 
 
-def random_torque_run(sim: A1Sim, seed: int, steps: int) -> None:
+def random_torque_run(sim: QuadrupedSim, seed: int, steps: int) -> None:
     """Uniform random torques within the limits, a fresh draw every physics step."""
     rng = np.random.default_rng(seed)
     for _ in range(steps):
@@ -30,8 +30,8 @@ def random_torque_run(sim: A1Sim, seed: int, steps: int) -> None:
 
 # ---------------------------------------------------------------- torque input
 @pytest.fixture(scope="module")
-def sim_flat() -> A1Sim:
-    return A1Sim("flat", 0)
+def sim_flat() -> QuadrupedSim:
+    return QuadrupedSim("flat", 0)
 
 
 @pytest.mark.parametrize(
@@ -43,7 +43,7 @@ def sim_flat() -> A1Sim:
     ],
 )
 def test_bad_torque_raises_naming_joint_value_and_limit(
-    sim_flat: A1Sim, index: int, value: float, message: str
+    sim_flat: QuadrupedSim, index: int, value: float, message: str
 ) -> None:
 
     sim_flat.reset()
@@ -56,7 +56,7 @@ def test_bad_torque_raises_naming_joint_value_and_limit(
     assert sim_flat.step_count == 0  # nothing was applied
 
 
-def test_torque_at_the_limit_is_applied_unclipped(sim_flat: A1Sim) -> None:
+def test_torque_at_the_limit_is_applied_unclipped(sim_flat: QuadrupedSim) -> None:
     sim_flat.reset()
     tau = np.linspace(-LIMIT_NM, LIMIT_NM, 12)
     sim_flat.step(tau)
@@ -64,13 +64,13 @@ def test_torque_at_the_limit_is_applied_unclipped(sim_flat: A1Sim) -> None:
     np.testing.assert_array_equal(sim_flat.data.actuator_force, tau)
 
 
-def test_torque_shape_is_checked(sim_flat: A1Sim) -> None:
+def test_torque_shape_is_checked(sim_flat: QuadrupedSim) -> None:
     with pytest.raises(MalformedArrayError, match=r"^tau_nm\.shape=\(11,\) not in \(12,\)$"):
         sim_flat.step(np.zeros(11))
     sim_flat.step([0.0] * 12)  # sequences are accepted
 
 
-def test_torque_moves_the_named_joint(sim_flat: A1Sim) -> None:
+def test_torque_moves_the_named_joint(sim_flat: QuadrupedSim) -> None:
     """Joint order check through the dynamics: torque on one joint accelerates that joint."""
     for index in range(12):
         sim_flat.reset(initial_state=airborne_state(height_m=3.0))
@@ -85,7 +85,9 @@ def test_torque_moves_the_named_joint(sim_flat: A1Sim) -> None:
 # ---------------------------------------------------------------- determinism
 def stones_landing(seed: int, steps: int) -> tuple[np.ndarray, np.ndarray]:
     """Drop the robot onto the stone field under random torques; full qpos/qvel after."""
-    sim = A1Sim("stones", seed, initial_state=airborne_state(height_m=0.45, base_xy_m=(0.8, 0.0)))
+    sim = QuadrupedSim(
+        "stones", seed, initial_state=airborne_state(height_m=0.45, base_xy_m=(0.8, 0.0))
+    )
     random_torque_run(sim, seed=seed, steps=steps)
     assert sim.mujoco_warnings == 0
     return sim.data.qpos.copy(), sim.data.qvel.copy()
@@ -103,20 +105,20 @@ def test_different_seeds_give_different_stone_layouts() -> None:
     arena = StonesArena()
     layouts = []
     for seed in (0, 1, 2):
-        sim = A1Sim(arena, seed)
+        sim = QuadrupedSim(arena, seed)
         sizes = np.array([sim.model.geom(n).size for n in arena.stone_names()])
         layouts.append((sizes, arena.stone_positions_m(sim.physics)))
     for i in range(3):
         for j in range(i + 1, 3):
             assert not np.allclose(layouts[i][0], layouts[j][0])
             assert np.abs(layouts[i][1] - layouts[j][1]).max() > 0.01
-    again = A1Sim(arena, 1)
+    again = QuadrupedSim(arena, 1)
     np.testing.assert_array_equal(arena.stone_positions_m(again.physics), layouts[1][1])
 
 
 def test_reset_draws_a_new_layout_from_the_stream_or_a_given_seed() -> None:
     arena = StonesArena()
-    sim = A1Sim(arena, 5)
+    sim = QuadrupedSim(arena, 5)
     first = arena.stone_positions_m(sim.physics)
     sim.reset()
     second = arena.stone_positions_m(sim.physics)
@@ -129,7 +131,7 @@ def test_reset_draws_a_new_layout_from_the_stream_or_a_given_seed() -> None:
 
 def test_stones_rest_on_the_floor_without_overlap() -> None:
     arena = StonesArena()
-    sim = A1Sim(arena, 3)
+    sim = QuadrupedSim(arena, 3)
     model = sim.model
     positions = arena.stone_positions_m(sim.physics)
     sizes = np.array([model.geom(n).size for n in arena.stone_names()])
@@ -145,7 +147,7 @@ def test_stones_rest_on_the_floor_without_overlap() -> None:
 
 def test_stones_move_when_stepped_on() -> None:
     arena = StonesArena()
-    sim = A1Sim(arena, 4, initial_state=airborne_state(height_m=0.45, base_xy_m=(0.8, 0.0)))
+    sim = QuadrupedSim(arena, 4, initial_state=airborne_state(height_m=0.45, base_xy_m=(0.8, 0.0)))
     before = arena.stone_positions_m(sim.physics)
     for _ in range(1000):
         sim.step_passive()
@@ -158,7 +160,7 @@ def test_stones_move_when_stepped_on() -> None:
 # ---------------------------------------------------------------- arenas
 @pytest.mark.parametrize("arena", ["flat", "stones", "ledge"])
 def test_every_arena_steps_one_second_of_random_torques_without_warnings(arena: str) -> None:
-    sim = A1Sim(arena, 21)
+    sim = QuadrupedSim(arena, 21)
     random_torque_run(sim, seed=21, steps=1000)
     assert sim.time_s == pytest.approx(1.0, abs=1e-9)
     assert sim.mujoco_warnings == 0
@@ -167,19 +169,19 @@ def test_every_arena_steps_one_second_of_random_torques_without_warnings(arena: 
 
 def test_unknown_arena_lists_the_valid_ones() -> None:
     with pytest.raises(UnknownNameError, match=r"^arena='moon' not in {flat, stones, ledge}$"):
-        A1Sim("moon", 0)
+        QuadrupedSim("moon", 0)
 
 
 def test_random_state_must_be_explicit() -> None:
     with pytest.raises(OutOfRangeError, match=r"^random_state=None not in an int seed"):
-        A1Sim("flat")
+        QuadrupedSim("flat")
 
 
 def test_ledge_toss_lands_half_a_metre_lower() -> None:
     start = airborne_state(
         height_m=0.45, ground_z_m=0.5, velocity_world_mps=(2.0, 0.0, 0.0), base_xy_m=(0.3, 0.0)
     )
-    sim = A1Sim("ledge", 0, initial_state=start)
+    sim = QuadrupedSim("ledge", 0, initial_state=start)
     for _ in range(1500):
         sim.step_passive()
     assert sim.q[0] > 0.7  # beyond the edge at x = 0.5 m
@@ -189,7 +191,7 @@ def test_ledge_toss_lands_half_a_metre_lower() -> None:
 
 # ---------------------------------------------------------------- passive drop, contacts
 def test_passive_drop_ends_lying_still_without_nan() -> None:
-    sim = A1Sim("flat", 0, initial_state=airborne_state(height_m=0.5))
+    sim = QuadrupedSim("flat", 0, initial_state=airborne_state(height_m=0.5))
     assert not sim.has_fallen and sim.foot_contacts.tolist() == [False] * 4
     touchdown = None
     speeds = []
@@ -212,7 +214,7 @@ def test_passive_drop_ends_lying_still_without_nan() -> None:
 def test_passive_damping_slows_the_collapse() -> None:
     peak = {}
     for damping in (0.0, 2.0):
-        sim = A1Sim("flat", 0, passive_damping_nms_per_rad=damping)
+        sim = QuadrupedSim("flat", 0, passive_damping_nms_per_rad=damping)
         speeds = []
         for _ in range(300):
             sim.step_passive()
@@ -221,11 +223,11 @@ def test_passive_damping_slows_the_collapse() -> None:
         np.testing.assert_array_equal(sim.tau_nm, np.zeros(12))
     assert peak[2.0] < 0.5 * peak[0.0]
     with pytest.raises(OutOfRangeError, match=r"^passive_damping_nms_per_rad=-1\.0"):
-        A1Sim("flat", 0, passive_damping_nms_per_rad=-1.0)
+        QuadrupedSim("flat", 0, passive_damping_nms_per_rad=-1.0)
 
 
 def test_step_after_passive_restores_the_model_damping() -> None:
-    sim = A1Sim("flat", 0, passive_damping_nms_per_rad=3.0)
+    sim = QuadrupedSim("flat", 0, passive_damping_nms_per_rad=3.0)
     base = sim.model.dof_damping[6:].copy()
     sim.step_passive()
     np.testing.assert_allclose(sim.model.dof_damping[6:], base + 3.0)
@@ -234,14 +236,14 @@ def test_step_after_passive_restores_the_model_damping() -> None:
 
 
 def test_standing_start_touches_with_feet_only_then_falls_without_torque() -> None:
-    sim = A1Sim("flat", 0)
+    sim = QuadrupedSim("flat", 0)
     assert sim.foot_contacts.all() and not sim.fell
     for _ in range(1000):
         sim.step(np.zeros(12))
     assert sim.has_fallen and sim.fall_time_s is not None and 0.0 < sim.fall_time_s < 1.0
 
 
-def test_read_buffers_are_reused_and_state_copies_are_not(sim_flat: A1Sim) -> None:
+def test_read_buffers_are_reused_and_state_copies_are_not(sim_flat: QuadrupedSim) -> None:
     sim_flat.reset()
     q, v, contacts = sim_flat.q, sim_flat.v, sim_flat.foot_contacts
     kept = sim_flat.state()
@@ -251,7 +253,7 @@ def test_read_buffers_are_reused_and_state_copies_are_not(sim_flat: A1Sim) -> No
 
 
 def test_divergence_raises_instead_of_silently_resetting() -> None:
-    sim = A1Sim("flat", 0, initial_state=airborne_state(height_m=1.0))
+    sim = QuadrupedSim("flat", 0, initial_state=airborne_state(height_m=1.0))
     sim.data.qvel[6] = 1e12  # beyond MuJoCo's 1e10 sanity bound
     with pytest.raises(
         PhysicsDivergedError, match=r"^mujoco: simulation diverged at t=0\.0010 s \(mjWARN_"
@@ -266,7 +268,7 @@ GRAVITY_MPS2 = 9.81
 LOWEST_TOSS_M = 0.4  # the tosses below start 0.4-0.8 m above the ground
 
 
-def robot_com_and_velocity(sim: A1Sim) -> tuple[np.ndarray, np.ndarray]:
+def robot_com_and_velocity(sim: QuadrupedSim) -> tuple[np.ndarray, np.ndarray]:
     """The whole robot's centre of mass (3,) and its velocity (3,), world frame (m, m/s),
     of the state in ``sim.data`` (call ``sim.forward()`` first after a step)."""
     model, data = sim.model, sim.data
@@ -307,7 +309,7 @@ def test_seeded_tosses_fly_ballistically_and_come_to_rest(arena: str) -> None:
             rpy_rad=rng.uniform(-0.3, 0.3, 3),
         )
         kick = TrunkKick.random(rng, impulse_range_ns=(0.0, 10.0), start_range_s=(0.0, 1.0))
-        sim = A1Sim(arena, seed, initial_state=start, disturbances=[kick])
+        sim = QuadrupedSim(arena, seed, initial_state=start, disturbances=[kick])
         model, data = sim.model, sim.data
         model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
         robot_geoms = set(

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mp_ompl.errors import OutOfRangeError
-from sim import A1Sim
+from sim import QuadrupedSim
 from sim.arenas import Stone, StonesArena
 
 LAYOUT = (
@@ -26,7 +26,7 @@ def test_an_explicit_layout_is_built_and_placed_as_given_whatever_the_seed() -> 
     arena = StonesArena(stones=LAYOUT)
     assert arena.n_stones == 2
     for seed in (0, 7):
-        sim = A1Sim(arena, seed)
+        sim = QuadrupedSim(arena, seed)
         for reset in range(2):
             if reset:
                 sim.reset()  # a new episode draws nothing: the stones go back in place
@@ -44,7 +44,7 @@ def test_an_explicit_layout_is_built_and_placed_as_given_whatever_the_seed() -> 
 def test_explicit_stones_stay_put_until_touched() -> None:
     away = tuple(Stone((s.centre_xy_m[0] + 1.0, s.centre_xy_m[1]), s.half_size_m) for s in LAYOUT)
     arena = StonesArena(stones=away)
-    sim = A1Sim(arena, 0, initial_state="lying")  # the robot lies clear of both stones
+    sim = QuadrupedSim(arena, 0, initial_state="lying")  # the robot lies clear of both stones
     before = arena.stone_positions_m(sim.physics)
     for _ in range(300):
         sim.step(np.zeros(12))

@@ -16,12 +16,12 @@ from sim.errors import PhysicsDivergedError
 from sim.initial_states import InitialState, initial_state
 from sim.model import (
     ROOT_JOINT,
-    A1Params,
-    build_a1_spec,
+    SimParams,
+    build_spec,
     fall_contact_sensors,
     foot_contact_sensors,
 )
-from sim.physics import A1Physics
+from sim.physics import QuadrupedPhysics
 from sim.state import q_to_qpos, rotation_from_q, v_to_qvel
 from sim.state import validate_state as _validate_state
 
@@ -57,7 +57,7 @@ def _consecutive_slice(ids: Sequence[int], kind: str, arena: str) -> slice:
     return slice(start, start + len(ids))
 
 
-class A1Sim:
+class QuadrupedSim:
     """The Unitree A1 in an arena, stepped 1 ms at a time with 12 joint torques.
 
     State is read in pinocchio's free-flyer convention (:mod:`sim.state`): ``q`` (19,) =
@@ -95,21 +95,21 @@ class A1Sim:
         *,
         initial_state: str | InitialState | tuple[np.ndarray, np.ndarray] = "standing",
         disturbances: Sequence[Disturbance] = (),
-        params: A1Params | None = None,
+        params: SimParams | None = None,
         robot: QuadrupedDescription = A1,
         passive_damping_nms_per_rad: float = 0.0,
     ) -> None:
         self.robot = robot
         self._random = as_random_state(random_state)  # type: ignore[arg-type]
         self._arena = make_arena(arena)
-        self._params = params or A1Params()
-        spec = build_a1_spec(self._params, robot)
+        self._params = params or SimParams()
+        spec = build_spec(self._params, robot)
         self._arena.build(spec, self._random)
         try:
             model = spec.compile()
         except ValueError as exc:
             raise SolverError("mujoco", f"arena {self._arena.name!r}: {exc}") from exc
-        self._physics = A1Physics.from_model(wrapper.MjModel(model))
+        self._physics = QuadrupedPhysics.from_model(wrapper.MjModel(model))
         self._physics._host = self
         self._model: mujoco.MjModel = model
         self._data: mujoco.MjData = self._physics.data.ptr
@@ -464,7 +464,7 @@ class A1Sim:
             self._joint_damping[:] = self._base_damping + value
 
     @property
-    def physics(self) -> A1Physics:
+    def physics(self) -> QuadrupedPhysics:
         """The dm_control Physics (its ``step`` is this simulator's)."""
         return self._physics
 
@@ -483,7 +483,7 @@ class A1Sim:
         return self._arena
 
     @property
-    def params(self) -> A1Params:
+    def params(self) -> SimParams:
         return self._params
 
     @property
