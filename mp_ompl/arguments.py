@@ -7,6 +7,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from mp_ompl.errors import ArgumentOutOfRangeError, DuplicateNameError, MalformedArrayError
 
@@ -87,7 +88,7 @@ class ArgumentBox:
     def high_array(self) -> np.ndarray:
         return np.array(self.high, dtype=float)
 
-    def check(self, xi: object, primitive: str = "primitive") -> np.ndarray:
+    def check(self, xi: npt.ArrayLike, primitive: str = "primitive") -> np.ndarray:
         """ξ as a float64 array (a,), verified to lie in Ξ.
 
         Raises:

@@ -18,6 +18,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from mp_ompl.arguments import EMPTY, ArgumentBox
 from mp_ompl.convergence import ExponentialConvergence
@@ -232,7 +233,7 @@ class MotionPrimitive(ABC):
             return None
         return self.setpoint(x0, xi, t0 + dt)
 
-    def transfer(self, x0: object, xi: object, t0_s: float, dt_s: float) -> np.ndarray:
+    def transfer(self, x0: object, xi: npt.ArrayLike, t0_s: float, dt_s: float) -> np.ndarray:
         """F(x0, ξ, t0, Δt) (n,) of Definition 2, with its inputs checked.
 
         Raises:

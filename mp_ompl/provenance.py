@@ -50,11 +50,11 @@ def stack_versions(root: str | None = None) -> dict[str, str]:
     todo = [_normal(root)]
     while todo:
         name = todo.pop()
-        dist = installed.get(name)
-        if dist is None or name in found:
+        entry = installed.get(name)
+        if entry is None or name in found:
             continue
-        found[name] = dist.version
-        for req in dist.requires or ():
+        found[name] = entry.version
+        for req in entry.requires or ():
             if "extra ==" in req.replace('"', "").replace("'", ""):
                 continue
             todo.append(_normal(re.split(r"[\s\[<>=!~;(]", req, maxsplit=1)[0]))

@@ -35,6 +35,7 @@ def check_finite_scalar(name: str, value: object, low: float, high: float) -> fl
         OutOfRangeError: not a number, NaN/Inf, or out of range.
     """
     try:
+        # Any object may come in: float() raising is how a non-number is caught.
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError) as exc:
         raise OutOfRangeError(name, value, f"[{low:g}, {high:g}]") from exc

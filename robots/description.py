@@ -290,6 +290,7 @@ def _trunk_half_extents_m(robot: QuadrupedDescription) -> tuple[float, float, fl
     box = link.find("collision/geometry/box")
     if box is not None:
         size = box.get("size", "").split()
+        # A <box size="x y z"> has three entries; the tuple's length is not tracked.
         return tuple(0.5 * float(s) for s in size)  # type: ignore[return-value]
     for collision in link.findall("collision"):
         mesh = collision.find("geometry/mesh")
@@ -299,6 +300,7 @@ def _trunk_half_extents_m(robot: QuadrupedDescription) -> tuple[float, float, fl
         scale = np.array([float(s) for s in mesh.get("scale", "1 1 1").split()])
         pose = origin_pose(collision, f"{robot.name}: link {robot.trunk_body!r} collision")
         in_trunk = (points * scale) @ pose[:3, :3].T + pose[:3, 3]
+        # Mesh vertices are 3-D points (shape (n, 3)); the tuple's length is not tracked.
         return tuple(float(h) for h in np.abs(in_trunk).max(axis=0))  # type: ignore[return-value]
     raise OutOfRangeError(
         f"{robot.name}: link {robot.trunk_body!r} collision", None, "a box or a mesh"
@@ -329,7 +331,10 @@ def describe_urdf(name: str, urdf_relative: str) -> QuadrupedDescription:
     shape = tuple(len(leg.joints) if not leg.branches else f"{len(leg.joints)}+" for leg in legs)
     if shape != (3, 3, 3, 3):
         raise OutOfRangeError(f"{field}: joints per chain below the trunk", shape, "(3, 3, 3, 3)")
-    leg_names, parts, feet, link_parts = [], None, set(), None
+    leg_names: list[str] = []
+    feet: set[str] = set()
+    parts: tuple[str, str, str] | None = None
+    link_parts: tuple[str, ...] = ()
     for leg in legs:
         if leg.foot is None:
             raise OutOfRangeError(
@@ -341,13 +346,14 @@ def describe_urdf(name: str, urdf_relative: str) -> QuadrupedDescription:
             raise OutOfRangeError(f"{field}: leg names", names, f"all '{prefix}_*'")
         strip = tuple(n[len(prefix) + 1 :] for n in names)
         if parts is None:
-            parts, link_parts = strip[:3], strip[4:]
+            parts, link_parts = (strip[0], strip[1], strip[2]), strip[4:]
         if strip[:3] != parts or strip[4:] != link_parts:
             raise OutOfRangeError(f"{field}: leg {prefix} parts", strip, f"{parts + link_parts}")
         leg_names.append(prefix)
         feet.add(strip[3])
     if len(feet) != 1:
         raise OutOfRangeError(f"{field}: foot names", tuple(sorted(feet)), "one suffix")
+    assert parts is not None  # the shape check above guarantees four legs
     free, _ = urdf.free_body()
     return QuadrupedDescription(
         name=name,
@@ -355,8 +361,8 @@ def describe_urdf(name: str, urdf_relative: str) -> QuadrupedDescription:
         leg_names=tuple(leg_names),
         trunk_body=free,
         leg_link_parts=(),
-        fall_link_parts=tuple(link_parts),  # type: ignore[arg-type]
-        joint_parts=tuple(parts),  # type: ignore[arg-type]
+        fall_link_parts=link_parts,
+        joint_parts=parts,
         joint_format="{leg}_{part}",
         foot_format="{leg}_" + feet.pop(),
     )

@@ -121,7 +121,7 @@ def combine_inertials(parts: list[Inertial]) -> Inertial:
     mass = sum(p.mass_kg for p in parts)
     if mass <= 0.0:
         return Inertial(0.0, np.zeros(3), np.zeros((3, 3)))
-    com = sum(p.mass_kg * p.com_m for p in parts) / mass
+    com = sum((p.mass_kg * p.com_m for p in parts), np.zeros(3)) / mass
     inertia = np.zeros((3, 3))
     for p in parts:
         d = p.com_m - com
@@ -227,11 +227,11 @@ class Urdf:
         if root.tag != "robot":
             raise OutOfRangeError(f"{source}: root element", root.tag, "<robot>")
         self.links: dict[str, ET.Element] = {}
-        for link in root.findall("link"):
-            name = link.get("name")
+        for link_element in root.findall("link"):
+            name = link_element.get("name")
             if not name or name in self.links:
                 raise OutOfRangeError(f"{source}: link name", name, "unique, non-empty names")
-            self.links[name] = link
+            self.links[name] = link_element
         self.joints: dict[str, ET.Element] = {}
         self.parent_of: dict[str, str] = {}  # child link -> joint
         self.children_of: dict[str, list[str]] = {name: [] for name in self.links}
@@ -297,9 +297,11 @@ class Urdf:
         return str(self.joints[joint].get("type"))
 
     def child(self, joint: str) -> str:
+        # __init__ checked that every joint has a <child link=...>.
         return str(self.joints[joint].find("child").get("link"))  # type: ignore[union-attr]
 
     def parent(self, joint: str) -> str:
+        # __init__ checked that every joint has a <parent link=...>.
         return str(self.joints[joint].find("parent").get("link"))  # type: ignore[union-attr]
 
     def joint_pose(self, joint: str) -> np.ndarray:
@@ -381,7 +383,7 @@ class Urdf:
             values.append(float(_floats(text, 1, f"{field}.{key}")[0]))
         if values[0] > values[1]:
             raise OutOfRangeError(f"{field}.lower", values[0], f"<= upper ({values[1]})")
-        return tuple(values)  # type: ignore[return-value]
+        return values[0], values[1], values[2], values[3]
 
     # -- floating base and legs ---------------------------------------------------------
 
@@ -393,10 +395,15 @@ class Urdf:
         takes its place (repeatedly). The result is the first link with mass (or the last
         placeholder that has several children: the legs hang from it).
         """
-        link, dummies = self.root_link, []
+        link = self.root_link
+        dummies: list[str] = []
         while True:
             inertial = self.inertial(link)
-            massive = inertia_is_valid(inertial) and inertial.mass_kg >= DUMMY_MASS_KG  # type: ignore[union-attr]
+            massive = (
+                inertial is not None
+                and inertia_is_valid(inertial)
+                and inertial.mass_kg >= DUMMY_MASS_KG
+            )
             children = self.children_of[link]
             if massive or len(children) != 1 or self.joint_type(children[0]) != "fixed":
                 return link, tuple(dummies)
@@ -411,7 +418,7 @@ class Urdf:
         """
         order = {j: i for i, j in enumerate(self.pinocchio_order())}
         free, _ = self.free_body()
-        starts = []
+        starts: list[str] = []
         for link, _pose in self.fixed_subtree(free):
             starts.extend(j for j in self.children_of[link] if self.joint_type(j) != "fixed")
         legs = []
@@ -545,7 +552,7 @@ def _collada_vertices(path: Path) -> np.ndarray:
                 raise ValueError(f"scene node transform <{tag}> not supported")
         matrix = node.find(f"{ns}matrix")
         if matrix is not None:
-            pose = pose @ np.array(matrix.text.split(), float).reshape(4, 4)
+            pose = pose @ np.array((matrix.text or "").split(), float).reshape(4, 4)
         for instance in node.findall(f"{ns}instance_geometry"):
             points = geometries.get(instance.get("url", "").lstrip("#"))
             if points is not None:
@@ -606,8 +613,9 @@ def mujoco_urdf(urdf: Urdf, leg_link_order: dict[str, int] | None = None) -> str
     for element in list(root):
         if element.tag not in ("link", "joint", "material"):
             root.remove(element)
-    links = {link.get("name"): link for link in root.findall("link")}
-    joints = {joint.get("name"): joint for joint in root.findall("joint")}
+    # Names are unique and non-empty: the URDF this copies was validated when parsed.
+    links = {str(link.get("name")): link for link in root.findall("link")}
+    joints = {str(joint.get("name")): joint for joint in root.findall("joint")}
 
     def inertial(link: str) -> Inertial | None:  # as edited so far
         return read_inertial(links[link], f"{urdf.source}: link {link!r} inertial")
@@ -638,8 +646,8 @@ def mujoco_urdf(urdf: Urdf, leg_link_order: dict[str, int] | None = None) -> str
 
     # 0. a link without <inertial> is massless for pinocchio; MuJoCo would give it the
     #    mass of its geoms (inertiafromgeom="auto") unless told it has none.
-    for name, link in links.items():
-        if link.find("inertial") is None and link.find("collision") is not None:
+    for name, link_element in links.items():
+        if link_element.find("inertial") is None and link_element.find("collision") is not None:
             set_inertial(name, None)
 
     # 1. dummy root links: their mass moves down into the free body, offsets composed.
@@ -659,8 +667,8 @@ def mujoco_urdf(urdf: Urdf, leg_link_order: dict[str, int] | None = None) -> str
         if not np.array_equal(offset, np.eye(4)):
             # Re-express the free body in the root's frame: the free joint's pose in
             # MuJoCo is then the root link's, which is pinocchio's free-flyer frame.
-            link = links[free]
-            for element in link.findall("collision") + link.findall("visual"):
+            free_element = links[free]
+            for element in free_element.findall("collision") + free_element.findall("visual"):
                 _set_origin(element, offset @ origin_pose(element, free))
             for joint in urdf.children_of[free]:
                 _set_origin(joints[joint], offset @ urdf.joint_pose(joint))
@@ -686,24 +694,24 @@ def mujoco_urdf(urdf: Urdf, leg_link_order: dict[str, int] | None = None) -> str
     #    first, so a chain of them ends in a real body).
     order = list(urdf.subtree(urdf.root_link))
     for link in reversed(order):
-        joint = urdf.parent_of.get(link)
-        if joint is None or urdf.joint_type(joint) != "fixed" or link in dummies:
+        parent_joint = urdf.parent_of.get(link)
+        if parent_joint is None or urdf.joint_type(parent_joint) != "fixed" or link in dummies:
             continue
         mass = inertial(link)
         if mass is None or mass.mass_kg == 0.0 or inertia_is_valid(mass):
             continue
-        parent = urdf.parent(joint)
-        moved = transform_inertial(mass, urdf.joint_pose(joint))
+        parent = urdf.parent(parent_joint)
+        moved = transform_inertial(mass, urdf.joint_pose(parent_joint))
         parent_mass = inertial(parent)
         set_inertial(parent, combine_inertials([moved] + ([parent_mass] if parent_mass else [])))
         set_inertial(link, None)
 
     # 4. geometry: visuals out, collision meshes resolved or replaced.
     has_mesh = False
-    for name, link in links.items():
-        for visual in link.findall("visual"):
-            link.remove(visual)
-        for collision in link.findall("collision"):
+    for name, link_element in links.items():
+        for visual in link_element.findall("visual"):
+            link_element.remove(visual)
+        for collision in link_element.findall("collision"):
             mesh = collision.find("geometry/mesh")
             if mesh is None:
                 continue
@@ -716,16 +724,17 @@ def mujoco_urdf(urdf: Urdf, leg_link_order: dict[str, int] | None = None) -> str
             try:
                 points = mesh_vertices(urdf.resolve_mesh(filename)) * _mesh_scale(mesh, field)
             except UnavailableError:
-                link.remove(collision)
+                link_element.remove(collision)
                 continue
             low, high = points.min(axis=0), points.max(axis=0)
             pose = origin_pose(collision, field).copy()
             pose[:3, 3] += pose[:3, :3] @ (0.5 * (low + high))
             _set_origin(collision, pose)
             geometry = collision.find("geometry")
-            geometry.remove(mesh)  # type: ignore[union-attr]
+            assert geometry is not None  # the mesh was found under it
+            geometry.remove(mesh)
             size = np.maximum(high - low, 1e-4)  # a flat mesh still gets a thin box
-            ET.SubElement(geometry, "box", size=" ".join(repr(float(s)) for s in size))  # type: ignore[arg-type]
+            ET.SubElement(geometry, "box", size=" ".join(repr(float(s)) for s in size))
     if has_mesh:
         extension = ET.Element("mujoco")
         ET.SubElement(extension, "compiler", strippath="false")

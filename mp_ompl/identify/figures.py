@@ -73,9 +73,9 @@ def _outline(reg, i: int, j: int, k: int) -> tuple:
     """A region's outline in the (i, j) feature plane (a box or ellipsoid)."""
     if reg.family == "box":
         lo, hi = reg.lower, reg.upper
-        xs = [lo[i], hi[i], hi[i], lo[i], lo[i]]
-        ys = [lo[j], lo[j], hi[j], hi[j], lo[j]] if k > 1 else [0] * 5
-        return xs, ys
+        box_xs = [lo[i], hi[i], hi[i], lo[i], lo[i]]
+        box_ys = [lo[j], lo[j], hi[j], hi[j], lo[j]] if k > 1 else [0] * 5
+        return box_xs, box_ys
     th = np.linspace(0, 2 * np.pi, 200)
     xs = reg.center[i] + reg.extent_high[i] * np.cos(th)
     ys = reg.center[j] + reg.extent_high[j] * np.sin(th) if k > 1 else 0 * th

@@ -32,7 +32,7 @@ certificate are the union's, at a common scale.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -121,8 +121,9 @@ class FeatureRegion:
         for i, v in faces.items():
             reach = float(v) - self.center[i] if upper else self.center[i] - float(v)
             ext[i] = max(ext[i], reach)
-        field = "extent_high" if upper else "extent_low"
-        return replace(self, **{field: tuple(ext)})
+        if upper:
+            return replace(self, extent_high=tuple(ext))
+        return replace(self, extent_low=tuple(ext))
 
     def contains(self, phi: np.ndarray) -> np.ndarray:
         """Membership (r,) bool of feature points (r, k)."""
@@ -208,16 +209,25 @@ class RegionUnion:
         """Membership (r,) bool: in any member."""
         return np.any([m.contains(phi) for m in self.members], axis=0)
 
-    def margins(self, phi: Vector, ops: Ops = NUMPY, shift: np.ndarray | None = None) -> Vector:
+    def margins(
+        self,
+        phi: Vector,
+        ops: Ops = NUMPY,
+        shift: np.ndarray | Sequence[np.ndarray] | None = None,
+    ) -> Vector:
         """One margin, max over members of each member's smallest margin (>= 0 inside).
 
         Piecewise smooth (a refinement NLP sees the member its iterate is in). ``shift``:
         every member's faces moved inward (see :meth:`FeatureRegion.margins`), by one
         (2k,) array for all or a sequence of one per member."""
         best = None
-        per_member = shift is not None and not isinstance(shift, np.ndarray)
+        shifts: Sequence[np.ndarray | None]
+        if shift is None or isinstance(shift, np.ndarray):
+            shifts = (shift,) * len(self.members)
+        else:
+            shifts = shift
         for j, m in enumerate(self.members):
-            mm = m.margins(phi, ops, shift[j] if per_member else shift)
+            mm = m.margins(phi, ops, shifts[j])
             inner = mm[0]
             for i in range(1, m.n_margins):
                 inner = ops.fmin(inner, mm[i])
@@ -240,7 +250,11 @@ def region_from_dict(doc: dict) -> FeatureRegion | RegionUnion:
         KeyError / TypeError: a malformed document (the caller names the file).
     """
     if doc["family"] == "union":
-        return RegionUnion(tuple(region_from_dict(m) for m in doc["members"]))
+        return RegionUnion(tuple(_feature_region_from_dict(m) for m in doc["members"]))
+    return _feature_region_from_dict(doc)
+
+
+def _feature_region_from_dict(doc: dict) -> FeatureRegion:
     return FeatureRegion(
         doc["family"], tuple(doc["center"]), tuple(doc["extent_low"]), tuple(doc["extent_high"])
     )

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
@@ -40,7 +42,9 @@ class RegionSet(StateSet):
         self.region = region
         self.tube = tube
         self.n_margins = region.n_margins
-        self._shift: np.ndarray | None = None
+        # Faces moved inward by the exit tube: one (2k,) array for a single region, a list
+        # of them (one per member) for a union, as the region's margins() takes it.
+        self._shift: Any = None
         if tube is not None:
             if tuple(tube.feature_names) != tuple(features.names):
                 raise _tube_mismatch(features, tube)
@@ -70,7 +74,7 @@ class RegionSet(StateSet):
             return False
         faces = np.concatenate([free, free + len(phi)])
         union = isinstance(self.region, RegionUnion)
-        members = self.region.members if union else (self.region,)
+        members = self.region.members if isinstance(self.region, RegionUnion) else (self.region,)
         shifts = self._shift if union and self._shift is not None else [self._shift] * len(members)
         for member, shift in zip(members, shifts, strict=True):
             if member.family != "box":

@@ -28,7 +28,7 @@ import numpy as np
 
 from mp_ompl.arguments import EMPTY
 from mp_ompl.convergence import ExponentialConvergence
-from mp_ompl.identify.features import CoordinateFeatures, FunctionFeatures
+from mp_ompl.identify.features import CoordinateFeatures, FeatureMap, FunctionFeatures
 from mp_ompl.identify.system import ClosedLoopRun, IdentificationSystem, StartSample
 from mp_ompl.ops import NUMPY, Ops, Vector
 from mp_ompl.primitive import MotionPrimitive
@@ -101,7 +101,7 @@ def toy_system(
             return ClosedLoopRun(t0_s + tau[:end], x, False, f"left C at {tau[end - 1]:.2f} s")
         return ClosedLoopRun(t0_s + tau, x, True, "")
 
-    features = CoordinateFeatures((0, 1), ("x1", "x2"))
+    features: FeatureMap = CoordinateFeatures((0, 1), ("x1", "x2"))
     if radius_feature:
         features = FunctionFeatures(
             lambda x, xi, ops: ops.vector([x[0], x[1], ops.sumsqr(x[:2]) ** 0.5]),

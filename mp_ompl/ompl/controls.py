@@ -23,7 +23,8 @@ from mp_ompl.ompl.space import PrimitiveGraphStateSpace
 class DecodedControl(NamedTuple):
     """A control as the transfer function reads it."""
 
-    index: int  # primitive index in the graph
+    # The field name is the API; it shadows tuple.index(), which nothing here calls.
+    index: int  # type: ignore[assignment]  # primitive index in the graph
     xi: np.ndarray  # (a,)
     t0_s: float
     dt_s: float

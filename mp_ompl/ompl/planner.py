@@ -225,6 +225,7 @@ class FeasiblePathSearch(ob.Planner):
         its entry set of primitive k (rows may repeat)."""
         if not self._robust:
             free = self._split[k][0]
+            assert free is not None  # asked only for primitives whose S has a ξ-free part
             tree.verdicts[rows, k] = free.margin_batch(tree.x[rows], _no_args(rows.size)) >= 0
             return
         by = tree.producer[rows]
@@ -239,7 +240,9 @@ class FeasiblePathSearch(ob.Planner):
     def _dep_margins(self, tree: _Tree, ns, k: int, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
         """Smallest margin (B,) of the ξ-dependent part of each node's entry set of k."""
         if not self._robust:
-            return self._split[k][1].margin_batch(x, xi)
+            dep = self._split[k][1]
+            assert dep is not None  # asked only for primitives whose S depends on ξ
+            return dep.margin_batch(x, xi)
         out = np.full(ns.size, np.inf)
         by = tree.producer[ns]
         for j in np.unique(by).tolist():
@@ -460,12 +463,14 @@ class FeasiblePathSearch(ob.Planner):
         control = self._si.allocControl()
         elapsed = elapsed0
         for node in chain:
-            k, xi, t0, dt = steps[node]
+            step = steps[node]
+            assert step is not None  # only the root (node 0, never in chain) has no step
+            k, xi, t0, dt = step
             elapsed += dt
             self._space.write(state, k, xs[node], elapsed)
             self._controls.encode(control, k, xi, t0, dt)
             path.append(state, control, 1.0)
-        if not approximate:
+        if found is not None:
             x_goal, dt_goal = found
             elapsed += dt_goal
             self._space.write(state, graph.goal_index, x_goal, elapsed)

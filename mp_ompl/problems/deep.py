@@ -232,6 +232,7 @@ def analytic_optimum(depth: int) -> float:
     (G, 0, 0.5) costs δ.
     """
     graph = deep_graph(depth)
+    assert isinstance(graph.cost, WeightedDistanceCost)  # as deep_graph builds it
     delta_sq = graph.cost.smoothing**2
     total = math.sqrt(delta_sq)  # finish
     for s in range(depth // 2):

@@ -12,7 +12,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
-from typing import NamedTuple
+from typing import NamedTuple, TypeAlias
 
 import numpy as np
 
@@ -20,6 +20,9 @@ from mp_ompl.errors import UnavailableError
 from mp_ompl.graph import MotionPrimitiveGraph
 from mp_ompl.path import Step
 from mp_ompl.validation import check_state
+
+#: The steps that led to a heap entry, newest first, as nested (step, rest) pairs.
+_Back: TypeAlias = "tuple[Step, _Back] | None"
 
 
 class GridOptimum(NamedTuple):
@@ -86,13 +89,13 @@ def grid_optimum(
     best = {key(x_start): 0.0}
     closed: set[bytes] = set()
     # Heap entries: (cost, tie, kind, state, back) with kind 0 = state, 1 = the goal.
-    heap = [(0.0, next(counter), 0, x_start, None)]
+    heap: list[tuple[float, int, int, np.ndarray, _Back]] = [(0.0, next(counter), 0, x_start, None)]
     expanded = 0
     low, high = graph.state_bounds.low, graph.state_bounds.high
     while heap:
         cost, _, kind, x, back = heapq.heappop(heap)
         if kind == 1:
-            steps = []
+            steps: list[Step] = []
             while back is not None:
                 step, back = back
                 steps.append(step)

@@ -18,7 +18,7 @@ import time
 import traceback
 from collections.abc import Callable, Sequence
 from multiprocessing.connection import Connection, wait
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 
@@ -217,12 +217,15 @@ def run_tasks(
             while pending and len(running) < workers:
                 index, task = pending.pop(0)
                 recv, send = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_worker_main, args=(task, send), daemon=True)
+                # Every concrete context has Process; typeshed's BaseContext does not declare it.
+                proc = ctx.Process(target=_worker_main, args=(task, send), daemon=True)  # type: ignore[attr-defined]
                 proc.start()
                 send.close()  # the child holds the write end: EOF here when it dies
                 running[recv] = (index, proc, time.monotonic() + timeout)
             next_deadline = min(d for _, _, d in running.values())
-            for conn in wait(list(running), timeout=max(0.0, next_deadline - time.monotonic())):
+            # wait() returns the objects it was given: here Connections.
+            ready = wait(list(running), timeout=max(0.0, next_deadline - time.monotonic()))
+            for conn in cast(list[Connection], ready):
                 index, proc, _ = running.pop(conn)
                 try:
                     outcomes[index] = conn.recv()

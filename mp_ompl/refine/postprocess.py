@@ -137,7 +137,7 @@ def postprocess(
         pruned += removed
         return removed > 0
 
-    def do_refine() -> tuple[bool, bool]:
+    def do_refine(refiner: Refiner) -> tuple[bool, bool]:
         """(changed, converged)"""
         nonlocal path, refinements, rejected, t_refine
         t = time.perf_counter()
@@ -158,7 +158,7 @@ def postprocess(
         do_prune()
     while refiner is not None and rounds < max_rounds:
         rounds += 1
-        changed, converged = do_refine()
+        changed, converged = do_refine(refiner)
         if not changed:
             break
         removed = prune and do_prune()

@@ -40,7 +40,8 @@ class Slot(NamedTuple):
 
     node: int
     kind: str
-    index: int
+    # The field name is the API; it shadows tuple.index(), which nothing here calls.
+    index: int  # type: ignore[assignment]
 
 
 class SymbolicPath:
@@ -132,8 +133,9 @@ class SymbolicPath:
         self.w = ca.vertcat(*[e[0] for e in free]) if free else ca.SX(0, 1)
         self.p = ca.vertcat(x0, *[e[0] for e in fixed])
         self.n_w = len(free)
-        self.lbw = np.array([e[2][0] for e in free], dtype=float)
-        self.ubw = np.array([e[2][1] for e in free], dtype=float)
+        bounds = [e[2] for e in free if e[2] is not None]  # (all of them: free means bounded)
+        self.lbw = np.array([b[0] for b in bounds], dtype=float)
+        self.ubw = np.array([b[1] for b in bounds], dtype=float)
         self.dt_index = np.array([k for k, s in enumerate(self.free) if s.kind == "dt"], dtype=int)
         self.dt_extra_s = np.array(
             [nodes[self.free[k].node][0].dt_extra_max_s for k in self.dt_index], dtype=float
@@ -211,7 +213,7 @@ def transfer_functions(graph: MotionPrimitiveGraph) -> dict:
     if memo:
         return memo
     n = graph.state_dim
-    built = {}
+    built: dict[str | tuple[str, str], ca.Function] = {}
     for prim in graph.primitives:
         x = ca.SX.sym("x", n)
         xi = ca.SX.sym("xi", prim.args.dim)

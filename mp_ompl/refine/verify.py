@@ -93,5 +93,6 @@ def require_feasible(
     """
     roll, why = _check(graph, x0, steps)
     if roll is None:
+        assert why is not None  # _check gives a reason with every rejected path
         raise InfeasiblePathError(*why)
     return VerifiedPath(tuple(steps), roll.states, path_cost(graph, roll.states))

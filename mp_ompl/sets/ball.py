@@ -69,15 +69,16 @@ class Ball(StateSet):
         return (self._r_sq - float(d.dot(d))) * self._inv_2r
 
     def margins_batch(self, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
-        if self._center_fn is None:
+        center_fn = self._center_fn
+        if center_fn is None:
             c = self._center  # (k,)
         else:
             from mp_ompl.sets.batch import BATCH, call_batched
 
             k = x.shape[1] if self.dims is None else self.dims.size
             c, self._center_batch_ok = call_batched(
-                lambda: self._center_fn(xi.T, BATCH),
-                lambda i: self._center_fn(xi[i], NUMPY),
+                lambda: center_fn(xi.T, BATCH),
+                lambda i: center_fn(xi[i], NUMPY),
                 x.shape[0],
                 k,
                 check=self._center_batch_ok is None,

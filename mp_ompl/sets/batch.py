@@ -34,11 +34,11 @@ class BatchOps(NumpyOps):
         width = max(c.shape[1] for c in cols)
         return np.concatenate([np.broadcast_to(c, (c.shape[0], width)) for c in cols])
 
-    def sumsqr(self, v: Vector) -> np.ndarray:
+    def sumsqr(self, v: Vector) -> Scalar:
         v = np.asarray(v)
         return np.einsum("i...,i...->...", v, v)
 
-    def dot(self, a: Vector, b: Vector) -> np.ndarray:
+    def dot(self, a: Vector, b: Vector) -> Scalar:
         return np.einsum("i...,i...->...", np.asarray(a), np.asarray(b))
 
     def mtimes(self, a: Any, b: Vector) -> np.ndarray:
@@ -72,13 +72,13 @@ def call_batched(
     and looped over from then on.
     """
     out, ok = _vectorised(vectorised, rows, width)
-    if ok and check:
+    if out is not None and check:
         head = min(rows, _CHECK_ROWS)
         want = np.array([np.asarray(scalar(i), dtype=float).reshape(width) for i in range(head)])
         ok = want.shape == out[:head].shape and np.allclose(
             out[:head], want, rtol=1e-9, atol=1e-12, equal_nan=True
         )
-    if ok:
+    if out is not None and ok:
         return out, True
     result = np.empty((rows, width))
     for i in range(rows):
