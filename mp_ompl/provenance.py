@@ -1,9 +1,9 @@
 """What made a result: this package's version and commit, and the installed stack's.
 
 Physics and solvers move between releases of their packages: the same seeded campaign
-trial succeeded on one MuJoCo release and failed on another (stones trials 4 and 7,
-2026-12). Results carry the versions they were made with, so a difference between two
-tables can be told from a difference between two stacks.
+trial can succeed on one MuJoCo release and fail on another. Results carry the versions
+they were made with, so a difference between two tables can be told from a difference
+between two stacks.
 """
 
 from __future__ import annotations

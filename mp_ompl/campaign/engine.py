@@ -331,8 +331,8 @@ def _run_dask(
     try:
         if scheduler_address is None:
             # Workers sample their threads' stacks every 10 ms for the dashboard and keep
-            # 1000 s of those trees: ~5 MB a kick-walk trial, none of it ours (we serve no
-            # dashboard). Workers read the config when they start.
+            # 1000 s of those trees, which grows a long-lived worker, none of it ours (we
+            # serve no dashboard). Workers read the config when they start.
             with dask.config.set({"distributed.worker.profile.enabled": False}):
                 cluster = LocalCluster(
                     n_workers=n_workers or os.cpu_count() or 1,

@@ -56,7 +56,7 @@ SEARCHES = ("grow", "peel")
 
 @dataclass(frozen=True)
 class FitConfig:
-    """Settings of :func:`fit_roa` (defaults: the issue's 0.99 at 95 %, Clopper–Pearson).
+    """Settings of :func:`fit_roa` (defaults: the certificate's 0.99 at 95 %, Clopper–Pearson).
 
     Attributes:
         target: required one-sided lower bound of P(success | x0 ∈ S).
@@ -125,7 +125,7 @@ class FitConfig:
             transfer applies only there), then refit S. A smaller M, still certified on
             held-out samples, but the envelope then comes from fewer, interior runs and can
             be beaten by starts at S's far corners (on the cubic toy a noise-free start at
-            the corner exceeds it by 44 %); off by default, the envelope then covers every
+            the corner exceeds it); off by default, the envelope then covers every
             settled run, inside S or not.
     """
 

@@ -19,12 +19,12 @@ PTC_PERIOD = 8
 #: Batch expansion starts once the tree has this many nodes (smaller trees change too fast
 #: for a batch drawn against them), with batches sized so that they add, at the rate of
 #: nodes per draw so far, at most 1/16 of the tree, within [_BATCH_MIN, _BATCH_MAX] draws
-#: (measured, benchmarks/bench_deep.py).
+#: (chosen with benchmarks/bench_deep.py).
 _BATCH_FROM_NODES = 128
 _BATCH_MIN = 32
 _BATCH_MAX = 4096
-#: Default probability of expanding the cheapest node (measured best on the shipped
-#: problems, see benchmarks/bench_planners.py).
+#: Default probability of expanding the cheapest node (the best on the shipped problems
+#: in benchmarks/bench_planners.py).
 DEFAULT_P = 0.0
 
 
@@ -50,7 +50,7 @@ class FeasiblePathSearch(ob.Planner):
     tree at the rate seen so far. ``batch=1`` is the purely sequential loop.
 
     Dead draws skipped (p = 0): a draw whose primitive's ξ-free part of S excludes the
-    drawn node does nothing, and on deep trees that is 97-98 % of them (dead leaves).
+    drawn node does nothing, and on deep trees that is nearly all of them (dead leaves).
     Drawing the (node, primitive) pairs that can act uniformly, and the number of draws
     that could not (negative binomial), leaves the law of the tree's growth unchanged;
     ``iterations`` counts both.

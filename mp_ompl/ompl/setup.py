@@ -210,6 +210,6 @@ def plan(
     pl = setup.make_planner(planner, seed=seed, p=p)
     setup.simple_setup.setPlanner(pl)
     # SimpleSetup.solve(seconds) switches to a termination condition polled by a helper
-    # thread for limits >= 1 s, which costs ~0.5 ms per query; the planners poll it anyway.
+    # thread for limits >= 1 s, which starts a thread per query; the planners poll it anyway.
     status = setup.simple_setup.solve(ob.timedPlannerTerminationCondition(limit))
     return setup.result(status, x, pl.getName())

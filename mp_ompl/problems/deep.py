@@ -48,7 +48,8 @@ from mp_ompl.sets import Box, FunctionSet, Intersection
 
 #: Depths shipped as ``deep-N``.
 DEPTHS = (4, 8, 16, 32)
-#: Default planning time (s) per depth: ~10x our median (benchmarks/bench_deep.py).
+#: Default planning time (s) per depth: well above the solve times that
+#: benchmarks/bench_deep.py prints, so a run that fails is a failure, not a slow machine.
 TIME_LIMIT_S = {4: 0.5, 8: 1.0, 16: 2.0, 32: 5.0}
 CROUCH_Z = 0.5
 #: Half-width (m) of the crouch band in z: the safe RoAs' narrow direction.

@@ -40,8 +40,8 @@ from mp_ompl.refine.symbolic import SymbolicPath, transfer_functions
 from mp_ompl.refine.verify import VerifiedPath
 
 #: Solvers: name -> (CasADi plugin, default options). "sqp" is CasADi's sqpmethod with
-#: the qrqp QP solver: ~3x faster per solve than IPOPT on ``chain`` but it stalls on
-#: about half the paths (see the closing note), so IPOPT is the default.
+#: the qrqp QP solver: faster per solve than IPOPT on ``chain`` but it stalls on many of
+#: its paths (benchmarks/bench_refine.py compares them), so IPOPT is the default.
 SOLVERS: dict[str, tuple[str, dict[str, Any]]] = {
     "ipopt": (
         "ipopt",
@@ -175,10 +175,10 @@ class NlpRefiner(Refiner):
 
     def prepare(self, graph: MotionPrimitiveGraph, sequences: Iterable[Sequence[str]] = ()) -> None:
         """Build ahead of time what refining on ``graph`` needs: its primitives' CasADi
-        transfer Functions (the costly part on a large model: ~0.2 s on the A1) and the
+        transfer Functions (the costly part on a large model such as the A1) and the
         NLPs of ``sequences`` (primitive names, each ending with the goal primitive), so
-        that no path met in the loop pays for them. Later sequences still build, in a
-        few ms (one inlined Function call per node, then IPOPT's derivatives).
+        that no path met in the loop pays for them. Later sequences still build, cheaply
+        (one inlined Function call per node, then IPOPT's derivatives).
 
         Raises:
             UnknownNameError: a name that is not one of the graph's primitives.

@@ -140,7 +140,7 @@ def test_dask_matches_serial(serial_reference, workers, tmp_path):
 
 def test_a_local_cluster_leaves_port_8787_alone(serial_reference):
     # Dask's scheduler serves HTTP on :8787 even without a dashboard; with two campaigns
-    # on one machine the second warned "Port 8787 is already in use" (and took another).
+    # on one machine the second would warn "Port 8787 is already in use" (and take another).
     import socket
     import warnings
 
@@ -172,8 +172,8 @@ def profiled_trial(params, seed):
 
 
 def test_local_workers_keep_no_profile_of_the_trials():
-    # Dask's profiler samples each worker's stacks every 10 ms and keeps 1000 s of them:
-    # ~5 MB a kick-walk trial, which grew the workers until Dask paused them.
+    # Dask's profiler samples each worker's stacks every 10 ms and keeps 1000 s of them,
+    # which grows long-lived workers until Dask pauses them.
     table = run_campaign(
         profiled_trial, [{"k": 0}, {"k": 1}], seed=0, backend="dask", n_workers=1, progress=False
     )

@@ -43,7 +43,7 @@ def test_closed_forms_and_the_issue_example():
     # Wilson at k = n: n / (n + z²).
     z = normal_quantile(0.95)
     assert wilson_bounds(500, 500)[0] == pytest.approx(500 / (500 + z * z), abs=1e-12)
-    # The issue's example: 499 of 500 clears a one-sided 95 % lower bound of 0.99.
+    # 499 of 500 clears a one-sided 95 % lower bound of 0.99.
     assert 0.99 < clopper_pearson_bounds(499, 500)[0] == pytest.approx(0.99055, abs=1e-5)
     assert 0.99 < wilson_bounds(499, 500)[0] == pytest.approx(0.99109, abs=1e-5)
     # 498 of 500 does not.

@@ -177,7 +177,7 @@ def test_peeling_cuts_off_a_corner_of_failures_that_growth_scales_everything_for
     s, _, _ = certify_scale(grown, ps, os_, 0.995, 0.95, "clopper-pearson")
     grown_in = grown.scaled(s).contains(ph)
     # both sound; peeling keeps one arm of the L (3/4 or more of the successes), growth a
-    # square in its elbow (measured: 0.83-0.85 against 0.49-0.57 over these seeds)
+    # square in its elbow
     cover_peel, cover_grow = (float((m & oh).sum() / oh.sum()) for m in (peeled, grown_in))
     assert cover_peel >= 0.7 and cover_peel >= cover_grow + 0.2
 

@@ -11,7 +11,7 @@ from mp_ompl.problems.deep import DEPTHS, analytic_optimum, deep_graph, minimum_
 from mp_ompl.problems.reference import grid_optimum
 
 #: Seeded runs per depth; each must be solved within the problem's own time limit
-#: (``Problem.time_limit_s``: ~10x the median of benchmarks/bench_deep.py).
+#: (``Problem.time_limit_s``, well above the solve times benchmarks/bench_deep.py prints).
 RUNS = {4: 10, 8: 10, 16: 5}
 
 

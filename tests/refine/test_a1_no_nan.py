@@ -1,11 +1,10 @@
 """The NLP of the A1's land -> walk path evaluates no NaN derivative.
 
-It used to, from lying: computing the parametric sensitivities differentiated Land's
-touchdown time sqrt(vz0² + 2 g drop) in x0 at zero sink speed (control/plans.py), and
-CasADi printed "NaN detected for output grad_gamma_p". The refiner no longer computes them
-and the square root is smoothed. The identified safe RoAs admit no path from the exact
-lying pose any more (tests/integration/test_a1_graph.py), so the path starts airborne at
-rest (zero sink speed at the start, the same term).
+Land's touchdown time sqrt(vz0² + 2 g drop) (control/plans.py) is not smooth in x0 at
+zero sink speed: differentiating it there (as the parametric sensitivities would) makes
+CasADi print "NaN detected for output grad_gamma_p". The refiner does not compute those
+sensitivities and the square root is smoothed. The path starts airborne at rest, zero sink
+speed, the point where the term is not smooth.
 """
 
 import importlib.util

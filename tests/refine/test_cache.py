@@ -1,7 +1,7 @@
 """The per-graph caches of the refiners free a graph with its solvers.
 
 A campaign builds a graph per trial; a cache that kept every graph (with its CasADi
-solvers) alive grew a worker by about 7 MB a trial, until Dask paused it.
+solvers) alive would grow a long-lived worker trial after trial, until Dask paused it.
 """
 
 from __future__ import annotations

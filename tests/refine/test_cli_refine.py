@@ -31,7 +31,7 @@ def test_every_step_can_be_switched(capsys, refine, prune):
     if refine == "none" and prune == "--no-prune":
         assert out["cost_after"] == out["cost_before"]
     if refine != "none":
-        assert out["cost_after"] < 0.9 * out["cost_before"]  # seed 3's raw path costs 7.78
+        assert out["cost_after"] < 0.9 * out["cost_before"]
 
 
 def test_parallel_4_is_no_worse_than_the_same_four_seeds_one_after_another(capsys):
