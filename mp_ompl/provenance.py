@@ -24,8 +24,12 @@ def code_version() -> str:
     try:
         out = subprocess.run(
             ["git", "describe", "--always", "--dirty", "--abbrev=12"],
-            cwd=here, capture_output=True, text=True, timeout=5, check=True,
-        )  # fmt: skip
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
+        )
         return f"mp-ompl {ver} git {out.stdout.strip()}"
     except (OSError, subprocess.SubprocessError):
         return f"mp-ompl {ver}"

@@ -31,9 +31,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--planner", default="mpg", help="mpg (ours, Algorithm 1), rrt, kpiece or est"
     )
     parser.add_argument(
-        "--start", default=None, help="the problem's start, where it has several (a1: lying, "
-        "standing, airborne, kicked)",
-    )  # fmt: skip
+        "--start",
+        default=None,
+        help="the problem's start, where it has several (a1: lying, standing, airborne, kicked)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument(
         "--time-limit",

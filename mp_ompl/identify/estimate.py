@@ -153,8 +153,10 @@ class FitConfig:
 
     def __post_init__(self) -> None:
         for name, lo, hi in (
-            ("target", 0.0, 1.0), ("confidence", 0.5, 1.0), ("holdout_fraction", 0.0, 1.0),
-        ):  # fmt: skip
+            ("target", 0.0, 1.0),
+            ("confidence", 0.5, 1.0),
+            ("holdout_fraction", 0.0, 1.0),
+        ):
             v = getattr(self, name)
             if not (lo < v < hi):
                 raise OutOfRangeError(name, v, f"({lo:g}, {hi:g})")
@@ -162,9 +164,10 @@ class FitConfig:
             raise OutOfRangeError("select_target", self.select_target, "(0, 1) or None")
         if not (0.0 <= self.select_fraction < 1.0 - self.holdout_fraction):
             raise OutOfRangeError(
-                "select_fraction", self.select_fraction,
+                "select_fraction",
+                self.select_fraction,
                 f"[0, 1 - holdout_fraction) = [0, {1.0 - self.holdout_fraction:g})",
-            )  # fmt: skip
+            )
         if self.interval_method not in METHODS:
             raise OutOfRangeError("interval_method", self.interval_method, "|".join(METHODS))
         if self.family not in FAMILIES:
@@ -181,9 +184,11 @@ class FitConfig:
             raise OutOfRangeError("family", self.family, "box (floor_features floor boxes)")
         for pair in self.upper_minimums:
             if not (
-                len(pair) == 2 and isinstance(pair[0], int) and pair[0] >= 0
+                len(pair) == 2
+                and isinstance(pair[0], int)
+                and pair[0] >= 0
                 and math.isfinite(pair[1])
-            ):  # fmt: skip
+            ):
                 raise OutOfRangeError(
                     "upper_minimums", self.upper_minimums, "(index >= 0, finite value) pairs"
                 )
@@ -257,9 +262,13 @@ def _peeled_region(
         if j > 0:  # as when growing: a named mode lands on its data
             centre = np.median(phi[fit_j & success], axis=0)
         path = peel_boxes(
-            phi[fit_j], success[fit_j], centre, config.peel_fraction, floors=floors,
+            phi[fit_j],
+            success[fit_j],
+            centre,
+            config.peel_fraction,
+            floors=floors,
             upper_minimums=upper_minimums if j == 0 else None,
-        )  # fmt: skip
+        )
         pick = chooser & mine
         i, _, _ = choose_region(
             path, phi[pick], success[pick], target, config.confidence, config.interval_method
@@ -401,30 +410,49 @@ def fit_roa(
         if any(e.shape != c.shape for e in centres):
             raise OutOfRangeError("extra_centers", config.extra_centers, f"({c.size},) each")
         grow = dict(
-            family=config.family, target=config.target, confidence=config.confidence,
-            method=config.interval_method, step=config.growth_step,
-        )  # fmt: skip
+            family=config.family,
+            target=config.target,
+            confidence=config.confidence,
+            method=config.interval_method,
+            step=config.growth_step,
+        )
         chooser = is_sel if n_select else is_hold
         if config.search == "peel":
             s = 1.0
             region, chosen = _peeled_region(
-                phi, labels.success, is_fit, chooser, centres, scale, config, select_target,
-                floors, upper_minimums,
-            )  # fmt: skip
+                phi,
+                labels.success,
+                is_fit,
+                chooser,
+                centres,
+                scale,
+                config,
+                select_target,
+                floors,
+                upper_minimums,
+            )
         else:
             members = _mode_regions(phi[is_fit], ok_fit, centres, scale, grow)
             shape = _union(members)
             s, chosen, _ = certify_scale(
-                shape, phi[chooser], labels.success[chooser], select_target,
-                config.confidence, config.interval_method, step=config.scale_step,
-                floors=floors, upper_minimums=upper_minimums,
-            )  # fmt: skip
+                shape,
+                phi[chooser],
+                labels.success[chooser],
+                select_target,
+                config.confidence,
+                config.interval_method,
+                step=config.scale_step,
+                floors=floors,
+                upper_minimums=upper_minimums,
+            )
             region = shape.scaled(s).floored(floors).reaching(upper_minimums)
         inside = region.contains(phi[is_hold])
         sound = estimate(
-            int((inside & ok_hold).sum()), int(inside.sum()), config.confidence,
+            int((inside & ok_hold).sum()),
+            int(inside.sum()),
+            config.confidence,
             config.interval_method,
-        )  # fmt: skip
+        )
         return RegionFit(labels, region, s, sound, sound.lower >= config.target, chosen)
 
     fit = fit_s(env)
@@ -436,9 +464,8 @@ def fit_roa(
         safe_in_s = fit_safe & np.asarray(in_s)
         tail = settled_errors(fit_traces, config.settle_fraction)
         settled_in_s = [
-            tr for tr, ok_, t in zip(fit_traces, safe_in_s, tail, strict=True)
-            if ok_ and t <= eps
-        ]  # fmt: skip
+            tr for tr, ok_, t in zip(fit_traces, safe_in_s, tail, strict=True) if ok_ and t <= eps
+        ]
         if settled_in_s:
             env2 = fit_envelope(settled_in_s, eps, floor, config.envelope_quantile)
             second = fit_s(env2)
@@ -467,17 +494,37 @@ def fit_roa(
     # what chose the scale (the selection split, or the held-out one when select_fraction = 0)
     settings["scale_selection"] = fit.selection.as_dict()
     return IdentifiedRoa(
-        primitive=primitive, feature_id=feature_id, feature_names=tuple(feature_names),
-        feature_units=tuple(feature_units), region=region, scale=fit.scale, m=env.m,
-        alpha_per_s=env.alpha_per_s, epsilon=eps, deviation_floor=floor, tau_c_s=env.tau_c_s,
-        target=config.target, confidence=config.confidence,
-        interval_method=config.interval_method, soundness=fit.soundness, coverage=cover,
-        within_eps_at_dt_min=within, meets_target=fit.meets_target, n_samples=n_samples,
-        n_fit=n_fit, n_holdout=n_holdout, n_trial_errors=n_errors, campaign_seed=int(campaign_seed),
-        system=system, system_params=dict(system_params or {}), settings=settings,
-        code_version=code_version(), n_select=n_select, stack=stack_versions("mp-ompl"),
+        primitive=primitive,
+        feature_id=feature_id,
+        feature_names=tuple(feature_names),
+        feature_units=tuple(feature_units),
+        region=region,
+        scale=fit.scale,
+        m=env.m,
+        alpha_per_s=env.alpha_per_s,
+        epsilon=eps,
+        deviation_floor=floor,
+        tau_c_s=env.tau_c_s,
+        target=config.target,
+        confidence=config.confidence,
+        interval_method=config.interval_method,
+        soundness=fit.soundness,
+        coverage=cover,
+        within_eps_at_dt_min=within,
+        meets_target=fit.meets_target,
+        n_samples=n_samples,
+        n_fit=n_fit,
+        n_holdout=n_holdout,
+        n_trial_errors=n_errors,
+        campaign_seed=int(campaign_seed),
+        system=system,
+        system_params=dict(system_params or {}),
+        settings=settings,
+        code_version=code_version(),
+        n_select=n_select,
+        stack=stack_versions("mp-ompl"),
         dead_time=bool(np.any(dead_times(table) > 0.0)),
-    )  # fmt: skip
+    )
 
 
 def run_identification_campaign(
@@ -515,10 +562,16 @@ def estimate_roa(
     table = run_identification_campaign(system, params, n_samples=n_samples, seed=seed, **campaign)
     feats = sys_obj.features
     result = fit_roa(
-        table, primitive=name, feature_id=feats.feature_id, feature_names=feats.names,
-        feature_units=feats.units, campaign_seed=seed, system=system, system_params=params,
+        table,
+        primitive=name,
+        feature_id=feats.feature_id,
+        feature_names=feats.names,
+        feature_units=feats.units,
+        campaign_seed=seed,
+        system=system,
+        system_params=params,
         config=config,
-    )  # fmt: skip
+    )
     if out is not None:
         from mp_ompl.identify.figures import plot_envelope, plot_starts
 
@@ -637,9 +690,10 @@ def exit_tube_of(
     size = np.asarray(rows["tube_low"].iloc[picked[0]]).size if picked else len(grid) * k
     if size != len(grid) * k:
         raise OutOfRangeError(
-            "tube_low size", size,
+            "tube_low size",
+            size,
             f"{len(grid) * k} ({len(grid)} grid times x the {k} features of {result.feature_id})",
-        )  # fmt: skip
+        )
     for i in picked:
         g = max(int(np.searchsorted(grid, labels.dt_min_s[i], side="right")) - 1, 0)
         lo = np.asarray(rows["tube_low"].iloc[i], dtype=float).reshape(len(grid), k)[g]

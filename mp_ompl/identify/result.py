@@ -29,9 +29,14 @@ def _est_to_dict(e: BinomialEstimate) -> dict[str, Any]:
 def _est_from_dict(d: dict[str, Any]) -> BinomialEstimate:
     tag = f"{100 * d['confidence']:g}".replace(".", "_")
     return BinomialEstimate(
-        int(d["successes"]), int(d["trials"]), float(d["rate"]), float(d[f"lower{tag}"]),
-        float(d[f"upper{tag}"]), float(d["confidence"]), str(d["method"]),
-    )  # fmt: skip
+        int(d["successes"]),
+        int(d["trials"]),
+        float(d["rate"]),
+        float(d[f"lower{tag}"]),
+        float(d[f"upper{tag}"]),
+        float(d["confidence"]),
+        str(d["method"]),
+    )
 
 
 @dataclass(frozen=True)
@@ -107,9 +112,11 @@ class IdentifiedRoa:
     def convergence(self) -> FlooredExponentialConvergence:
         """The identified convergence, for ``MotionPrimitive(convergence=...)``."""
         return FlooredExponentialConvergence(
-            m=self.m, alpha_per_s=self.alpha_per_s, epsilon=self.epsilon,
+            m=self.m,
+            alpha_per_s=self.alpha_per_s,
+            epsilon=self.epsilon,
             deviation_floor=self.deviation_floor,
-        )  # fmt: skip
+        )
 
     def state_set(self, features: FeatureMap) -> StateSet:
         """S as an mp_ompl StateSet over the state, through ``features``.

@@ -105,6 +105,8 @@ def toy_system(
     if radius_feature:
         features = FunctionFeatures(
             lambda x, xi, ops: ops.vector([x[0], x[1], ops.sumsqr(x[:2]) ** 0.5]),
-            ("x1", "x2", "radius"), "toy.coords+radius", depends_on_args=False,
-        )  # fmt: skip
+            ("x1", "x2", "radius"),
+            "toy.coords+radius",
+            depends_on_args=False,
+        )
     return IdentificationSystem(prim, sample_start, rollout, features)

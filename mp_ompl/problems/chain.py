@@ -50,9 +50,13 @@ class Settle(MotionPrimitive):
 
     def __init__(self) -> None:
         super().__init__(
-            "settle", 2, EMPTY,
-            safe_set=Everywhere(), safe_roa=Ball((0.0, 0.0), 1.2), convergence=_CONVERGENCE,
-        )  # fmt: skip
+            "settle",
+            2,
+            EMPTY,
+            safe_set=Everywhere(),
+            safe_roa=Ball((0.0, 0.0), 1.2),
+            convergence=_CONVERGENCE,
+        )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         return ops.vector([0.0, 0.0])
@@ -63,9 +67,13 @@ class Rise(MotionPrimitive):
 
     def __init__(self, z_max: float = 2.0) -> None:
         super().__init__(
-            "rise", 2, ArgumentBox(("z",), (0.0,), (z_max,), ("m",)),
-            safe_set=Everywhere(), safe_roa=Ball((0.0, 0.0), 0.3), convergence=_CONVERGENCE,
-        )  # fmt: skip
+            "rise",
+            2,
+            ArgumentBox(("z",), (0.0,), (z_max,), ("m",)),
+            safe_set=Everywhere(),
+            safe_roa=Ball((0.0, 0.0), 0.3),
+            convergence=_CONVERGENCE,
+        )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         return ops.vector([x0[0], xi[0]])
@@ -76,11 +84,15 @@ class Move(MotionPrimitive):
 
     def __init__(self) -> None:
         super().__init__(
-            "move", 2, ArgumentBox(("v",), (-1.0,), (1.0,), ("m/s",)),
+            "move",
+            2,
+            ArgumentBox(("v",), (-1.0,), (1.0,), ("m/s",)),
             safe_set=Box((1.0,), (2.0,), dims=(1,)),
             safe_roa=Box((BAND[0],), (BAND[1],), dims=(1,)),
-            convergence=_CONVERGENCE, t0_range_s=(0.0, 1.0), dt_extra_max_s=3.0,
-        )  # fmt: skip
+            convergence=_CONVERGENCE,
+            t0_range_s=(0.0, 1.0),
+            dt_extra_max_s=3.0,
+        )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         return ops.vector([x0[0] + xi[0] * t, x0[1]])
@@ -91,13 +103,15 @@ class Dock(MotionPrimitive):
 
     def __init__(self) -> None:
         super().__init__(
-            "dock", 2, ArgumentBox(("y",), (1.5,), (2.5,), ("m",)),
+            "dock",
+            2,
+            ArgumentBox(("y",), (1.5,), (2.5,), ("m",)),
             safe_set=Everywhere(),
             safe_roa=Intersection(
                 Ball(_dock_position, DOCK_RADIUS, dims=(0,)), Box((BAND[0],), (BAND[1],), dims=(1,))
             ),
             convergence=_CONVERGENCE,
-        )  # fmt: skip
+        )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         return _dock_center(xi, ops)
@@ -123,17 +137,21 @@ def _graph(z_max: float) -> MotionPrimitiveGraph:
 def chain() -> Problem:
     """The reachable chain problem."""
     return Problem(
-        "chain", _graph(2.0), np.array(START),
+        "chain",
+        _graph(2.0),
+        np.array(START),
         "settle -> rise(z) -> move(v) -> dock(y=2): a 2-D chain with dead-end arguments",
-    )  # fmt: skip
+    )
 
 
 def unreachable() -> Problem:
     """The same graph with the chain broken (rise can't reach move's height band)."""
     return Problem(
-        "unreachable", _graph(1.0), np.array(START),
+        "unreachable",
+        _graph(1.0),
+        np.array(START),
         "chain with rise capped at z <= 1 m: move never applies, dock is unreachable",
-    )  # fmt: skip
+    )
 
 
 def analytic_optimum() -> float:

@@ -110,13 +110,13 @@ class Shift(MotionPrimitive):
 
     def __init__(self) -> None:
         super().__init__(
-            "shift", 3, ArgumentBox(("d",), (-1.2,), (1.2,), ("m",)),
+            "shift",
+            3,
+            ArgumentBox(("d",), (-1.2,), (1.2,), ("m",)),
             safe_set=Box((-1.5,), (1.5,), dims=(1,)),
-            safe_roa=Intersection(
-                _crouched(), _ready(), FunctionSet(_steps_into_gate, 1)
-            ),
+            safe_roa=Intersection(_crouched(), _ready(), FunctionSet(_steps_into_gate, 1)),
             convergence=_CONVERGENCE,
-        )  # fmt: skip
+        )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         return ops.vector([x0[0], x0[1] + xi[0], x0[2]])
@@ -127,11 +127,15 @@ class Sway(MotionPrimitive):
 
     def __init__(self) -> None:
         super().__init__(
-            "sway", 3, ArgumentBox(("a",), (-0.8,), (0.8,), ("m",)),
+            "sway",
+            3,
+            ArgumentBox(("a",), (-0.8,), (0.8,), ("m",)),
             safe_set=Box((-1.5,), (1.5,), dims=(1,)),
             safe_roa=Intersection(_crouched(), _ready()),
-            convergence=_CONVERGENCE, t0_range_s=(0.0, 1.0), dt_extra_max_s=1.0,
-        )  # fmt: skip
+            convergence=_CONVERGENCE,
+            t0_range_s=(0.0, 1.0),
+            dt_extra_max_s=1.0,
+        )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         return ops.vector([x0[0], x0[1] + xi[0] * ops.sin(math.pi * t), x0[2] + SWAY_RISE_M])
@@ -143,7 +147,9 @@ class Hop(MotionPrimitive):
 
     def __init__(self) -> None:
         super().__init__(
-            "hop", 3, ArgumentBox(("h",), (0.2,), (1.0,), ("m",)),
+            "hop",
+            3,
+            ArgumentBox(("h",), (0.2,), (1.0,), ("m",)),
             safe_set=Box((0.0,), (1.5,), dims=(2,)),
             safe_roa=Intersection(
                 _crouched(),
@@ -151,7 +157,7 @@ class Hop(MotionPrimitive):
                 FunctionSet(_clears_bar, 1),
             ),
             convergence=_CONVERGENCE,
-        )  # fmt: skip
+        )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         return ops.vector([x0[0] + 1.0, 0.0, CROUCH_Z])
@@ -162,11 +168,13 @@ class Leap(MotionPrimitive):
 
     def __init__(self) -> None:
         super().__init__(
-            "leap", 3, ArgumentBox(("L",), (1.0,), (3.0,), ("",)),
+            "leap",
+            3,
+            ArgumentBox(("L",), (1.0,), (3.0,), ("",)),
             safe_set=Box((0.0,), (1.5,), dims=(2,)),
             safe_roa=Intersection(_crouched(), _ready()),
             convergence=_CONVERGENCE,
-        )  # fmt: skip
+        )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         return ops.vector([x0[0] + xi[0], x0[1], 0.0])
@@ -178,11 +186,13 @@ class Finish(MotionPrimitive):
     def __init__(self, gates: int) -> None:
         self.gates = gates
         super().__init__(
-            "finish", 3, EMPTY,
+            "finish",
+            3,
+            EMPTY,
             safe_set=Box((-1.5,), (1.5,), dims=(1,)),
             safe_roa=Intersection(_crouched(), Box((gates - 0.5,), (gates + 0.5,), dims=(0,))),
             convergence=_CONVERGENCE,
-        )  # fmt: skip
+        )
 
     def setpoint(self, x0: Vector, xi: Vector, t: Scalar, ops: Ops = NUMPY) -> Vector:
         return ops.vector([float(self.gates), 0.0, CROUCH_Z])

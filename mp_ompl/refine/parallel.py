@@ -141,9 +141,18 @@ def run_task(task: Task) -> WorkerOutcome:
     if res.status != "exact":
         n = len(res.steps)
         return WorkerOutcome(
-            task.seed, res.status, res.steps, res.states, res.cost, res.cost, n, n,
-            res.time_s, 0.0, res.planner,
-        )  # fmt: skip
+            task.seed,
+            res.status,
+            res.steps,
+            res.states,
+            res.cost,
+            res.cost,
+            n,
+            n,
+            res.time_s,
+            0.0,
+            res.planner,
+        )
     out = postprocess(graph, x0, res.steps, refine=task.refine, prune=task.prune)
     return WorkerOutcome(
         task.seed,

@@ -92,8 +92,17 @@ def test_trial_seed_is_a_function_of_campaign_seed_and_index_only():
 def test_serial_table_layout_and_failures_recorded():
     table = run_campaign(noisy_trial, _params(10), seed=5, progress=False)
     assert list(table.columns) == [
-        "trial", "seed", "k", "scale", "count", "mean", "ok", "trace", "error", "wall_s",
-    ]  # fmt: skip
+        "trial",
+        "seed",
+        "k",
+        "scale",
+        "count",
+        "mean",
+        "ok",
+        "trace",
+        "error",
+        "wall_s",
+    ]
     assert table["trial"].tolist() == list(range(10))
     assert table["seed"].tolist() == trial_seeds(5, 10).tolist()
     failed = table["error"].notna()
@@ -125,9 +134,15 @@ def serial_reference():
 def test_dask_matches_serial(serial_reference, workers, tmp_path):
     out = tmp_path / "t.parquet"
     table = run_campaign(
-        noisy_trial, _params(12), seed=21, backend="dask", n_workers=workers,
-        out_path=out, flush_every=5, progress=False,
-    )  # fmt: skip
+        noisy_trial,
+        _params(12),
+        seed=21,
+        backend="dask",
+        n_workers=workers,
+        out_path=out,
+        flush_every=5,
+        progress=False,
+    )
     _same(table, serial_reference)
     _same(read_campaign(out), serial_reference)
     assert not parts_dir(out).exists()
@@ -345,8 +360,10 @@ def test_a_small_try_keeps_indices_and_seeds_and_the_full_run_adds_the_rest(
         noisy_trial, _params(12), seed=21, out_path=out, resume=True, progress=False
     )
     _same(full, serial_reference)
-    for bad, message in (([12], r"trials\[0\]=12 not in integers in \[0, 12\)"),
-                         ([1, 1], r"trials\[1\]=1 not in indices not listed before"),
-                         ([True], r"trials\[0\]=True")):  # fmt: skip
+    for bad, message in (
+        ([12], r"trials\[0\]=12 not in integers in \[0, 12\)"),
+        ([1, 1], r"trials\[1\]=1 not in indices not listed before"),
+        ([True], r"trials\[0\]=True"),
+    ):
         with pytest.raises(OutOfRangeError, match=message):
             run_campaign(noisy_trial, _params(12), seed=21, trials=bad, progress=False)

@@ -28,18 +28,29 @@ def _table(seed: int = 3, n: int = 6000) -> pd.DataFrame:
         err = 0.2 * np.exp(-2.0 * TAU_S) + 0.002 * rng.random(TAU_S.size)
         rows.append(
             {
-                "trial": i, "error": None, "tau_s": TAU_S, "err": err, "d0": float(err[0]),
-                "features": phi, "rollout_safe": safe, "in_safe_set": True,
+                "trial": i,
+                "error": None,
+                "tau_s": TAU_S,
+                "err": err,
+                "d0": float(err[0]),
+                "features": phi,
+                "rollout_safe": safe,
+                "in_safe_set": True,
             }
-        )  # fmt: skip
+        )
     return pd.DataFrame(rows)
 
 
 def _fit(table: pd.DataFrame, config: FitConfig) -> IdentifiedRoa:
     return fit_roa(
-        table, primitive="toy", feature_id="toy.v1", feature_names=("a", "b"),
-        feature_units=("", ""), campaign_seed=3, config=config,
-    )  # fmt: skip
+        table,
+        primitive="toy",
+        feature_id="toy.v1",
+        feature_names=("a", "b"),
+        feature_units=("", ""),
+        campaign_seed=3,
+        config=config,
+    )
 
 
 @pytest.mark.slow

@@ -77,9 +77,14 @@ def test_malformed_rollouts_are_recorded_and_counted(kind, message):
     assert table.loc[bad, "error"].str.startswith(f"MalformedArrayError: {message}").all()
     assert issubclass(MalformedArrayError, ValueError)
     result = fit_roa(
-        table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
-        feature_units=("", ""), campaign_seed=2, config=FitConfig(target=0.5),
-    )  # fmt: skip
+        table,
+        primitive="toy",
+        feature_id="coords[0, 1]",
+        feature_names=("x1", "x2"),
+        feature_units=("", ""),
+        campaign_seed=2,
+        config=FitConfig(target=0.5),
+    )
     assert result.n_trial_errors == int(bad.sum())
 
 
@@ -119,6 +124,10 @@ def test_bad_settings_and_tables():
 
     with pytest.raises(OutOfRangeError, match="campaign table columns"):
         fit_roa(
-            pd.DataFrame({"trial": [0]}), primitive="p", feature_id="f", feature_names=("a",),
-            feature_units=("",), campaign_seed=0,
-        )  # fmt: skip
+            pd.DataFrame({"trial": [0]}),
+            primitive="p",
+            feature_id="f",
+            feature_names=("a",),
+            feature_units=("",),
+            campaign_seed=0,
+        )

@@ -143,10 +143,13 @@ def test_a_dead_time_is_measured_from_and_counted_in_dt_min():
     from mp_ompl.identify.estimate import fit_roa
 
     naive = fit_roa(
-        blind, primitive="toy", feature_id=result.feature_id,
-        feature_names=result.feature_names, feature_units=result.feature_units,
+        blind,
+        primitive="toy",
+        feature_id=result.feature_id,
+        feature_names=result.feature_names,
+        feature_units=result.feature_units,
         campaign_seed=SEED,
-    )  # fmt: skip
+    )
     assert not naive.dead_time
     assert naive.m > 5.0 * result.m or naive.alpha_per_s < 0.5 * result.alpha_per_s
 
@@ -156,8 +159,18 @@ def test_data_file_round_trip_and_what_it_builds(cubic):
     path = out / "toy.json"
     doc = json.loads(path.read_text())
     assert doc["format"] == FORMAT and doc["format_version"] == 1
-    for key in ("feature_names", "region", "m", "alpha_per_s", "epsilon", "n_samples",
-                "campaign_seed", "soundness", "coverage", "code_version"):  # fmt: skip
+    for key in (
+        "feature_names",
+        "region",
+        "m",
+        "alpha_per_s",
+        "epsilon",
+        "n_samples",
+        "campaign_seed",
+        "soundness",
+        "coverage",
+        "code_version",
+    ):
         assert key in doc
     assert set(doc["soundness"]) >= {"rate", "lower95", "upper95"}
     # what it ran on: mp-ompl and what it requires, directly (numpy) or not
@@ -194,10 +207,14 @@ def test_ellipsoid_family_and_wilson(cubic):
     from mp_ompl.identify import fit_roa
 
     result = fit_roa(
-        table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
-        feature_units=("", ""), campaign_seed=SEED,
+        table,
+        primitive="toy",
+        feature_id="coords[0, 1]",
+        feature_names=("x1", "x2"),
+        feature_units=("", ""),
+        campaign_seed=SEED,
         config=FitConfig(family="ellipsoid", interval_method="wilson"),
-    )  # fmt: skip
+    )
     r = np.asarray(result.region.extent_high)
     c = np.asarray(result.region.center)
     # The largest axis-aligned ellipse inside the unit box touches it: semi-axes ~ 1. Where
@@ -214,9 +231,14 @@ def test_peeling_recovers_the_basin_too(cubic):
     from mp_ompl.identify import fit_roa
 
     peeled = fit_roa(
-        table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
-        feature_units=("", ""), campaign_seed=SEED, config=FitConfig(search="peel"),
-    )  # fmt: skip
+        table,
+        primitive="toy",
+        feature_id="coords[0, 1]",
+        feature_names=("x1", "x2"),
+        feature_units=("", ""),
+        campaign_seed=SEED,
+        config=FitConfig(search="peel"),
+    )
     lo, hi = peeled.region.lower, peeled.region.upper
     assert np.all(lo > -1.0) and np.all(hi < 1.0)
     assert np.all(lo < -0.9) and np.all(hi > 0.9)
@@ -235,17 +257,26 @@ def test_a_floor_the_basin_does_not_have_is_caught_by_the_certificate(cubic):
 
     for search in ("grow", "peel"):
         floored = fit_roa(
-            table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
-            feature_units=("", ""), campaign_seed=SEED,
+            table,
+            primitive="toy",
+            feature_id="coords[0, 1]",
+            feature_names=("x1", "x2"),
+            feature_units=("", ""),
+            campaign_seed=SEED,
             config=FitConfig(search=search, floor_features=(0,)),
-        )  # fmt: skip
+        )
         assert floored.region.lower[0] < -1.25
         assert not floored.meets_target and floored.soundness.lower < 0.9
     with pytest.raises(OutOfRangeError, match=r"floor_features=\(2,\) not in indices < 2"):
         fit_roa(
-            table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
-            feature_units=("", ""), campaign_seed=SEED, config=FitConfig(floor_features=(2,)),
-        )  # fmt: skip
+            table,
+            primitive="toy",
+            feature_id="coords[0, 1]",
+            feature_names=("x1", "x2"),
+            feature_units=("", ""),
+            campaign_seed=SEED,
+            config=FitConfig(floor_features=(2,)),
+        )
 
 
 @pytest.mark.slow
@@ -257,9 +288,12 @@ def test_an_upper_face_held_beyond_the_basin_is_caught_by_the_certificate(cubic)
     from mp_ompl.identify import fit_roa
 
     kw = dict(
-        primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
-        feature_units=("", ""), campaign_seed=SEED,
-    )  # fmt: skip
+        primitive="toy",
+        feature_id="coords[0, 1]",
+        feature_names=("x1", "x2"),
+        feature_units=("", ""),
+        campaign_seed=SEED,
+    )
     for search in ("grow", "peel"):
         held = fit_roa(table, **kw, config=FitConfig(search=search, upper_minimums=((0, 1.25),)))
         assert held.region.upper[0] >= 1.25
@@ -274,9 +308,14 @@ def test_refitting_the_envelope_in_s_shrinks_m_and_keeps_the_target(cubic):
     from mp_ompl.identify import fit_roa
 
     refit = fit_roa(
-        table, primitive="toy", feature_id="coords[0, 1]", feature_names=("x1", "x2"),
-        feature_units=("", ""), campaign_seed=SEED, config=FitConfig(refit_envelope_in_s=True),
-    )  # fmt: skip
+        table,
+        primitive="toy",
+        feature_id="coords[0, 1]",
+        feature_names=("x1", "x2"),
+        feature_units=("", ""),
+        campaign_seed=SEED,
+        config=FitConfig(refit_envelope_in_s=True),
+    )
     assert refit.m < 0.8 * result.m and refit.meets_target
     assert refit.soundness.lower >= 0.99 and refit.epsilon == result.epsilon
 
@@ -338,9 +377,12 @@ def test_a_tube_recorded_over_more_features_extends_the_tube_and_leaves_s_alone(
     column is at least the others' and 0 below."""
     result = cubic[0]
     wide, table = validate_roa(
-        result, n_samples=1000, seed=SEED + 1, progress=False,
+        result,
+        n_samples=1000,
+        seed=SEED + 1,
+        progress=False,
         record_params={"radius_feature": True},
-    )  # fmt: skip
+    )
     assert np.stack(table.features).shape == (1000, 3)
     assert wide.soundness == cubic_fresh.soundness
     assert wide.coverage == cubic_fresh.coverage

@@ -23,8 +23,11 @@ def test_error_carries_the_offending_data():
     with pytest.raises(ArgumentOutOfRangeError) as info:
         BOX.check([0.2, 0.7], "walk")
     assert (info.value.name, info.value.value, info.value.low, info.value.high) == (
-        "vx", 0.7, -0.5, 0.5,
-    )  # fmt: skip
+        "vx",
+        0.7,
+        -0.5,
+        0.5,
+    )
 
 
 def test_inside_box_returns_array():

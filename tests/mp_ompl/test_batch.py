@@ -76,9 +76,12 @@ class _Scalarish(MotionPrimitive):
 
     def __init__(self):
         super().__init__(
-            "scalarish", 2, ArgumentBox(("v",), (0.0,), (1.0,)),
-            safe_set=Everywhere(), safe_roa=Everywhere(),
-        )  # fmt: skip
+            "scalarish",
+            2,
+            ArgumentBox(("v",), (0.0,), (1.0,)),
+            safe_set=Everywhere(),
+            safe_roa=Everywhere(),
+        )
 
     def setpoint(self, x0, xi, t, ops=NUMPY):
         return ops.vector([float(x0[0]) + xi[0] * t, x0[1]])
@@ -99,9 +102,7 @@ class _WholeArrayNorm(MotionPrimitive):
     """Runs on columns but means something else there (a norm over the whole array)."""
 
     def __init__(self):
-        super().__init__(
-            "norm", 2, ArgumentBox(), safe_set=Everywhere(), safe_roa=Everywhere(),
-        )  # fmt: skip
+        super().__init__("norm", 2, ArgumentBox(), safe_set=Everywhere(), safe_roa=Everywhere())
 
     def setpoint(self, x0, xi, t, ops=NUMPY):
         return x0 / np.linalg.norm(x0)
@@ -179,11 +180,15 @@ def test_a_dead_time_counts_in_dt_min_in_every_backend():
     assert float(f(x[0])) == pytest.approx(held.dt_min(x[0], xi[0]), abs=1e-12)
     # the planner's Δt bound covers it
     graph = MotionPrimitiveGraph(
-        [held], WeightedDistanceCost((1.0, 1.0)), GoalSpec("toy"),
+        [held],
+        WeightedDistanceCost((1.0, 1.0)),
+        GoalSpec("toy"),
         StateBounds((-1.0, -1.0), (1.0, 1.0)),
-    )  # fmt: skip
+    )
     bare = MotionPrimitiveGraph(
-        [free], WeightedDistanceCost((1.0, 1.0)), GoalSpec("toy"),
+        [free],
+        WeightedDistanceCost((1.0, 1.0)),
+        GoalSpec("toy"),
         StateBounds((-1.0, -1.0), (1.0, 1.0)),
-    )  # fmt: skip
+    )
     assert max_duration_s(graph) == pytest.approx(max_duration_s(bare) + 0.7)

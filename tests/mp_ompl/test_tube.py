@@ -37,9 +37,14 @@ class Go(MotionPrimitive):
 
     def __init__(self, exit_tube: ExitTube | None) -> None:
         super().__init__(
-            "go", 1, ArgumentBox(("g",), (0.0,), (2.0,)), safe_set=Everywhere(),
-            safe_roa=box(-5.0, 5.0), convergence=CONV, exit_tube=exit_tube,
-        )  # fmt: skip
+            "go",
+            1,
+            ArgumentBox(("g",), (0.0,), (2.0,)),
+            safe_set=Everywhere(),
+            safe_roa=box(-5.0, 5.0),
+            convergence=CONV,
+            exit_tube=exit_tube,
+        )
 
     def setpoint(self, x0, xi, t, ops=NUMPY):
         return ops.vector([xi[0]])
@@ -50,9 +55,14 @@ class Settle(MotionPrimitive):
 
     def __init__(self, exit_tube: ExitTube | None) -> None:
         super().__init__(
-            "settle", 1, EMPTY, safe_set=Everywhere(), safe_roa=box(0.5, 1.5),
-            convergence=CONV, exit_tube=exit_tube,
-        )  # fmt: skip
+            "settle",
+            1,
+            EMPTY,
+            safe_set=Everywhere(),
+            safe_roa=box(0.5, 1.5),
+            convergence=CONV,
+            exit_tube=exit_tube,
+        )
 
     def setpoint(self, x0, xi, t, ops=NUMPY):
         return ops.vector([1.0])
@@ -73,9 +83,11 @@ class Hold(MotionPrimitive):
 def graph(tubes: bool) -> MotionPrimitiveGraph:
     prims = (Go(tube(0.3) if tubes else None), Settle(tube(0.02) if tubes else None), Hold())
     return MotionPrimitiveGraph(
-        prims, WeightedDistanceCost((1.0,)), GoalSpec("hold", ()),
+        prims,
+        WeightedDistanceCost((1.0,)),
+        GoalSpec("hold", ()),
         StateBounds((-5.0,), (5.0,)),
-    )  # fmt: skip
+    )
 
 
 X0 = np.array([-2.0])
@@ -136,8 +148,12 @@ def test_a_tube_below_a_prediction_at_the_feature_bound_leaves_that_face(bound, 
     above = RegionSet(feats, FeatureRegion("box", (0.55,), (0.45,), (0.45,))).robust_to(t)
     assert not above.contains(np.array([0.29]), xi) and above.contains(np.array([0.31]), xi)
     # a union: each member's faces on their own
-    two = RegionUnion((FeatureRegion("box", (0.5,), (0.5,), (0.5,)),
-                       FeatureRegion("box", (2.5,), (0.5,), (0.5,))))  # fmt: skip
+    two = RegionUnion(
+        (
+            FeatureRegion("box", (0.5,), (0.5,), (0.5,)),
+            FeatureRegion("box", (2.5,), (0.5,), (0.5,)),
+        )
+    )
     union = RegionSet(feats, two).robust_to(t)
     assert union.contains(np.array([0.0]), xi) is zero_enters
     assert not union.contains(np.array([2.19]), xi) and union.contains(np.array([2.21]), xi)
@@ -175,9 +191,11 @@ def test_a_tube_over_other_features_is_refused_where_the_graph_is_built():
     other = ExitTube(("z_m",), (0.1,), (0.1,), 0.95, 10)
     with pytest.raises(UnknownNameError) as e:
         MotionPrimitiveGraph(
-            (Go(other), Hold()), WeightedDistanceCost((1.0,)), GoalSpec("hold", ()),
+            (Go(other), Hold()),
+            WeightedDistanceCost((1.0,)),
+            GoalSpec("hold", ()),
             StateBounds((-5.0,), (5.0,)),
-        )  # fmt: skip
+        )
     assert str(e.value) == "exit tube features for toy.y=['z_m'] not in {['y_m']}"
 
 

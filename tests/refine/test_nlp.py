@@ -48,9 +48,14 @@ def corner_cost(graph: MotionPrimitiveGraph) -> float:
     band, move to the near edge of the dock (both constraints active)."""
     c = chain_module
     states = np.array(
-        [c.START, (0.0, 0.0), (0.0, c.BAND[0]), (c.GOAL_Y - c.DOCK_RADIUS, c.BAND[0]),
-         (c.GOAL_Y, c.DOCK_Z)]
-    )  # fmt: skip
+        [
+            c.START,
+            (0.0, 0.0),
+            (0.0, c.BAND[0]),
+            (c.GOAL_Y - c.DOCK_RADIUS, c.BAND[0]),
+            (c.GOAL_Y, c.DOCK_Z),
+        ]
+    )
     return float(sum(graph.cost(a, b) for a, b in itertools.pairwise(states)))
 
 
