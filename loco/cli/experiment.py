@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from loco.cli import add_robot_argument, robot_of
 from mp_ompl.errors import MpOmplError
 
 ERRORS = (MpOmplError,)
@@ -18,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     names = tuple(EXPERIMENTS)
     parser = subparsers.add_parser(
         "experiment",
-        help="run one of the paper's experiments on the simulated A1 with replanning",
+        help="run one of the paper's experiments on a simulated robot with replanning",
         description="Run a named experiment (" + ", ".join(names) + ") closed loop: the "
         "executive at 1 kHz, the planner asynchronous (a worker process) or in lockstep "
         "(in-process, deterministic). Prints the primitive timeline and the uncertified "
@@ -43,25 +44,49 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="write log.npz, events.jsonl, summary.json and timeline.png here",
     )  # fmt: skip
     parser.add_argument(
-        "--realtime", action="store_true",
-        help="hold the loop to real time (default: as fast as it runs)",
+        "--pace", "--realtime", dest="pace", action="store_true",
+        help="hold the loop to real time, wall clock = sim time, as on a robot: an async "
+        "planner's latency then meets the robot in sim time as it would on hardware "
+        "(default: as fast as it runs; --realtime is the old name)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--refine", default=None, metavar="KIND",
+        help="post-processing of every feasible path: nlp, gradient or none "
+        "(default: the executive's, nlp)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--no-warm-up", dest="warm_up", action="store_false",
+        help="start the planner cold (default: warm it up on the start state first)",
     )  # fmt: skip
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_robot_argument(parser)
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from loco.executive import ExecutiveConfig
     from loco.log import summary_json
     from loco.run import run_experiment
+    from mp_ompl.errors import UnknownNameError
+    from mp_ompl.refine import REFINERS
 
+    bundle = robot_of(args)
+    config = None
+    if args.refine is not None:
+        if args.refine not in REFINERS:
+            raise UnknownNameError("refine", args.refine, tuple(REFINERS))
+        config = ExecutiveConfig(refine=args.refine)
     result = run_experiment(
         args.name,
         args.seed,
         args.duration,
         args.mode,
         args.out,
+        config=config,
         latency_s=args.latency,
-        pace=args.realtime,
+        pace=args.pace,
+        warm_up=args.warm_up,
+        robot=bundle,
     )
     if args.json:
         print(summary_json(result))
@@ -77,7 +102,9 @@ def run(args: argparse.Namespace) -> int:
             f"success={result.success} fell={result.fell} replans={result.replans} "
             f"recover={recover} distance={result.distance_m:.2f} m "
             f"plan_ms(median/p95)={plan_text} "
-            f"tick_ms(median/p99)={result.tick_ms['median']:.3f}/{result.tick_ms['p99']:.3f} "
+            f"tick_ms(median/p99/p999)={result.tick_ms['median']:.3f}/"
+            f"{result.tick_ms['p99']:.3f}/{result.tick_ms['p999']:.3f} "
+            f"over_1ms={result.tick_ms['over_1ms']} "
             f"rtf={result.real_time_factor:.2f}"
         )
         moves = [f"{m['t_s']:.3f} s {m['kind']} ({m['primitive']})" for m in result.uncertified]
