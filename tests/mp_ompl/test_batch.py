@@ -145,8 +145,8 @@ def test_a_deviation_floor_counts_in_the_batched_dt_min():
 
 @pytest.mark.parametrize("batch", [1, 64])
 def test_batched_search_keeps_every_step_of_its_path(batch):
-    """A batched Δt below the scalar Δt_min is dropped when the path is decoded, and the
-    path then no longer reaches the goal (6 of these 30 seeds, batched, before the fix)."""
+    """A batched Δt below the scalar Δt_min would be dropped when the path is decoded,
+    and the path would then not reach the goal: every seed's path keeps all its steps."""
     graph, start = _floored_chain()
     outcomes = []
     for seed in range(30):

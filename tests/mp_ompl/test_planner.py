@@ -60,8 +60,8 @@ def test_ompl_planners_solve_through_the_same_simple_setup():
     setup = PlanningSetup(CHAIN.graph)
     x0 = setup.set_start(CHAIN.start)
     ss = setup.simple_setup
-    # Alternate ours and OMPL's in one SimpleSetup (a Python planner's state handling
-    # used to crash the next planner; see mp_ompl.ompl.planner).
+    # Alternate ours and OMPL's in one SimpleSetup: a Python planner that left OMPL's
+    # state uncleared would crash the next planner (see mp_ompl.ompl.planner).
     for name in ("mpg", "rrt", "mpg", "kpiece", "est", "mpg"):
         ss.clear()
         planner = setup.make_planner(name, seed=3)
