@@ -19,12 +19,12 @@ PTC_PERIOD = 8
 #: Batch expansion starts once the tree has this many nodes (smaller trees change too fast
 #: for a batch drawn against them), with batches sized so that they add, at the rate of
 #: nodes per draw so far, at most 1/16 of the tree, within [_BATCH_MIN, _BATCH_MAX] draws
-#: (measured, benchmarks/bench_deep.py).
+#: (chosen with benchmarks/bench_deep.py).
 _BATCH_FROM_NODES = 128
 _BATCH_MIN = 32
 _BATCH_MAX = 4096
-#: Default probability of expanding the cheapest node (measured best on the shipped
-#: problems, see benchmarks/bench_planners.py).
+#: Default probability of expanding the cheapest node (the best on the shipped problems
+#: in benchmarks/bench_planners.py).
 DEFAULT_P = 0.0
 
 
@@ -50,7 +50,7 @@ class FeasiblePathSearch(ob.Planner):
     tree at the rate seen so far. ``batch=1`` is the purely sequential loop.
 
     Dead draws skipped (p = 0): a draw whose primitive's ξ-free part of S excludes the
-    drawn node does nothing, and on deep trees that is 97-98 % of them (dead leaves).
+    drawn node does nothing, and on deep trees that is nearly all of them (dead leaves).
     Drawing the (node, primitive) pairs that can act uniformly, and the number of draws
     that could not (negative binomial), leaves the law of the tree's growth unchanged;
     ``iterations`` counts both.
@@ -225,6 +225,7 @@ class FeasiblePathSearch(ob.Planner):
         its entry set of primitive k (rows may repeat)."""
         if not self._robust:
             free = self._split[k][0]
+            assert free is not None  # asked only for primitives whose S has a ξ-free part
             tree.verdicts[rows, k] = free.margin_batch(tree.x[rows], _no_args(rows.size)) >= 0
             return
         by = tree.producer[rows]
@@ -239,7 +240,9 @@ class FeasiblePathSearch(ob.Planner):
     def _dep_margins(self, tree: _Tree, ns, k: int, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
         """Smallest margin (B,) of the ξ-dependent part of each node's entry set of k."""
         if not self._robust:
-            return self._split[k][1].margin_batch(x, xi)
+            dep = self._split[k][1]
+            assert dep is not None  # asked only for primitives whose S depends on ξ
+            return dep.margin_batch(x, xi)
         out = np.full(ns.size, np.inf)
         by = tree.producer[ns]
         for j in np.unique(by).tolist():
@@ -460,12 +463,14 @@ class FeasiblePathSearch(ob.Planner):
         control = self._si.allocControl()
         elapsed = elapsed0
         for node in chain:
-            k, xi, t0, dt = steps[node]
+            step = steps[node]
+            assert step is not None  # only the root (node 0, never in chain) has no step
+            k, xi, t0, dt = step
             elapsed += dt
             self._space.write(state, k, xs[node], elapsed)
             self._controls.encode(control, k, xi, t0, dt)
             path.append(state, control, 1.0)
-        if not approximate:
+        if found is not None:
             x_goal, dt_goal = found
             elapsed += dt_goal
             self._space.write(state, graph.goal_index, x_goal, elapsed)
