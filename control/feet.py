@@ -21,8 +21,7 @@ from typing import NamedTuple
 
 import casadi as ca
 
-from control.kinematics import leg_forward
-from control.model import LegGeometry
+from control.kinematics import LegGeometry, leg_forward
 from mp_ompl.ops import CASADI
 
 

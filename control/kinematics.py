@@ -1,8 +1,9 @@
-"""Analytic kinematics of the A1, written once against ``ops`` (NumPy or CasADi).
+"""Analytic kinematics of a quadruped with 3-DOF legs, written once against ``ops``
+(NumPy or CasADi).
 
 Pinocchio has no CasADi bindings in this wheel, so the planner-side math (setpoints and
 safe-set margins, which the refinement NLP differentiates) uses these closed forms; the
-link offsets come from the pinocchio model (:class:`control.model.LegGeometry`) and the
+link offsets (:class:`LegGeometry`) come from the pinocchio model and the
 tests check every function against pinocchio.
 
 Conventions: rotations are nested 3×3 lists of scalars (so they work in both backends);
@@ -13,15 +14,52 @@ R = Rz(θz) Ry(θy) Rx(θx). Leg joint angles are (hip, thigh, calf) in rad.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from control.model import LegGeometry
 from mp_ompl.ops import NUMPY, Ops, Scalar
 
 Mat3 = list[list[Any]]
 Vec3 = tuple[Any, Any, Any]
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    """Link offsets of a quadruped's 3-DOF legs (m), read from its pinocchio model by
+    :class:`control.model.Robot`.
+
+    Each leg: a hip (abduction) joint about the base x axis at ``hip_offsets_base[i]``; the
+    thigh joint about y, ``abduction_offsets_m[i]`` along the hip frame's y; the calf
+    joint about y, ``thigh_length_m`` below the thigh joint; the foot ``calf_length_m``
+    below the calf joint.
+
+    Attributes:
+        hip_offsets_base: (4, 3) hip joint positions in the base frame, LEG_NAMES order.
+        abduction_offsets_m: (4,) signed y offset of the thigh joint (+ left legs).
+        thigh_length_m: thigh length.
+        calf_length_m: calf length (to the foot sphere centre).
+        foot_radius_m: radius of the foot sphere.
+    """
+
+    hip_offsets_base: tuple[tuple[float, float, float], ...]
+    abduction_offsets_m: tuple[float, ...]
+    thigh_length_m: float
+    calf_length_m: float
+    foot_radius_m: float
+
+    @property
+    def hips(self) -> np.ndarray:
+        """(4, 3) hip positions in the base frame (m)."""
+        return np.array(self.hip_offsets_base)
+
+    @property
+    def nominal_feet_base(self) -> np.ndarray:
+        """(4, 2) xy of the feet straight under the thigh joints, base frame (m)."""
+        out = self.hips[:, :2].copy()
+        out[:, 1] += np.array(self.abduction_offsets_m)
+        return out
 
 
 def rpy_to_matrix(roll: Scalar, pitch: Scalar, yaw: Scalar, ops: Ops = NUMPY) -> Mat3:
@@ -151,3 +189,16 @@ def world_velocity_rows(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Base linear velocity in the world (n, 3) (m/s) from pinocchio's base-frame v rows."""
     R = np.moveaxis(np.array(quat_to_matrix(q[:, 3], q[:, 4], q[:, 5], q[:, 6])), 2, 0)
     return np.einsum("nij,nj->ni", R, v[:, 0:3])
+
+
+def tilt_rows(q: np.ndarray) -> np.ndarray:
+    """Angle (n,) between the trunk's z axis and the world's (rad), of q rows (n, nq)."""
+    return np.arccos(np.clip(1.0 - 2.0 * (q[:, 3] ** 2 + q[:, 4] ** 2), -1.0, 1.0))
+
+
+def heading_speed_rows(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Forward speed (n,) in the heading frame (m/s), of q rows (n, nq) and base-frame v
+    rows (n, nv)."""
+    v_world = world_velocity_rows(q, v)
+    yaw = rpy_rows(q)[:, 2]
+    return np.cos(yaw) * v_world[:, 0] + np.sin(yaw) * v_world[:, 1]

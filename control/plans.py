@@ -10,8 +10,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
-from control.kinematics import feet_world, matvec, quat_to_rpy, rpy_to_matrix
-from control.model import GRAVITY_MPS2, LegGeometry, Robot
+from control.kinematics import LegGeometry, feet_world, matvec, quat_to_rpy, rpy_to_matrix
+from control.model import GRAVITY_MPS2, Robot
 from mp_ompl.ops import NUMPY, Ops, Scalar
 
 

@@ -37,7 +37,8 @@ import numpy as np
 
 from control.compiled import CompiledFunction
 from control.feet import foot_terms
-from control.model import LegGeometry, QPGains
+from control.kinematics import LegGeometry
+from control.model import QPGains
 from mp_ompl.errors import SolverError, UnknownNameError
 
 #: Plugins accepted for the QP, with the options that silence them.

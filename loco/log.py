@@ -63,7 +63,7 @@ def timeline_figure(result, path: Path) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
-    from loco.run import heading_speed_mps, tilt_rad
+    from control.kinematics import heading_speed_rows, tilt_rows
 
     log = result.log
     t = log.t_s
@@ -71,8 +71,8 @@ def timeline_figure(result, path: Path) -> Path:
     fig, axes = plt.subplots(4, 1, figsize=(10, 7), sharex=True)
     series = [
         (log.q[:, 2] - log.ground_z_m, "base height (m)"),
-        (tilt_rad(log.q), "tilt (rad)"),
-        (heading_speed_mps(log.q, log.v), "forward speed (m/s)"),
+        (tilt_rows(log.q), "tilt (rad)"),
+        (heading_speed_rows(log.q, log.v), "forward speed (m/s)"),
         (log.disturbance_n, "disturbance (N)"),
     ]
     change = np.flatnonzero(np.diff(log.active)) + 1

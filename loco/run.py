@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from control.kinematics import rpy_rows, world_velocity_rows
+from control.kinematics import heading_speed_rows, tilt_rows
 from loco.executive import DAMPING, PRIMITIVE_INDEX, Executive, ExecutiveConfig
 from loco.experiments import get_experiment
 from loco.experiments.base import (
@@ -159,18 +159,6 @@ class ExperimentResult(NamedTuple):
         return out
 
 
-def tilt_rad(q: np.ndarray) -> np.ndarray:
-    """Angle (n,) between the trunk's z axis and the world's (rad)."""
-    return np.arccos(np.clip(1.0 - 2.0 * (q[:, 3] ** 2 + q[:, 4] ** 2), -1.0, 1.0))
-
-
-def heading_speed_mps(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Forward speed (n,) in the heading frame (m/s), from base-frame v."""
-    v_world = world_velocity_rows(q, v)
-    yaw = rpy_rows(q)[:, 2]
-    return np.cos(yaw) * v_world[:, 0] + np.sin(yaw) * v_world[:, 1]
-
-
 def judge_converged(exp: Experiment, ex: Executive, log: TickLog, n: int) -> dict[str, object]:
     """The success test of the experiments' docstrings, over the run's first n ticks."""
     cmd = ex.command
@@ -197,10 +185,10 @@ def judge_converged(exp: Experiment, ex: Executive, log: TickLog, n: int) -> dic
     out["height_m"] = height
     ok = bool(out["commanded_active"]) and out["active_for_s"] >= MIN_ACTIVE_S
     ok = ok and not bool(log.fell[lo:n].any())
-    tilt = float(np.mean(tilt_rad(q)))
+    tilt = float(np.mean(tilt_rows(q)))
     out["tilt_rad"] = tilt
     if cmd.primitive == "walk":
-        speed = float(np.mean(heading_speed_mps(q, v)))
+        speed = float(np.mean(heading_speed_rows(q, v)))
         out["speed_mps"] = speed
         ok = ok and abs(speed - cmd.args[1]) <= WALK_SPEED_TOL_MPS
         ok = ok and abs(height - cmd.args[0]) <= HEIGHT_TOL_M and tilt <= WALK_TILT_TOL_RAD

@@ -1,13 +1,18 @@
-"""dm_control's Physics for the A1, stepping through the simulator that owns it."""
+"""dm_control's Physics for a quadruped, stepping through the simulator that owns it."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from dm_control import mujoco as dm_mujoco
 
-if TYPE_CHECKING:
-    from sim.quadruped_sim import QuadrupedSim
+
+class PhysicsHost(Protocol):
+    """The simulator that owns a :class:`QuadrupedPhysics` (:class:`~sim.QuadrupedSim`)."""
+
+    def _advance(self) -> None:
+        """One physics step with the current controls, disturbances and checks."""
+        ...
 
 
 class QuadrupedPhysics(dm_mujoco.Physics):
@@ -20,7 +25,7 @@ class QuadrupedPhysics(dm_mujoco.Physics):
     (:class:`~sim.QuadrupedEnv`).
     """
 
-    _host: QuadrupedSim | None = None
+    _host: PhysicsHost | None = None
 
     def step(self, nstep: int = 1) -> None:
         """Advance ``nstep`` physics steps holding the current controls."""

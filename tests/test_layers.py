@@ -8,9 +8,9 @@ Layers, bottom to top (a package may import only those listed for it):
     sim       the simulated robot (MuJoCo, dm-control)            -> mp_ompl, robots
     loco      planner + controllers + simulator together          -> all of the above
 
-Every ``import`` counts for the layers (also those inside functions, which run later but
-still couple the packages); only module-level imports outside ``if TYPE_CHECKING:``
-count for cycles, since only those run at import time.
+Every ``import`` counts, for the layers and for cycles: also those inside functions and
+under ``if TYPE_CHECKING:``. A deferred or type-only import does not fail at import time,
+but it still makes two modules depend on each other, so neither reads or changes alone.
 """
 
 from __future__ import annotations
@@ -126,9 +126,25 @@ def test_the_core_of_mp_ompl_never_imports_ompl(graph) -> None:
     assert not offenders
 
 
-def test_module_level_imports_form_no_cycle(graph) -> None:
+#: Packages whose modules still import each other in a cycle; strict: a fixed one fails here.
+KNOWN_CYCLES = {"robots": "robots.description <-> robots.urdf (robots_dir)"}
+
+
+@pytest.mark.parametrize(
+    "package",
+    [
+        pytest.param(p, marks=pytest.mark.xfail(reason=KNOWN_CYCLES[p], strict=True))
+        if p in KNOWN_CYCLES
+        else p
+        for p in ALLOWED
+    ],
+)
+def test_modules_form_no_import_cycle(graph, package: str) -> None:
+    # A cycle across packages imports a layer above its own: the layer test reports it.
+    mine = {m: imports for m, imports in graph.items() if m.split(".")[0] == package}
     edges = {
-        module: {t for t in top if t in graph and t != module} for module, (_, top) in graph.items()
+        module: {t for t in every if t in mine and t != module}
+        for module, (every, _) in mine.items()
     }
     # Tarjan's strongly connected components; any component of size > 1 is a cycle.
     index: dict[str, int] = {}
@@ -173,8 +189,19 @@ def test_the_checker_sees_a_violation_and_a_cycle() -> None:
         "sim.fake", ast.parse("import control.model\nfrom sim import quadruped_sim")
     )
     assert "control.model" in every and "sim.quadruped_sim" in top
-    fake = {"a.x": (set(), {"a.y"}), "a.y": (set(), {"a.x"})}
+    fake = {"a.x": ({"a.y"}, {"a.y"}), "a.y": ({"a.x"}, {"a.x"})}
     with pytest.raises(AssertionError):
-        test_module_level_imports_form_no_cycle(fake)
+        test_modules_form_no_import_cycle(fake, "a")
+    # a cycle closed only by a function-level import and one closed by a type-only import
+    deferred = "def f():\n    from a.x import g\n"
+    type_only = "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from a.x import T\n"
+    for closing in (deferred, type_only):
+        fake = {
+            "a.x": _imports("a.x", ast.parse("import a.y")),
+            "a.y": _imports("a.y", ast.parse(closing)),
+        }
+        assert "a.x" not in fake["a.y"][1]  # not a runtime import at module level
+        with pytest.raises(AssertionError):
+            test_modules_form_no_import_cycle(fake, "a")
     with pytest.raises(AssertionError):
         test_every_layer_imports_only_the_layers_below({"sim.fake": (every, top)})

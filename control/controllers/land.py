@@ -9,8 +9,8 @@ from control.compiled import CompiledFunction
 from control.controllers.base import Controller
 from control.dynamics import WholeBodyTerms
 from control.feet import foot_terms
-from control.kinematics import leg_forward
-from control.model import GRAVITY_MPS2, LandParams, LegGeometry, Robot
+from control.kinematics import LegGeometry, leg_forward
+from control.model import GRAVITY_MPS2, LandParams, Robot
 from mp_ompl.ops import CASADI
 
 

@@ -11,7 +11,8 @@ from control.compiled import CompiledFunction
 from control.controllers.base import Controller
 from control.dynamics import WholeBodyTerms
 from control.feet import foot_terms
-from control.model import GRAVITY_MPS2, LegGeometry, LieParams, Robot
+from control.kinematics import LegGeometry
+from control.model import GRAVITY_MPS2, LieParams, Robot
 from control.spline import cubic_basis
 from mp_ompl.ops import NUMPY, Ops, Scalar
 

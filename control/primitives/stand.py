@@ -67,7 +67,7 @@ def rolled_feet(
 class StandPrimitive(QuadrupedPrimitive):
     """Stand: trunk to height h above the ground under the feet, roll θx, pitch θy, yaw θz
     relative to the feet's heading, CoM over the feet's centroid (Ξ from
-    :mod:`control.arguments`: bounds from the leg kinematics).
+    :attr:`control.model.Robot.stand_args`: bounds from the leg kinematics).
 
     Setpoint: the controller's cubic trunk plan (:func:`control.plans.stand_plan`, the same
     function, duration and clock) with the feet where x0 has them; joints by analytic

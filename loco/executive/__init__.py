@@ -50,7 +50,7 @@ from loco.executive.common import (
     slower_than,
 )
 from loco.executive.config import FALLBACK_FIELDS, ExecutiveConfig
-from loco.executive.core import Executive
+from loco.executive.core import Executive, TickPolicy
 from loco.executive.fallbacks import (
     DEFAULT_FALLBACKS,
     REFLEX_CHECK_TICKS,
@@ -84,7 +84,6 @@ from loco.executive.protocols import (
     PlannerHost,
     Plant,
     Primitive,
-    TickPolicy,
 )
 from loco.executive.triggers import ReplanTriggers, TriggerSettings
 

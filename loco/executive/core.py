@@ -1,8 +1,10 @@
-"""The executive's facade: :class:`Executive`, the 1 kHz tick over its parts."""
+"""The executive's facade: :class:`Executive`, the 1 kHz tick over its parts, and
+:class:`TickPolicy`, what an experiment loop reads from it (or from a baseline)."""
 
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
@@ -14,10 +16,46 @@ from loco.executive.common import DAMPING, PRIMITIVE_INDEX, ROLL, Command, same_
 from loco.executive.config import ExecutiveConfig
 from loco.executive.fallbacks import FallbackChain, FallbackPolicy
 from loco.executive.follower import ActivePath, PathFollower
-from loco.executive.protocols import PlannerHost, Plant
+from loco.executive.protocols import PlannerHost, Plant, Primitive
 from loco.executive.triggers import ReplanTriggers
 from loco.ground import GroundEstimate
 from loco.switches import SwitchKind
+
+
+class TickPolicy(Protocol):
+    """What an experiment loop reads from the policy it runs (:class:`loco.executive.Executive`,
+    :class:`loco.baselines.policy.BaselinePolicy`)."""
+
+    command: Command
+    ground: GroundEstimate
+    events: list[dict]
+    active_since_s: float
+
+    @property
+    def config(self) -> ExecutiveConfig: ...
+
+    @property
+    def requests(self) -> int:
+        """Plan requests sent so far (0 for a policy that never plans)."""
+        ...
+
+    @property
+    def replan_requested(self) -> bool:
+        """Whether the last tick sent a plan request."""
+        ...
+
+    @property
+    def active_index(self) -> int: ...
+
+    @property
+    def commanded_active(self) -> bool: ...
+
+    def tick(
+        self, q: np.ndarray, v: np.ndarray, contacts: np.ndarray, foot_pos_world: np.ndarray,
+        t_s: float,
+    ) -> np.ndarray: ...  # fmt: skip
+
+    def primitives_at(self, ground_z_m: float) -> dict[str, Primitive]: ...
 
 
 class Executive:

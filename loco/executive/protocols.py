@@ -10,8 +10,6 @@
 - :class:`ExecutiveHost`: what the executive's parts (path follower, replanning triggers,
   fallback rules) use of the executive that holds them; a new fallback rule is written
   against it.
-- :class:`TickPolicy`: what an experiment loop reads from an executive or a baseline
-  (:func:`loco.run.run_experiment`).
 """
 
 from __future__ import annotations
@@ -24,7 +22,6 @@ import numpy as np
 if TYPE_CHECKING:
     from control.model import Robot
     from loco.executive.common import Command
-    from loco.executive.config import ExecutiveConfig
     from loco.ground import GroundEstimate
     from loco.planning_worker import PlanReply, PlanRequest
     from loco.switches import SwitchKind
@@ -194,39 +191,3 @@ class ExecutiveHost(Protocol):
     def log(self, t: float, event_type: str, /, **data) -> None: ...
 
     def fault(self, t: float, kind: str, detail: str) -> None: ...
-
-
-class TickPolicy(Protocol):
-    """What an experiment loop reads from the policy it runs (:class:`loco.executive.Executive`,
-    :class:`loco.baselines.policy.BaselinePolicy`)."""
-
-    command: Command
-    ground: GroundEstimate
-    events: list[dict]
-    active_since_s: float
-
-    @property
-    def config(self) -> ExecutiveConfig: ...
-
-    @property
-    def requests(self) -> int:
-        """Plan requests sent so far (0 for a policy that never plans)."""
-        ...
-
-    @property
-    def replan_requested(self) -> bool:
-        """Whether the last tick sent a plan request."""
-        ...
-
-    @property
-    def active_index(self) -> int: ...
-
-    @property
-    def commanded_active(self) -> bool: ...
-
-    def tick(
-        self, q: np.ndarray, v: np.ndarray, contacts: np.ndarray, foot_pos_world: np.ndarray,
-        t_s: float,
-    ) -> np.ndarray: ...  # fmt: skip
-
-    def primitives_at(self, ground_z_m: float) -> dict[str, Primitive]: ...
