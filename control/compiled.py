@@ -10,8 +10,9 @@ class CompiledFunction:
     """``fn`` bound to one NumPy array per input and output (its non-zeros, CasADi order).
 
     Write the inputs in place (``inputs[name][...] = ...``), call :meth:`__call__`, read
-    the outputs (``outputs[name]``). A FunctionBuffer evaluation costs ~1 µs of Python
-    plus the function's own work, against ~0.5 ms for a dict call of a conic plugin.
+    the outputs (``outputs[name]``). A FunctionBuffer evaluation costs little Python
+    beyond the function's own work, unlike a dict call of a conic plugin
+    (benchmarks/bench_control.py prints both).
 
     Args:
         fn: the function (its input and output names are the keys).

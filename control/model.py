@@ -217,8 +217,7 @@ class ControlParams:
             beside the raised right side), the left legs ``tuck``; every hip at -0.8 rad
             leans the legs towards the right. Rolling over the right side mirrors it.
             Found by a grid over both sides' poses (hip, thigh, calf per side) from a
-            supine start; measured with Roll's timing in tests/loco/test_roll.py: 7 of 8
-            starts on the back and 8 of 8 on the side end on the belly (see
+            supine start; tests/loco/test_roll.py holds it with Roll's timing (see
             :class:`control.controllers.roll.RollController`).
         lie, stand, walk, land, roll: each controller's gains and timing.
         trunk_integral: the trunk tracker's integral actions (Stand, Walk).

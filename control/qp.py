@@ -26,8 +26,8 @@ Speed: everything after pinocchio's M and h — the feet's kinematics (analytic,
 :mod:`control.feet`), the PD, assembling H, g, A and the bounds with their structural
 sparsity, the solve, recovering τ and checking the solution — is one CasADi Function (SX
 assembly, the conic plugin, SX recovery) evaluated through a FunctionBuffer over
-preallocated NumPy arrays. A dict call of the bare plugin costs ~0.5 ms here, and the
-same assembly in NumPy ~0.15 ms of per-call overhead (benchmarks/bench_control.py).
+preallocated NumPy arrays: a dict call of the bare plugin, or the same assembly in NumPy,
+costs far more per-call overhead (benchmarks/bench_control.py prints the figures).
 """
 
 from __future__ import annotations

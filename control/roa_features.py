@@ -12,10 +12,9 @@ A primitive that gets up from the ground (``leg_fold=True``: Land) has a sixth f
 highest foot's height above its thigh joint in the leg's own plane (m, −(l₁ cos θ_thigh +
 l₂ cos(θ_thigh + θ_calf)), the smooth maximum over the legs). Why: a collapsed robot can
 come to rest with a leg swung back over its trunk, which none of the five features sees.
-On Land's 6000 seed-23 and seed-43 starts inside the then installed S, every start with
-the feature above −0.03 m (a foot level with its hip or above it) failed, 47 of 58 — a
-leg folded over the trunk cannot be swung under it before the trunk is lifted — while
-the lying and collapsed starts with it below −0.07 m failed 3 of 1468.
+Starts with a foot level with its hip or above it fail far more often than lying and
+collapsed ones with the feet well below the hips: a leg folded over the trunk cannot be
+swung under it before the trunk is lifted.
 
 Written against ``ops`` (NumPy for the planner, CasADi for refinement) and smooth
 everywhere: the speeds are √(s² + δ²) − δ (δ = 1 mm/s, 1 mrad/s) rather than |s|, whose

@@ -14,8 +14,8 @@ def rolls_over_left(q: np.ndarray) -> bool:
     """Whether a robot at configuration q (19,) rolls over its trunk's left side: true when
     the left side is the lower one (the world z of the trunk's y axis is negative, from
     q's quaternion (x, y, z, w)), so the legs push the raised right side up and over.
-    Pushing on the lower side instead turns a side-lying robot back onto its back (3 of 8
-    side-lying starts, against 0 of 8 this way: tests/loco/test_roll.py)."""
+    Pushing on the lower side instead turns a side-lying robot back onto its back
+    (tests/loco/test_roll.py)."""
     x, y, z, w = (float(c) for c in q[3:7])
     return 2.0 * (y * z + w * x) < 0.0
 

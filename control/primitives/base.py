@@ -68,8 +68,8 @@ def foot_clearances(robot: Robot, x: Vector, ground_z_m: float, ops: Ops) -> lis
 
 
 #: How far past a joint's URDF range C still holds it (rad). The simulator's joint stops
-#: are soft: a robot resting against one sits a few mrad beyond it (4 mrad measured after a
-#: fall, calf and hip), which is a robot at its stop, not one in danger.
+#: are soft: a robot resting against one sits a few mrad beyond it, which is a robot at its
+#: stop, not one in danger.
 JOINT_STOP_TOL_RAD = 0.02
 
 

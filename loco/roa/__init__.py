@@ -23,68 +23,32 @@ from robots import QuadrupedDescription
 #: ε or the envelope for every run; with the envelope over all runs, Walk's traces admit no
 #: decaying exponential at all.
 #:
-#: S is a box grown about the rest state (the default search); ``a1_fit(..., search="peel")`` peels
-#: it instead (``mp-ompl roa estimate NAME --search peel``). Peeling with a rest floor was first
-#: measured on Stand's 3000 starts of seed 1: 689/690 held out, coverage 0.843, against growth's
-#: 739/749, 0.905, but only after two changes made while looking at those trials (the floor, cuts
-#: ranked per start cut off); on 1500 fresh starts (seed 8) 1029/1033 = 0.996, lower bound 0.991,
-#: against the grown box's 1088/1111 = 0.979 (0.971). That box had its tilt face at 1.1° and kept
-#: the executive in Land after kicks (Land settles the robot at up to ~3° and no sampler offered
-#: Stand that state; 219 against 224 successes on 240 paired kick-stand trials, mean recovery 0.57 s
-#: against 0.24 s). With the kick-stand-land sampler added, the same settings, fixed before the
-#: campaign ran, give a tilt face at 4.2° and 676/677 held out (seed 11, lower bound 0.993), but a
-#: joint-speed face at 1.8 rad/s (grown: 7.0) and a speed face at 0.32 m/s (0.70). Composed
-#: point-wise (Walk's x* inside Stand's S) it lost 8 of the first 550 kick-stand trials: a trotting
-#: robot inside its tube about that x* moves its joints at 2.5-11 rad/s, so after a planned Walk
-#: step (trial 540) the executive waited in Walk for Stand's S until the trial ended. It is
-#: installed with the exit tubes (``mp_ompl.tube``), which keep such steps out of plans: 1200/1200
-#: on the rerun kick-stand campaign (``docs/roa/stand-peel-seed11.json`` is its estimate run).
-#: An extra face on d0 = ||W (x0 - x*)|| did not help either search: the selection split's
-#: failures include starts at d0 0.6-0.8, and peeling with it held 351/353 fresh.
-#: Peeled with the same settings (seed 21), Lie (3000 starts) held 606/613 held out (lower
-#: bound 0.979, coverage 0.72) with an upright tilt face at 0.8°, inside Land's and Stand's
-#: tubes. With :func:`handover_minimums` (and the fall rule's labels) it holds 464/467 held
-#: out (lower bound 0.984: short of the target) and 299/299 of 600 fresh starts (seed 41,
-#: lower bound 0.990, coverage 0.54; the grown file: 105/109, 0.918, 0.19). It is installed,
-#: with its tube from those fresh starts (``docs/roa/lie-peel-seed21.json``). Walk's seed-21
-#: peel (see WALK_EPSILON_MARGIN) is the installed Walk file (``docs/roa/walk-peel-seed21.json``,
-#: with its tube from 1000 fresh starts, seed 41: 398/398 in S succeed, lower bound 0.993,
-#: coverage 0.53).
+#:
+#: S is a box grown about the rest state (the default search); ``a1_fit(..., search="peel")``
+#: peels it instead (``mp-ompl roa estimate NAME --search peel``).
 #: The rest are the defaults: S certified at P(success | x0 ∈ S) >= 0.99 with a
 #: one-sided 95 % Clopper–Pearson bound on held-out runs.
 A1_FIT = FitConfig(epsilon_quantile=0.9, epsilon_margin=1.5, envelope_quantile=0.9)
 #: Walk's ε margin: FitConfig's default of 2 (``fit_convergence`` argues it), not A1_FIT's
-#: 1.5. With Walk's restart mid-trot fixed (the flying trot gone), Walk's seed-21 runs settle
-#: lower (ε = 0.153 at 1.5, against 0.184 before), the starts from rest then rise above ε
-#: for up to 0.5 s while their Δt_min is about 0.3 s, and the envelope fit finds no finite
-#: rate (``mp-ompl roa estimate walk`` failed after its 4000 runs). At 2: ε = 0.204,
-#: M = 1.0, α = 1.14/s. This margin was picked after trying others on the same table, so
-#: its held-out certificate is optimistic; fresh starts measure it (README). Peeled on its
-#: own, Walk's tilt face fell to 0.15° (inside Land's and Stand's tubes: nothing could be
-#: planned into it); with :func:`handover_minimums` it stays at 2.9° and holds 535/535 held
-#: out (lower bound 0.994, coverage 0.54).
+#: 1.5. With 1.5, Walk's starts from rest stay above ε for longer than their Δt_min and the
+#: envelope fit finds no finite rate. The margin was chosen by trying others on the same
+#: table, so its held-out certificate is optimistic; fresh starts measure it.
 WALK_EPSILON_MARGIN = 2.0
 #: Land's ε margin and envelope quantile, not A1_FIT's 1.5 and 0.9: ε = 2.5 × the 90th
 #: percentile of the settled error, and an envelope over 95 % of the safe runs. Land
 #: settles where its feet came down, and a toss or a kick that slides them leaves the
-#: joints some way from x*'s footprint for good: at 1.5 those safe, settled runs were
-#: failures that S had to leave out with the fast starts around them. Picked among six
-#: settings (margins 1.5, 2, 2.5 × quantiles 0.9, 0.95) on the seed-23 table's held-out
-#: split and the seed-43 starts, both seen; then measured once on 3000 fresh starts
-#: (seed 71): 2236/2250 = 0.9938 in S succeed (lower bound 0.9903), coverage 0.822 (the
-#: five-feature file then installed: 0.9769, lower 0.9703, coverage 0.657). With the leg
-#: fold (``leg_fold``). The installed Land file (seed 29, with Land's leg pulls in its
-#: samplers and :data:`LAND_CROUCHED_CENTER`) is fitted with these settings (README).
+#: joints some way from x*'s footprint for good: with A1_FIT's values those safe, settled
+#: runs are failures that S has to leave out with the fast starts around them. Chosen
+#: among margins 1.5, 2, 2.5 × quantiles 0.9, 0.95 on held-out data, so fresh starts
+#: measure the certificate.
 LAND_EPSILON_MARGIN = 2.5
 LAND_ENVELOPE_QUANTILE = 0.95
 #: A third mode of Land's six-feature S (features as :mod:`control.roa_features`): crouched
 #: at rest, the trunk 0.12 m up and the highest foot 0.12 m under its hip, where a robot
-#: dragged by a long leg pull comes to rest (campaign trial 190: 0.13 m, sliding at
-#: 0.07–0.38 m/s). Without it that robot is in Stand's S only, whose slow Δt_min brings
-#: Walk too late. Chosen among 21 centres (0.12–0.18 m × 0.10–0.14 m) on the seed-29
-#: estimate's held-out split: the highest lower bound whose upright box keeps its height
-#: face at 0.58 m (airborne starts in S); several others cut it to 0.27 m. Then measured
-#: once on fresh starts (README).
+#: dragged by a long leg pull comes to rest. Without it that robot is in Stand's S only,
+#: whose slow Δt_min brings Walk too late. Chosen on held-out data as the centre with the
+#: highest lower bound whose upright box keeps its height face high (airborne starts stay
+#: in S), so fresh starts measure the certificate.
 LAND_CROUCHED_CENTER = (0.0, 0.12, 0.0, 0.0, 0.0, -0.12)
 #: The primitives that end at rest, whose exit tubes about a prediction at rest bound the
 #: states they hand the robot over in (see :func:`handover_minimums`).
@@ -105,9 +69,8 @@ def handover_minimums(
 
     A planned step into ``primitive`` tests its S shrunk by the previous primitive's tube
     at that primitive's prediction, which ends upright and at rest; a face inside the
-    tube admits no prediction at all. Peeling Walk on its own data cut the tilt face to
-    0.15°, inside Land's and Stand's tubes (2.1°, 2.4°), so nothing could be planned into
-    it. A tube that is refitted changes these values: refit what they constrain.
+    tube admits no prediction at all, so nothing could be planned into the primitive. A
+    tube that is refitted changes these values: refit what they constrain.
 
     The files are read from ``data_dir`` (None: ``control/data/roa/<description name>``;
     description None: the A1).
