@@ -91,5 +91,6 @@ def foot_terms_function(geom: LegGeometry) -> ca.Function:
     q = ca.SX.sym("q", 19)
     v = ca.SX.sym("v", 18)
     t = foot_terms(q, v, geom)
-    return ca.Function("feet", [q, v], [t.pos, t.J, t.vel, t.drift], ["q", "v"],
-                       ["pos", "J", "vel", "drift"])  # fmt: skip
+    return ca.Function(
+        "feet", [q, v], [t.pos, t.J, t.vel, t.drift], ["q", "v"], ["pos", "J", "vel", "drift"]
+    )

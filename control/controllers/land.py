@@ -139,6 +139,9 @@ def _land_law(
     lim = params.max_offset_m
     offset_air = ca.fmin(ca.fmax(params.placement_s * v_world[0:2], -lim), lim)
     return ca.Function(
-        "land_law", [q, v, contacts, offset, depth, h_j], [h_j + ca.vertcat(*tau), offset_air],
-        ["q", "v", "contacts", "offset", "depth", "h_j"], ["tau", "offset_air"],
-    )  # fmt: skip
+        "land_law",
+        [q, v, contacts, offset, depth, h_j],
+        [h_j + ca.vertcat(*tau), offset_air],
+        ["q", "v", "contacts", "offset", "depth", "h_j"],
+        ["tau", "offset_air"],
+    )

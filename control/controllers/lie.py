@@ -45,9 +45,12 @@ def _lie_law(geom: LegGeometry, kp: float, kd: float, weight_n: float) -> ca.Fun
         f[3 * i + 2] = contacts[i] * weight_n / n
     tau = kp * (q_ref - q[7:]) + kd * (dq_ref - v[6:]) + h_j - ca.mtimes(feet.J[:, 6:].T, f)
     return ca.Function(
-        "lie_law", [q, v, contacts, q_ref, dq_ref, h_j], [tau],
-        ["q", "v", "contacts", "q_ref", "dq_ref", "h_j"], ["tau"],
-    )  # fmt: skip
+        "lie_law",
+        [q, v, contacts, q_ref, dq_ref, h_j],
+        [tau],
+        ["q", "v", "contacts", "q_ref", "dq_ref", "h_j"],
+        ["tau"],
+    )
 
 
 class LieController(Controller):

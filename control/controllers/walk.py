@@ -217,10 +217,12 @@ def _swing_function(robot: Robot, half_s: float) -> ca.Function:
             k2 * (ddb * delta + ddc * lift_dir),
         ]
     return ca.Function(
-        "walk_swing", [q, v, sw_phase, lift, v_des, heading, ground],
+        "walk_swing",
+        [q, v, sw_phase, lift, v_des, heading, ground],
         [ca.vertcat(*refs), feet.pos],
-        ["q", "v", "sw_phase", "lift", "v_des", "heading", "ground"], ["foot_ref", "foot_pos"],
-    )  # fmt: skip
+        ["q", "v", "sw_phase", "lift", "v_des", "heading", "ground"],
+        ["foot_ref", "foot_pos"],
+    )
 
 
 def swing_profile(s):

@@ -270,8 +270,14 @@ class LandPrimitive(QuadrupedPrimitive):
         feet0 = [leg_forward(i, [x0[7 + 3 * i + k] for k in range(3)], geom, ops) for i in range(4)]
         offset_b0 = mat_t_vec(R0, (offset[0], offset[1], 0.0))
         t_td = self._touchdown_s(x0, v0, feet0, offset_b0, ops)
-        return {"v0": v0, "rpy0": rpy0, "rate0": rate0, "offset": offset, "feet0": feet0,
-                "t_td": t_td}  # fmt: skip
+        return {
+            "v0": v0,
+            "rpy0": rpy0,
+            "rate0": rate0,
+            "offset": offset,
+            "feet0": feet0,
+            "t_td": t_td,
+        }
 
     def _motion(self, x0: Vector, st: dict, t: Scalar, ops: Ops):
         """Trunk pose and rates and joints of x* at t: (pos, vel_world, rpy, rpy_rate,
@@ -331,10 +337,14 @@ class LandPrimitive(QuadrupedPrimitive):
         for i in range(4):
             w = matvec(R_fly, feet_b[i])
             # the rest footprint: nominal under the settled base, the touchdown heading
-            rest = (end[0] + cy * nominal[i, 0] - sy * nominal[i, 1],
-                    end[1] + sy * nominal[i, 0] + cy * nominal[i, 1])  # fmt: skip
-            feet.append([level.pos * (p_fly[k] + w[k]) + (1.0 - level.pos) * rest[k]
-                         for k in range(2)] + [ground])  # fmt: skip
+            rest = (
+                end[0] + cy * nominal[i, 0] - sy * nominal[i, 1],
+                end[1] + sy * nominal[i, 0] + cy * nominal[i, 1],
+            )
+            feet.append(
+                [level.pos * (p_fly[k] + w[k]) + (1.0 - level.pos) * rest[k] for k in range(2)]
+                + [ground]
+            )
         joints_st = joints_for_feet(self.robot, p_st, rpy_st, feet, ops)
         if phase is False:
             return p_st, v_st, rpy_st, rate_st, joints_st
@@ -343,9 +353,12 @@ class LandPrimitive(QuadrupedPrimitive):
             return [ops.if_else(flying, a, b) for a, b in zip(fly, stance, strict=True)]
 
         return (
-            pick(p_fly, p_st), pick(v_fly, v_st), pick(rpy_fly, rpy_st), pick(rate0, rate_st),
+            pick(p_fly, p_st),
+            pick(v_fly, v_st),
+            pick(rpy_fly, rpy_st),
+            pick(rate0, rate_st),
             pick(air_joints, joints_st),
-        )  # fmt: skip
+        )
 
     def dead_time_s(self, x0: Vector, xi: Vector, t0: Scalar = 0.0, ops: Ops = NUMPY) -> Scalar:
         """The flight (s): x*'s touchdown time from x0 (about 0 for a robot on its feet).

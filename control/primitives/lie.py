@@ -79,6 +79,12 @@ class LiePrimitive(QuadrupedPrimitive):
         p = cubic_hermite(pitch0, 0.0, 0.0, 0.0, T, t, ops)
         sign = quat_sign_of(x0, (roll0, pitch0, yaw0), ops)
         return full_state(
-            (x0[0], x0[1], z.pos), (0.0, 0.0, z.vel), (r.pos, p.pos, yaw0), (r.vel, p.vel, 0.0),
-            joints, joint_vel, ops, quat_sign=sign,
-        )  # fmt: skip
+            (x0[0], x0[1], z.pos),
+            (0.0, 0.0, z.vel),
+            (r.pos, p.pos, yaw0),
+            (r.vel, p.vel, 0.0),
+            joints,
+            joint_vel,
+            ops,
+            quat_sign=sign,
+        )

@@ -147,6 +147,12 @@ class WalkPrimitive(QuadrupedPrimitive):
         joints = walk_joints(self.robot, h, ops)
         sign = quat_sign_of(x0, (roll0, pitch0, yaw0), ops)
         return full_state(
-            (x, y, z.pos), vel, (0.0, 0.0, yaw), (0.0, 0.0, ramp * wz), joints, [0.0] * 12, ops,
+            (x, y, z.pos),
+            vel,
+            (0.0, 0.0, yaw),
+            (0.0, 0.0, ramp * wz),
+            joints,
+            [0.0] * 12,
+            ops,
             quat_sign=sign,
-        )  # fmt: skip
+        )
