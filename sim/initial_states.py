@@ -34,9 +34,9 @@ from sim.state import q_to_qpos, validate_state
 NOMINAL_STANCE_RAD: tuple[float, float, float] = A1.nominal_stance_rad
 #: The A1's folded legs for lying (left legs; right legs mirror the hip), rad.
 LYING_RAD: tuple[float, float, float] = A1.lying_rad
-#: How far the standing feet start inside the ground, m. MuJoCo's soft contacts hold the
-#: standing A1 at 1.0-1.4 mm penetration (measured under a joint PD hold), so starting at
-#: 1 mm means the foot contacts exist at t = 0 and the robot neither drops nor bounces.
+#: How far the standing feet start inside the ground, m. MuJoCo's soft contacts hold a
+#: standing robot about a millimetre into the ground (under a joint PD hold), so starting
+#: at 1 mm means the foot contacts exist at t = 0 and the robot neither drops nor bounces.
 STANDING_PENETRATION_M = 0.001
 
 

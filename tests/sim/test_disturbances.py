@@ -60,8 +60,8 @@ def test_disturbance_changes_momentum_by_the_commanded_impulse(disturbance) -> N
     gravity's) within 2 %.
 
     The applied impulse is exact; what remains is MuJoCo's semi-implicit integration, which
-    conserves momentum only to O(dt) when the legs swing: measured 1e-4 (kicks) and up to
-    7e-3 (a pull on a foot) of the impulse.
+    conserves momentum only to O(dt) when the legs swing, more for a pull on a foot (whose
+    leg swings) than for a kick on the trunk.
     """
     sim = QuadrupedSim("flat", 0, initial_state=HIGH_UP, disturbances=[disturbance])
     plan = disturbance.schedule(sim.dt_s)

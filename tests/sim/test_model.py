@@ -153,7 +153,7 @@ def test_integration_follows_pinocchio_integrate(
         sim_flat.step_passive()
         predicted = pin.integrate(pin_model, q, sim_flat.v * sim_flat.dt_s)
         # MuJoCo integrates translation and rotation separately, pinocchio on SE(3):
-        # they differ by O(|w| |v| dt^2 / 2) ~ 1e-5 at these speeds (measured 1.1e-5).
+        # they differ by O(|w| |v| dt^2 / 2) ~ 1e-5 at these speeds.
         np.testing.assert_allclose(sim_flat.q[7:], predicted[7:], atol=1e-12)
         np.testing.assert_allclose(sim_flat.q[:7], predicted[:7], atol=5e-5)
 
