@@ -64,8 +64,12 @@ def osmesa_unavailable_reason() -> str | None:
     create.argtypes = [ctypes.c_uint, ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_void_p]
     make_current.restype = ctypes.c_ubyte  # GLboolean
     make_current.argtypes = [
-        ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_int,
-    ]  # fmt: skip
+        ctypes.c_void_p,
+        ctypes.c_void_p,
+        ctypes.c_uint,
+        ctypes.c_int,
+        ctypes.c_int,
+    ]
     destroy.restype = None
     destroy.argtypes = [ctypes.c_void_p]
     context = create(_OSMESA_RGBA, 24, 8, 0, None)

@@ -55,9 +55,14 @@ class _Context:
     def render(self, model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
         self.gl.make_current()
         mujoco.mjv_updateScene(
-            model, data, self.option, None, self.camera, mujoco.mjtCatBit.mjCAT_ALL.value,
+            model,
+            data,
+            self.option,
+            None,
+            self.camera,
+            mujoco.mjtCatBit.mjCAT_ALL.value,
             self.scene,
-        )  # fmt: skip
+        )
         mujoco.mjr_render(self.rect, self.scene, self.mjr)
         mujoco.mjr_readPixels(self.rgb, None, self.rect, self.mjr)
         return np.flipud(self.rgb).copy()  # OpenGL rows run bottom-up
