@@ -148,8 +148,8 @@ def _build_function(
     g_v = ca.vertcat(-w_b * b, SX.zeros(12))
     # Swing feet: the task ||J_b v̇_b + J_l q̈_l + J̇v - a||² with the base acceleration taken
     # at its target b, i.e. ||J_l q̈_l - (a - J̇v - J_b b)||² on the leg's own joints. This
-    # drops the base coupling from H (2400 of the function's 4800 operations, ~25 µs a
-    # tick) at the cost of the swing leg assuming the trunk task is met.
+    # drops the base coupling from H (half of the function's operations) at the cost of
+    # the swing leg assuming the trunk task is met.
     for i in range(4):
         rows = slice(3 * i, 3 * i + 3)
         J_b, J_l = J[rows, 0:6], J[rows, 6 + 3 * i : 9 + 3 * i]

@@ -37,15 +37,14 @@ import numpy as np
 from mp_ompl.errors import OutOfRangeError
 from mp_ompl.path import Step
 
-#: Iteration budget of a lockstep search (about 0.35 s of our planner on this machine).
+#: Iteration budget of a lockstep search (a fraction of a second of our planner).
 LOCKSTEP_MAX_ITERATIONS = 50_000
 #: How many of our planner's polls of the termination condition take as long as one of
-#: each planner's, on the ledge's exhausted searches on this machine
-#: (``benchmarks/bench_lockstep_budget.py``). Ours polls every 8 iterations (56 µs),
-#: OMPL's planners once per iteration (EST 0.21 ms, KPIECE1 0.12 ms; RRT's grows with its
-#: tree, 0.26-0.74 ms). A lockstep search of any planner then gets about our budget's
-#: wall time (0.35 s). With our poll count for all, RRT searched for 4.6 s and, under
-#: load, ran into the wall cap, so its runs depended on the machine's load.
+#: each planner's, on the ledge's exhausted searches (``benchmarks/bench_lockstep_budget.py``
+#: prints them). Ours polls every 8 iterations, OMPL's planners once per iteration, and an
+#: iteration costs each planner differently; scaled so, a lockstep search of any planner
+#: gets about our budget's time. With one poll count for all, a slow planner's search runs
+#: into the wall cap, and its runs would depend on the machine's load.
 POLL_COST_RELATIVE: dict[str, float] = {"mpg": 1.0, "rrt": 5.5, "est": 3.8, "kpiece": 2.2}
 #: Replies of one request, in the order a worker sends them.
 STAGES: tuple[str, ...] = ("feasible", "refined", "error")

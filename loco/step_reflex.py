@@ -4,9 +4,9 @@ A standing robot whose instantaneous capture point (Pratt et al. 2006, linear in
 pendulum: ξ = p + v √(z / g)) lies outside its feet cannot stop without stepping, whatever
 its ID-QP does; the planner cannot offer a step either, because no identified S holds
 these sliding states (Walk's was identified from walking and walking-kick starts only).
-Measured on kick-stand (lockstep, seeds 0-9): every failure was a sideways 17 N·s kick
-with the capture point 4-7 cm outside the feet 15 ms after it; Stand slid to a joint stop,
-the fallback damped, the robot came to rest on its side and Land rolled it over.
+Without the reflex, a large sideways kick that puts the capture point outside the feet
+makes Stand slide to a joint stop; the fallback damps, the robot comes to rest on its
+side and Land rolls it over.
 
 The reflex is *not* certified: Walk starts outside its S. It is logged as such
 (``step_reflex`` events) and can be turned off (``ExecutiveConfig.step_reflex_m = None``).

@@ -141,8 +141,6 @@ class Executive:
         """The path being followed (None: none)."""
         return self.follower.path
 
-    _path = path  # the name before the executive had parts
-
     @property
     def in_c(self) -> bool:
         """Whether the measured state is in the active primitive's C (debounced)."""

@@ -1,16 +1,15 @@
 """kick-stand: command Stand(h = 0.25 m); three horizontal trunk kicks of increasing size
 (seeded directions) at t = 2, 6 and 10 s; 15 s in all.
 
-Sizes 6, 11 and 17 N·s, chosen by measurement (the kick-stand campaign: 12 directions
-per size, one trial each, lockstep). Up to 10 N·s Stand absorbs every kick without a
-transition. At 17 N·s the response depends on the direction (lockstep, seeds 0-9): pushed
-lengthwise Stand absorbs it (2/10) or leaves its C with no S holding the state and goes
-through Land (or Land, Lie) back to Stand (4/10); pushed sideways the capture point lands
-4-7 cm outside the feet and the executive's stepping reflex (:mod:`loco.step_reflex`)
-walks in place for 0.3 s before Stand again (4/10) — the paper's third response, though
-here from a reflex, not a plan. Without the reflex those 4 roll over. So the first two
-kicks are absorbed and the third gives the other responses, seed by seed; a size whose
-response is a planned transition every time does not exist in the data.
+Sizes 6, 11 and 17 N·s, chosen from the kick-stand campaign (12 directions per size, one
+trial each, lockstep). Small kicks Stand absorbs without a transition. At 17 N·s the
+response depends on the direction: pushed lengthwise Stand absorbs it or leaves its C
+with no S holding the state and goes through Land (or Land, Lie) back to Stand; pushed
+sideways the capture point lands outside the feet and the executive's stepping reflex
+(:mod:`loco.step_reflex`) walks in place before Stand again — the paper's third
+response, though here from a reflex, not a plan. So the first two kicks are absorbed and
+the third gives the other responses, seed by seed; no size makes the response a planned
+transition every time.
 
 Success: at the end Stand(0.25, 0, 0, 0) is active (>= 1 s) and converged: over the last
 1 s no fall, the mean height is within 0.03 m of 0.25 m and the mean tilt below 0.1 rad

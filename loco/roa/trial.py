@@ -24,11 +24,9 @@ if TYPE_CHECKING:
 #: How long each primitive runs after the switch in a trial (s of sim time).
 TRIAL_DURATION_S: dict[str, float] = {"stand": 4.0, "walk": 4.0, "lie": 4.0, "land": 3.0}
 #: How long (s) a start on the ground must keep its trunk, hips and thighs clear of it
-#: before a touch counts as a fall. Lifting a lying A1 (Lie, Land) makes the trunk touch
-#: and leave the ground for tens of ms (30 and 63 ms in the two replays the test runs,
-#: counted at 1 kHz). Counting the first touch after the first clear
-#: record called 68 of the 618 grounded starts among Lie's 3000 of seed 21 falls;
-#: replayed with this rule, none of the 68 is (``tests/loco/test_roa.py`` replays two).
+#: before a touch counts as a fall. Lifting a lying robot (Lie, Land) makes the trunk touch
+#: and leave the ground for tens of ms; counting the first touch after the first clear
+#: record as a fall would call such lifts falls (``tests/loco/test_roa.py`` replays two).
 GROUND_CLEAR_S = 0.1
 
 

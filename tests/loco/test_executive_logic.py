@@ -380,7 +380,7 @@ def test_leaving_c_counts_only_after_the_debounce(robot):
     rig.tick(debounce_ticks - 1)  # one tick short: a touchdown's flicker
     rig.put(c=0.0)
     rig.tick(5)
-    assert rig.events("left_C") == [] and rig.ex._path is not None
+    assert rig.events("left_C") == [] and rig.ex.path is not None
     rig.put(c=OUT_OF_C)
     t_out = rig.t
     rig.tick(debounce_ticks)
@@ -510,7 +510,7 @@ def test_land_after_leaving_c_is_classified_by_lands_s(robot, s, kind, certified
     rig.tick(40)  # past the debounce: the path is dropped, the fallback runs
     sw = rig.switches()[-1]
     assert (sw["primitive"], sw["kind"], sw["certified"]) == ("land", kind, certified)
-    assert rig.ex._path is None
+    assert rig.ex.path is None
 
 
 def test_a_tilted_robot_outside_c_and_every_s_is_damped(robot):
