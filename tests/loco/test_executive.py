@@ -179,8 +179,8 @@ def test_async_worker_killed_is_restarted():
         if e["type"] == "result" and e["t_s"] > 0.5 and e["status"] == "exact"
     ]  # fmt: skip
     assert later, "the restarted worker answered"
-    # Walk again, within 3 s. (Seed 0's drop starts 0.81 m up, above Land's S, which holds
-    # the robot from 0.53 s on: it touches down on its belly, fault or not, and gets up.)
+    # Walk again, within 3 s (a drop from above Land's S touches down on its belly, fault
+    # or not, and gets up).
     assert r.timeline[-1]["primitive"] == "walk"
 
 
@@ -197,8 +197,8 @@ def test_async_planner_delayed_2s_is_treated_as_hung():
 
 
 def test_the_first_plan_starts_from_the_first_measured_state():
-    """The start request carries the state measured on the first tick (it once carried
-    zeros, so the first search always failed and the robot spent a second in Land)."""
+    """The start request carries the state measured on the first tick (a request of zeros
+    would fail the first search and leave the robot a second in Land)."""
     r = run_experiment(STAND, 0, 1.0, "lockstep", progress=False)
     first = next(e for e in r.events if e["type"] == "result")
     assert first["status"] == "exact" and first["primitives"] == ["stand"]

@@ -1,10 +1,8 @@
 """The paper's five experiments, closed loop in lockstep mode (deterministic).
 
-The issue asks for >= 8 of 10 seeds per experiment. Ten seeds of all five cost ~10 min of
-CI on 2 cores, so these tests run fewer seeds and ask for the same share (the full ten
-are in benchmarks/bench_executive.py). Measured there (lockstep, seeds 0-9, with the
-grown Stand S and no exit tubes, the release before they were installed): nominal 10/10,
-ledge 10/10, leg-pull 8/10, kick-stand 9/10, stones 10/10.
+Each experiment must succeed on at least 8 of 10 seeds. Ten seeds of all five are long
+for CI, so these tests run fewer seeds and ask for the same share (the full ten are in
+benchmarks/bench_executive.py).
 """
 
 import math
@@ -16,7 +14,7 @@ from loco.run import run_experiment
 
 pytestmark = pytest.mark.slow
 
-#: Share of seeds that must succeed (the issue's 8 of 10).
+#: Share of seeds that must succeed (8 of 10).
 SHARE = 0.8
 
 
@@ -48,18 +46,15 @@ def test_ledge_toss_lands_and_walks():
 
 def test_kick_stand_three_kinds_of_response():
     """The 6 and 11 N·s kicks never take the robot past Land: Stand absorbs them, or, where
-    the kick leaves the trunk and legs faster than Stand's certified S admits (0.32 m/s,
-    1.76 rad/s; seed 0: 6 N·s at 2 s leaves it at 0.35 m/s, 2.05 rad/s), the plan is Land → Stand.
-    The 17 N·s one goes through Land and back to Stand (seeds 0, 1, 4; Stand absorbed
-    seeds 0 and 1's lengthwise push before Stand's S was certified), or, pushed sideways
+    the kick leaves the trunk and legs faster than Stand's certified S admits, the plan is
+    Land → Stand. The 17 N·s one goes through Land and back to Stand, or, pushed sideways
     with the capture point outside the feet, steps in place with Walk before Stand again
-    (seeds 2, 3: the stepping reflex).
+    (the stepping reflex).
 
     Anything else may only flicker, or be a planned step: the search's first path can be a
-    detour that its refinement replaces one latency later. Seed 1's 11 N·s kick got Lie →
-    Land → Stand for 20 ms, then Land → Stand; with this release's Lie file and tubes the
-    refinement does not shorten it, Lie runs for 1 s (the robot was in Lie's S) and the
-    periodic replan goes to Stand. A fallback (outside every S) would fail this."""
+    detour that its refinement replaces one latency later, or a planned step through a
+    primitive whose S holds the robot (Lie → Land → Stand, where a periodic replan then
+    goes to Stand). A fallback (outside every S) would fail this."""
     results, ok = _rate("kick-stand", range(5))
     assert ok >= SHARE * 5, [r.timeline for r in results]
     third = []
@@ -147,14 +142,14 @@ def test_leg_pull_recovers_through_another_primitive():
 
 
 def test_leg_pull_success_rate():
-    _, ok = _rate("leg-pull", range(5))  # 8/10 over seeds 0-9 (5 and 9 stay down)
+    _, ok = _rate("leg-pull", range(5))
     assert ok >= SHARE * 5
 
 
 def test_stones_walks_on_through_the_footholds():
     """A stance foot that slides off a stone hangs above the feet still down; C's contact
     condition against the highest recent foothold keeps Walk going where the flat estimate
-    made it fall back to Land (3/10 before, Walk alone 10/10)."""
+    made it fall back to Land."""
     results, ok = _rate("stones", range(2))
     assert ok >= SHARE * 2, [r.timeline for r in results]
     for r in results:

@@ -56,8 +56,8 @@ def test_the_graph_plans_to_its_goal(goal, args, start):
 def test_stand_and_lie_hand_over_from_level_predictions():
     # With Walk and Land barred from the first step, the path must start with Stand or Lie
     # and enter the next S from their predictions (level, at rest). Their tubes reach
-    # below 0 tilt and 0 ω, which no state can: moving the faces at 0 by them left no path
-    # (approximate, 5 of 5 seeds).
+    # below 0 tilt and 0 ω, which no state can: moving the faces at 0 by them leaves no
+    # path (only approximate ones).
     graph = quadruped_graph("walk", {"h": 0.25, "vx": 0.2}).excluding_at_start(["walk", "land"])
     s = initial_state("standing")
     x0 = np.concatenate([s.q, s.v])

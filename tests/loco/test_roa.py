@@ -101,8 +101,8 @@ def test_the_rollout_continues_the_sampled_simulation():
 def test_lifting_a_lying_robot_is_not_a_fall_but_falling_over_is():
     """Lie lifts a robot lying on its belly to its rest height; the trunk scrapes on and
     off the ground for tens of ms on the way, which the fall label must not call a fall
-    (the first touch after the first clear record did: 68 of Lie's 618 grounded starts
-    of seed 21). A robot knocked over from standing still falls."""
+    (counting the first touch after the first clear record would). A robot knocked over
+    from standing still falls."""
     from control.primitives.lie import lie_height_m
 
     lie = PRIMITIVES["lie"](identified=False)
@@ -155,7 +155,7 @@ def test_a_kick_makes_a_start_far_from_rest():
 def test_stand_after_a_kick_and_land_starts_where_land_left_the_robot():
     # Land holds joint targets and leaves the trunk as its feet came down; Stand levels it.
     # Were the relay to Land skipped, Stand would run to the switch and every upright
-    # start would be within 0.5° of level (measured: 21 of 21).
+    # start would be within 0.5° of level.
     stand = PRIMITIVES["stand"](identified=False)
     box, features = stand.args, stand.roa_features()
     seeds = [

@@ -1,11 +1,10 @@
 """Roll (self-righting) in the simulator: the controller alone from seeded starts on the
 back and side, then the executive and the state machine from a supine start.
 
-Measured with this file's seeds: 7 of 8 starts on the back end on the belly with four
-feet down (the eighth stops on its side at 87°, which the executive rolls again: its
-``fallback_roll_tilt_rad`` is 60°) and 8 of 8 on the side; pushing on the lower side
-instead (the wrong choice of :func:`~control.controllers.roll.rolls_over_left`) leaves 3 of
-8 side-lying starts on their backs (tilt 105°-174°), against 0 of 8.
+A start on the back may stop on its side, which the executive rolls again (past its
+``fallback_roll_tilt_rad``); pushing on the lower side instead (the wrong choice of
+:func:`~control.controllers.roll.rolls_over_left`) leaves side-lying starts on their
+backs.
 """
 
 from __future__ import annotations

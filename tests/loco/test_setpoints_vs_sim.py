@@ -8,8 +8,8 @@ negative controls run the same comparison against a deliberately wrong setpoint 
 with vy's sign flipped, Walk with the yaw frozen while wz ≠ 0, Stand 3 cm too high) and
 assert that it rejects them.
 
-Tolerances: about 1.5-2× what the closed loop achieves on these starts (measured when
-the setpoints were written), and far below what the wrong setpoints produce.
+Tolerances: about 1.5-2× what the closed loop achieves on these starts, and far below
+what the wrong setpoints produce.
 """
 
 from __future__ import annotations
@@ -174,8 +174,7 @@ def test_walk_setpoint_follows_a_restart_mid_trot(swing_s):
     trot), early and late in that pair's swing. The trunk height and the touchdowns must
     come from the pair on the ground: taken from all four feet, the ground sits halfway up
     the swinging pair, the feet land late and the trot turns into a flying trot that
-    bounces at ±0.3 m/s (so it was before the fix: settled weighted error 0.34 and 0.36
-    here, against the bound of 0.13)."""
+    bounces at ±0.3 m/s, well past the weighted-error bound."""
     from control.kinematics import feet_world
     from control.model import A1_CONTROL, default_robot
     from control.plans import diagonal_pair_heights
@@ -229,8 +228,8 @@ def test_land_setpoint_follows_the_closed_loop(seed):
     flight = trace.t_s < td
     assert np.abs(trace.height_m[flight]).max() < 0.005
     # Land's dead time (Δt_min counts it) is x*'s touchdown: never before the first
-    # contact, and at most 30 ms after it (a tilted body lands on one foot first: 5-22 ms
-    # later on seeds 0-9; a fall to the trunk's own height would be ~0.1 s late).
+    # contact, and at most 30 ms after it (a tilted body lands on one foot first; a fall to
+    # the trunk's own height would be about 0.1 s late).
     dead = p.dead_time_s(np.concatenate([q, v]), np.zeros(0))
     assert 0.0 <= dead - td <= 0.03, (dead, td)
 
