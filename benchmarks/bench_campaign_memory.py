@@ -6,10 +6,6 @@ through the engine's own LocalCluster (what ``mp-ompl campaign`` does), samples 
 resident memory of every worker process every 2 s, and prints, per worker, the RSS after
 its first trials, at the end, and the growth per trial (a least-squares slope over the
 second half of the run: the first trials import and build what every trial shares).
-
-Measured here (kick-walk, 2 per cell, 240 trials on 2 workers): before the fixes of the
-refiner caches and the Dask profiler, 15 MB a trial (1.2-1.5 GB after 60 trials each);
-after, about 1-2 MB a trial, in steps (allocator peaks), not a line.
 """
 
 from __future__ import annotations

@@ -5,8 +5,8 @@ machine's speed; ``loco.planning_worker.POLL_COST_RELATIVE`` scales that number 
 planner so that every planner gets about the same wall time as ours. This measures the
 per-poll cost on the searches of ledge campaign trials (the exhausted ones, where the
 budget binds) and prints it next to the shipped ratios. RRT's poll cost grows with its
-tree (0.26 ms per poll over 475 polls, 0.74 ms over 6250), so its ratio is the one whose
-searches take as long as ours, not a per-poll ratio. Run it on an idle machine.
+tree, so its ratio is the one whose searches take as long as ours, not a per-poll ratio.
+Run it on an idle machine.
 
     PYTHONPATH=. python benchmarks/bench_lockstep_budget.py --trials 10 40
 """

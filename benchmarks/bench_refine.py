@@ -18,7 +18,7 @@ excluded), plus this process's CPU time, which other load on the machine inflate
 Then K = 1, 2, 4 searches in worker processes (``plan_parallel``, seeds 4b..4b+K-1 for
 b < N_K) keep the cheapest refined path.
 
-Reference: ``grid_optimum`` (Dijkstra over the gridded graph, ~1 min on chain) or, with
+Reference: ``grid_optimum`` (Dijkstra over the gridded graph, the slow one) or, with
 ``--reference analytic``, ``chain.analytic_optimum()``. Targets: refined cost <= 1.1x the
 reference, refinement median <= 20 ms.
 

@@ -17,7 +17,7 @@ class DropScenario(Scenario):
     """Flat ground, nominal stance, base ``height_m`` up, at rest; nothing else.
 
     Attributes:
-        height_m: initial height of the base above the ground, m (0.5, as in issue 3).
+        height_m: initial height of the base above the ground, m.
     """
 
     height_m: float = 0.5
