@@ -48,15 +48,23 @@ def throughput(
 
     best, par = float("inf"), 0.0
     with LocalCluster(
-        n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None,
+        n_workers=n_workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
         env=WORKER_ENV,
-    ) as cluster:  # fmt: skip
+    ) as cluster:
         for r in range(repeats):
             t = time.perf_counter()
             table = run_campaign(
-                spin, {"n": n_steps}, n_trials=n_trials, seed=r, backend="dask",
-                scheduler_address=cluster.scheduler_address, progress=False,
-            )  # fmt: skip
+                spin,
+                {"n": n_steps},
+                n_trials=n_trials,
+                seed=r,
+                backend="dask",
+                scheduler_address=cluster.scheduler_address,
+                progress=False,
+            )
             wall = time.perf_counter() - t
             if wall < best:
                 best, par = wall, float(table["wall_s"].sum()) / wall
@@ -96,9 +104,12 @@ def main() -> None:
     # NaN-aware: the tube columns hold NaN where a run ended before a grid time.
     same = all(
         np.array_equal(np.asarray(u, dtype=float), np.asarray(v, dtype=float), equal_nan=True)
-        if isinstance(u, np.ndarray) else (u == v or (u != u and v != v))
-        for c in a.columns if c != "wall_s" for u, v in zip(a[c], b[c], strict=True)
-    )  # fmt: skip
+        if isinstance(u, np.ndarray)
+        else (u == v or (u != u and v != v))
+        for c in a.columns
+        if c != "wall_s"
+        for u, v in zip(a[c], b[c], strict=True)
+    )
     print(f"toy identification table, dask 2 workers == in-process: {same}")
 
 

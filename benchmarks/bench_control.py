@@ -92,10 +92,11 @@ def qp_solvers(quick: bool) -> None:
     g = rng.normal(size=N_VAR)
     lba, uba = -1e3 * np.ones(N_CON), 1e3 * np.ones(N_CON)
     conic = ca.conic(
-        "bare", "daqp",
+        "bare",
+        "daqp",
         {"h": ca.Sparsity.dense(N_VAR, N_VAR), "a": ca.Sparsity.dense(N_CON, N_VAR)},
         {"error_on_fail": False},
-    )  # fmt: skip
+    )
     args = {"h": H, "g": g, "a": A, "lba": lba, "uba": uba}
     conic(**args)
     t0 = time.perf_counter()

@@ -51,9 +51,12 @@ def main(argv=None) -> int:
     )
     parser.add_argument("--out", default=None, help="write each run's files under here")
     parser.add_argument(
-        "--pace", "--realtime", dest="pace", action="store_true",
+        "--pace",
+        "--realtime",
+        dest="pace",
+        action="store_true",
         help="hold each loop to real time (wall clock = sim time)",
-    )  # fmt: skip
+    )
     parser.add_argument("--no-warm-up", dest="warm_up", action="store_false")
     parser.add_argument("--no-gc-control", dest="gc_control", action="store_false")
     parser.add_argument("--refine", default=None, help="nlp, gradient or none")
@@ -130,11 +133,23 @@ def main(argv=None) -> int:
         )
     print()
     head = (
-        "experiment", "success", "fell", "replans_median", "plan_ms_median", "plan_ms_p95",
-        "tick_ms_median", "tick_ms_p99", "tick_ms_p999", "over_1ms_frac", "tick_cpu_ms_p99",
-        "tick_cpu_ms_p999", "cpu_over_1ms_frac", "first_reply_ms_max", "refined_ms_p95",
+        "experiment",
+        "success",
+        "fell",
+        "replans_median",
+        "plan_ms_median",
+        "plan_ms_p95",
+        "tick_ms_median",
+        "tick_ms_p99",
+        "tick_ms_p999",
+        "over_1ms_frac",
+        "tick_cpu_ms_p99",
+        "tick_cpu_ms_p999",
+        "cpu_over_1ms_frac",
+        "first_reply_ms_max",
+        "refined_ms_p95",
         "rtf_median",
-    )  # fmt: skip
+    )
     print(" | ".join(head))
     for row in rows:
         print(

@@ -56,9 +56,11 @@ def main() -> None:
         "--tubes", type=Path, default=None, help="data files with tubes (default: installed)"
     )
     parser.add_argument(
-        "--stand", type=Path, default=None,
+        "--stand",
+        type=Path,
+        default=None,
         help="also plan with this Stand data file (with its tube) and the other tubes",
-    )  # fmt: skip
+    )
     parser.add_argument("--runs", type=int, default=30)
     parser.add_argument("--time-limit", type=float, default=1.0, help="s per plan")
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")

@@ -53,9 +53,12 @@ def poll_costs_s(planner: str, trials: list[int]) -> list[tuple[float, float]]:
     try:
         for i in trials:
             run_experiment(
-                cell_experiment(spec, grid[i]), int(trial_seed(0, i)) % 2**31,
-                mode="lockstep", config=ExecutiveConfig(planner=planner), progress=False,
-            )  # fmt: skip
+                cell_experiment(spec, grid[i]),
+                int(trial_seed(0, i)) % 2**31,
+                mode="lockstep",
+                config=ExecutiveConfig(planner=planner),
+                progress=False,
+            )
     finally:
         pw._plan_with_stop = shipped
     return costs

@@ -38,10 +38,17 @@ def main() -> None:
         label = f"{name} {args} from {start}"
         print(f"{label:58s} {' '.join(cells)} {tr.weighted[-1]:7.3f}")
         late = tr.after(1.0)
-        components.append((label, (
-            abs(late.height_m).max(), abs(late.velocity_heading_mps).max(),
-            abs(late.yaw_rad).max(), late.joints_rad.max(),
-        )))  # fmt: skip
+        components.append(
+            (
+                label,
+                (
+                    abs(late.height_m).max(),
+                    abs(late.velocity_heading_mps).max(),
+                    abs(late.yaw_rad).max(),
+                    late.joints_rad.max(),
+                ),
+            )
+        )
     print(f"\n{'after 1 s: worst':58s}   |dz| m |dv| m/s |dyaw| rad |dq| rad")
     for label, vals in components:
         print(f"{label:58s} " + " ".join(f"{v:8.3f}" for v in vals))

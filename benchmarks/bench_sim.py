@@ -49,9 +49,13 @@ def main() -> None:
     print(f"MuJoCo {mujoco.__version__}; best of {repeats} runs of {steps} steps (1 ms each)")
     report(
         "flat, raw mujoco.mj_step (standing start, no torque)",
-        best_us_per_step(lambda: QuadrupedSim("flat", 0), lambda s: mujoco.mj_step(s.model, s.data),
-                         steps, repeats),
-    )  # fmt: skip
+        best_us_per_step(
+            lambda: QuadrupedSim("flat", 0),
+            lambda s: mujoco.mj_step(s.model, s.data),
+            steps,
+            repeats,
+        ),
+    )
     report(
         "flat, QuadrupedSim.step(zeros) (standing start)",
         best_us_per_step(lambda: QuadrupedSim("flat", 0), lambda s: s.step(zeros), steps, repeats),

@@ -43,14 +43,30 @@ from pathlib import Path
 import numpy as np
 
 TICK_PARTS = (
-    "controller", "controller_reset", "S_contains", "C_contains", "tube_prediction",
-    "tube_check", "primitive_sets", "logging", "planner_poll", "planner_submit",
-    "planner_health", "gc", "executive_other",
-)  # fmt: skip
+    "controller",
+    "controller_reset",
+    "S_contains",
+    "C_contains",
+    "tube_prediction",
+    "tube_check",
+    "primitive_sets",
+    "logging",
+    "planner_poll",
+    "planner_submit",
+    "planner_health",
+    "gc",
+    "executive_other",
+)
 PLAN_PARTS = (
-    "graph", "search", "nlp_construction", "nlp_solve", "verification", "pruning",
-    "refine_other", "plan_other",
-)  # fmt: skip
+    "graph",
+    "search",
+    "nlp_construction",
+    "nlp_solve",
+    "verification",
+    "pruning",
+    "refine_other",
+    "plan_other",
+)
 
 
 class Counters:
@@ -246,8 +262,10 @@ def _gc_to_tick(tick: Counters, state) -> None:
 def _table(title: str, parts, cpu: np.ndarray, wall: np.ndarray, count: int, unit: str):
     """cpu, wall: (n, parts) ns."""
     print(f"\n{title} ({count} {unit}; exclusive ms: total, mean per {unit[:-1]}, p99, max)")
-    print(f"  {'part':18s} {'cpu total':>10s} {'cpu mean':>9s} {'cpu p99':>8s} {'cpu max':>8s}"
-          f" {'wall total':>10s} {'wall max':>9s}")  # fmt: skip
+    print(
+        f"  {'part':18s} {'cpu total':>10s} {'cpu mean':>9s} {'cpu p99':>8s} {'cpu max':>8s}"
+        f" {'wall total':>10s} {'wall max':>9s}"
+    )
     for j, p in enumerate(parts):
         c, w = cpu[:, j] * 1e-6, wall[:, j] * 1e-6
         if not c.any() and not w.any():
@@ -296,15 +314,23 @@ def main(argv=None) -> int:
             state["physics_cpu"] = state["physics_wall"] = 0
             load = Path("/proc/loadavg").read_text().strip()
             r = run_experiment(
-                name, seed, args.duration, args.mode, progress=False, pace=args.pace,
-                warm_up=args.warm_up, gc_control=args.gc_control,
-            )  # fmt: skip
+                name,
+                seed,
+                args.duration,
+                args.mode,
+                progress=False,
+                pace=args.pace,
+                warm_up=args.warm_up,
+                gc_control=args.gc_control,
+            )
             cpu = np.array([t[0] for t in state["ticks"]])
             wall = np.array([t[1] for t in state["ticks"]])
             n = len(cpu)
             tot_cpu, tot_wall = cpu.sum(axis=1) * 1e-6, wall.sum(axis=1) * 1e-6
-            print(f"\n=== {name} seed {seed} ({args.mode}{', paced' if args.pace else ''}; "
-                  f"gc_control={args.gc_control}) loadavg before: {load}")  # fmt: skip
+            print(
+                f"\n=== {name} seed {seed} ({args.mode}{', paced' if args.pace else ''}; "
+                f"gc_control={args.gc_control}) loadavg before: {load}"
+            )
             print(
                 f"tick (instrumented) cpu ms median/p99/p999/max "
                 f"{np.median(tot_cpu):.3f}/{np.percentile(tot_cpu, 99):.3f}/"
@@ -321,8 +347,13 @@ def main(argv=None) -> int:
                 f"{state['physics_wall'] * 1e-6:.1f} ms; gc during the run {r.gc}"
             )
             _table("per tick", TICK_PARTS, cpu, wall, n, "ticks")
-            _worst("ticks over the cpu p99.9", TICK_PARTS, cpu, wall,
-                   tot_cpu >= np.percentile(tot_cpu, 99.9))  # fmt: skip
+            _worst(
+                "ticks over the cpu p99.9",
+                TICK_PARTS,
+                cpu,
+                wall,
+                tot_cpu >= np.percentile(tot_cpu, 99.9),
+            )
             _worst("ticks over 1 ms (wall)", TICK_PARTS, cpu, wall, tot_wall > 1.0)
             plans = state["plans"]
             if plans:
@@ -332,10 +363,11 @@ def main(argv=None) -> int:
             _stage_table(state.get("timings", []), args.mode)
             print(f"first reply {r.first_reply}; warm-up {r.warm_up_ms} ms")
             out[f"{name}-s{seed}"] = {
-                "tick_cpu_ms_total": dict(zip(TICK_PARTS, (cpu.sum(0) * 1e-6).tolist(),
-                                              strict=True)),
+                "tick_cpu_ms_total": dict(
+                    zip(TICK_PARTS, (cpu.sum(0) * 1e-6).tolist(), strict=True)
+                ),
                 "physics_cpu_ms": state["physics_cpu"] * 1e-6,
-            }  # fmt: skip
+            }
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1))
     return 0
@@ -345,15 +377,28 @@ def _stage_table(timings: list[dict], mode: str) -> None:
     """The planner host's per-request stage timings (the worker's own, in async mode)."""
     if not timings:
         return
-    print(f"\nper plan, the planner's stage timings ({mode}, {len(timings)} requests; "
-          "wall ms median / p95 / max, n)")  # fmt: skip
-    for key in ("graph_s", "search_s", "search_cpu_s", "feasible_s", "refine_s",
-                "refine_cpu_s", "prune_s", "nlp_s", "handoff_s"):  # fmt: skip
+    print(
+        f"\nper plan, the planner's stage timings ({mode}, {len(timings)} requests; "
+        "wall ms median / p95 / max, n)"
+    )
+    for key in (
+        "graph_s",
+        "search_s",
+        "search_cpu_s",
+        "feasible_s",
+        "refine_s",
+        "refine_cpu_s",
+        "prune_s",
+        "nlp_s",
+        "handoff_s",
+    ):
         v = np.array([t[key] for t in timings if t.get(key) is not None], dtype=float)
         v = v[np.isfinite(v)] * 1e3
         if v.size:
-            print(f"  {key:14s} {np.median(v):9.3f} {np.percentile(v, 95):9.3f} "
-                  f"{v.max():9.3f}  {v.size}")  # fmt: skip
+            print(
+                f"  {key:14s} {np.median(v):9.3f} {np.percentile(v, 95):9.3f} "
+                f"{v.max():9.3f}  {v.size}"
+            )
     gains = [t["cost_before"] - t["cost_after"] for t in timings if "cost_after" in t]
     if gains:
         print(

@@ -40,9 +40,13 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=(7.0, 3.2))
     for i, (_, _, s, _) in enumerate(rows):
         ax.errorbar(
-            i, s["rate"], yerr=[[s["rate"] - s["lower95"]], [s["upper95"] - s["rate"]]],
-            fmt="o", color="C0" if s["lower95"] >= TARGET else "C3", capsize=4,
-        )  # fmt: skip
+            i,
+            s["rate"],
+            yerr=[[s["rate"] - s["lower95"]], [s["upper95"] - s["rate"]]],
+            fmt="o",
+            color="C0" if s["lower95"] >= TARGET else "C3",
+            capsize=4,
+        )
     ax.axhline(TARGET, color="k", lw=0.8, ls="--", label=f"target {TARGET}")
     ax.set_xticks(range(len(rows)), [r[0] for r in rows], rotation=15, fontsize=8)
     ax.set_ylabel("P(success | x0 in S)")

@@ -284,9 +284,16 @@ def compute_replies(
     except Exception as exc:  # the loop must survive any planner failure
         detail = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
         yield PlanReply(
-            request.request_id, "error", "error", (), math.nan,
-            time.perf_counter() - t0, x, request.t_s, detail,
-        )  # fmt: skip
+            request.request_id,
+            "error",
+            "error",
+            (),
+            math.nan,
+            time.perf_counter() - t0,
+            x,
+            request.t_s,
+            detail,
+        )
 
 
 class PolicyBuffer:

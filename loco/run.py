@@ -245,8 +245,14 @@ def tick_stats_ms(tick_s: np.ndarray, budget_s: float = TICK_BUDGET_S) -> dict[s
     t = t[np.isfinite(t)]
     if t.size == 0:
         nan = math.nan
-        return {"median": nan, "p99": nan, "p999": nan, "max": nan, "over_1ms": 0,
-                "over_1ms_frac": nan}  # fmt: skip
+        return {
+            "median": nan,
+            "p99": nan,
+            "p999": nan,
+            "max": nan,
+            "over_1ms": 0,
+            "over_1ms_frac": nan,
+        }
     ms = t * 1e3
     over = int(np.count_nonzero(t > budget_s))
     return {
@@ -404,11 +410,19 @@ def run_experiment(
         planner = _NoPlanner()
     n = round(duration / sim.dt_s)
     log = TickLog(
-        np.zeros(n), np.zeros((n, 19)), np.zeros((n, 18)), np.zeros((n, 12)),
-        np.zeros((n, 4), dtype=bool), np.full(n, -1, dtype=np.int8), np.zeros(n),
-        np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool),
-        _disturbance_norms(disturbances, n, sim.dt_s), np.zeros(n, dtype=bool),
-    )  # fmt: skip
+        np.zeros(n),
+        np.zeros((n, 19)),
+        np.zeros((n, 18)),
+        np.zeros((n, 12)),
+        np.zeros((n, 4), dtype=bool),
+        np.full(n, -1, dtype=np.int8),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n, dtype=bool),
+        _disturbance_norms(disturbances, n, sim.dt_s),
+        np.zeros(n, dtype=bool),
+    )
     if method == "mpg":
         ex = Executive(
             command,
@@ -592,9 +606,16 @@ class _NoPlanner:
 
 
 def _summarise(
-    exp: Experiment, seed: int, mode: str, duration: float, ex: Executive, log: TickLog,
-    wall_s: float, restarts: int, loop: dict,
-) -> ExperimentResult:  # fmt: skip
+    exp: Experiment,
+    seed: int,
+    mode: str,
+    duration: float,
+    ex: Executive,
+    log: TickLog,
+    wall_s: float,
+    restarts: int,
+    loop: dict,
+) -> ExperimentResult:
     n = log.t_s.size
     events = ex.events
     cmd = ex.command
@@ -618,10 +639,13 @@ def _summarise(
     first_reply = None
     if first is not None:
         cpu_s = next(
-            (tm.get("search_cpu_s") for tm in loop["plan_timings"]
-             if tm.get("request_id") == first["request_id"]),
+            (
+                tm.get("search_cpu_s")
+                for tm in loop["plan_timings"]
+                if tm.get("request_id") == first["request_id"]
+            ),
             None,
-        )  # fmt: skip
+        )
         first_reply = {
             "request_id": first["request_id"],
             "status": first["status"],

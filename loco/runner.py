@@ -130,9 +130,13 @@ def run_primitive(
     n = round(duration_s / sim.dt_s)
     robot = primitive.robot
     log = RunLog(
-        np.zeros(n), np.zeros((n, robot.nq)), np.zeros((n, robot.nv)), np.zeros((n, robot.nj)),
-        np.zeros((n, 4), dtype=bool), np.zeros(n),
-    )  # fmt: skip
+        np.zeros(n),
+        np.zeros((n, robot.nq)),
+        np.zeros((n, robot.nv)),
+        np.zeros((n, robot.nj)),
+        np.zeros((n, 4), dtype=bool),
+        np.zeros(n),
+    )
     controller.reset(np.concatenate([sim.q, sim.v]), xi, sim.time_s)
     perf = time.perf_counter
     wall0 = perf()

@@ -91,9 +91,15 @@ class BaselinePolicy:
         if name == self.active and xi == self.active_xi:
             return
         self.events.append(
-            {"t_s": round(float(t), 6), "type": "switch", "primitive": name, "args": list(xi),
-             "previous": self.active, "reason": reason}
-        )  # fmt: skip
+            {
+                "t_s": round(float(t), 6),
+                "type": "switch",
+                "primitive": name,
+                "args": list(xi),
+                "previous": self.active,
+                "reason": reason,
+            }
+        )
         self.active, self.active_xi, self.active_since_s = name, xi, float(t)
 
     def _start(self, q: np.ndarray, v: np.ndarray, t: float) -> None:

@@ -71,10 +71,18 @@ class CellComparison(NamedTuple):
 
 #: The columns of :func:`certified_rates` after the variant and the group's columns.
 RATE_COLUMNS = (
-    "trials", "successes", "success_rate", "success_lower95", "success_upper95",
-    "certified_known", "certified_successes", "certified_rate", "certified_lower95",
-    "certified_upper95", "uncertified_kinds",
-)  # fmt: skip
+    "trials",
+    "successes",
+    "success_rate",
+    "success_lower95",
+    "success_upper95",
+    "certified_known",
+    "certified_successes",
+    "certified_rate",
+    "certified_lower95",
+    "certified_upper95",
+    "uncertified_kinds",
+)
 #: How :func:`certified_rates` groups a campaign's trials.
 RATE_GROUPS = ("cell", "level", "campaign")
 
@@ -116,16 +124,23 @@ def _group_rates(group: pd.DataFrame) -> dict[str, object]:
     k = int(success.sum())
     lo, hi = wilson95(k, n)
     out: dict[str, object] = {
-        "trials": n, "successes": k, "success_rate": k / n,
-        "success_lower95": lo, "success_upper95": hi,
-    }  # fmt: skip
+        "trials": n,
+        "successes": k,
+        "success_rate": k / n,
+        "success_lower95": lo,
+        "success_upper95": hi,
+    }
     moves = group.get("uncertified_moves")
     known = moves is not None and not moves.isna().any()
     nan = float("nan")
     out.update(
-        certified_known=known, certified_successes=nan, certified_rate=nan,
-        certified_lower95=nan, certified_upper95=nan, uncertified_kinds=nan,
-    )  # fmt: skip
+        certified_known=known,
+        certified_successes=nan,
+        certified_rate=nan,
+        certified_lower95=nan,
+        certified_upper95=nan,
+        uncertified_kinds=nan,
+    )
     if known:
         kc = int((success & (moves.to_numpy(dtype=float) == 0)).sum())
         clo, chi = wilson95(kc, n)
@@ -134,9 +149,12 @@ def _group_rates(group: pd.DataFrame) -> dict[str, object]:
             for text in group["uncertified_kinds"].dropna():
                 kinds.update(k for k in str(text).split(",") if k)
         out.update(
-            certified_successes=kc, certified_rate=kc / n, certified_lower95=clo,
-            certified_upper95=chi, uncertified_kinds=",".join(sorted(kinds)),
-        )  # fmt: skip
+            certified_successes=kc,
+            certified_rate=kc / n,
+            certified_lower95=clo,
+            certified_upper95=chi,
+            uncertified_kinds=",".join(sorted(kinds)),
+        )
     return out
 
 
@@ -244,9 +262,8 @@ def comparison_markdown(table: pd.DataFrame, campaign: str, baseline: str = "fsm
     not clearly better."""
     sub = table[table["campaign"] == campaign]
     ours = sorted(
-        {variant(m, p) for m, p in zip(sub["method"], sub["planner"], strict=True)
-         if m == "mpg"}
-    )  # fmt: skip
+        {variant(m, p) for m, p in zip(sub["method"], sub["planner"], strict=True) if m == "mpg"}
+    )
     if baseline not in set(sub["method"]) or not ours:
         return []
     cols = cell_columns(campaign)
@@ -338,15 +355,28 @@ def plot_certified(table: pd.DataFrame, campaign: str, path: Path) -> Path:
         colour = f"C{i}"
         x = group[spec.level].to_numpy()
         ax.plot(x, group["success_rate"], marker="o", color=colour, label=f"{label} success")
-        ax.fill_between(x, group["success_lower95"], group["success_upper95"], color=colour,
-                        alpha=0.15)  # fmt: skip
+        ax.fill_between(
+            x, group["success_lower95"], group["success_upper95"], color=colour, alpha=0.15
+        )
         known = group[group["certified_known"].astype(bool)]
         if len(known):
             xk = known[spec.level].to_numpy()
-            ax.plot(xk, known["certified_rate"], marker="s", ls="--", color=colour,
-                    label=f"{label} certified")  # fmt: skip
-            ax.fill_between(xk, known["certified_lower95"], known["certified_upper95"],
-                            color=colour, alpha=0.08, hatch="//")  # fmt: skip
+            ax.plot(
+                xk,
+                known["certified_rate"],
+                marker="s",
+                ls="--",
+                color=colour,
+                label=f"{label} certified",
+            )
+            ax.fill_between(
+                xk,
+                known["certified_lower95"],
+                known["certified_upper95"],
+                color=colour,
+                alpha=0.08,
+                hatch="//",
+            )
         else:
             ax.plot([], [], ls="--", color=colour, label=f"{label} certified: unknown")
     ax.set_xlabel(f"{spec.level} ({spec.unit})")
@@ -370,8 +400,12 @@ def plot_directions(table: pd.DataFrame, campaign: str, path: Path) -> Path:
     for (method, planner), group in ok.groupby(["method", "planner"], sort=True):
         rate = group.groupby("direction_deg")["success"].mean().sort_index()
         theta = np.deg2rad(np.append(rate.index.to_numpy(), rate.index.to_numpy()[0]))
-        ax.plot(theta, np.append(rate.to_numpy(), rate.to_numpy()[0]), marker="o",
-                label=variant(method, planner))  # fmt: skip
+        ax.plot(
+            theta,
+            np.append(rate.to_numpy(), rate.to_numpy()[0]),
+            marker="o",
+            label=variant(method, planner),
+        )
     ax.set_ylim(0.0, 1.0)
     ax.set_title(f"{campaign}: success per kick direction", fontsize=9)
     ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.15, -0.15))

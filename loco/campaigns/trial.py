@@ -102,10 +102,14 @@ def campaign_trial(params: Mapping[str, object], seed: int) -> dict[str, object]
     exp = cell_experiment(spec, params)
     config = ExecutiveConfig(planner=str(params["planner"]))
     result = run_experiment(
-        exp, int(seed) % 2**31, mode="lockstep", config=config,
-        method=str(params["method"]), progress=False,
+        exp,
+        int(seed) % 2**31,
+        mode="lockstep",
+        config=config,
+        method=str(params["method"]),
+        progress=False,
         robot=params.get("robot"),  # None: the A1 (DEFAULT_ROBOT)
-    )  # fmt: skip
+    )
     used = list(dict.fromkeys(e["primitive"] for e in result.timeline))
     plan = result.plan_ms["median"]
     return {

@@ -154,11 +154,18 @@ def run_campaign_cli(args: argparse.Namespace) -> int:
     path = table_path(out, spec.name, args.method, args.planner)
     backend = "serial" if args.workers == 1 and args.scheduler is None else "dask"
     table = run_campaign(
-        _trial(), params, seed=args.seed,
-        backend=backend, n_workers=args.workers, scheduler_address=args.scheduler,
-        out_path=path, resume=True, timeout_s=600.0, trials=trials,
+        _trial(),
+        params,
+        seed=args.seed,
+        backend=backend,
+        n_workers=args.workers,
+        scheduler_address=args.scheduler,
+        out_path=path,
+        resume=True,
+        timeout_s=600.0,
+        trials=trials,
         description=f"{spec.name} {args.method}",
-    )  # fmt: skip
+    )
     ok = table[table["error"].isna()]
     n, k = len(ok), int(ok["success"].sum()) if len(ok) else 0
     lo, hi = wilson95(k, n) if n else (math.nan, math.nan)

@@ -29,35 +29,50 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("name", help="experiment: " + ", ".join(names))
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument(
-        "--duration", type=float, default=None, metavar="S",
+        "--duration",
+        type=float,
+        default=None,
+        metavar="S",
         help="sim time (s; default: the experiment's)",
-    )  # fmt: skip
+    )
     parser.add_argument(
         "--mode", default="async", help="async (worker process, default) or lockstep"
     )
     parser.add_argument(
-        "--latency", type=float, default=0.02, metavar="S",
+        "--latency",
+        type=float,
+        default=0.02,
+        metavar="S",
         help="lockstep: planner latency in sim time (s, rounded up to ticks; default 0.02)",
-    )  # fmt: skip
+    )
     parser.add_argument(
-        "--out", default=None, metavar="DIR",
+        "--out",
+        default=None,
+        metavar="DIR",
         help="write log.npz, events.jsonl, summary.json and timeline.png here",
-    )  # fmt: skip
+    )
     parser.add_argument(
-        "--pace", "--realtime", dest="pace", action="store_true",
+        "--pace",
+        "--realtime",
+        dest="pace",
+        action="store_true",
         help="hold the loop to real time, wall clock = sim time, as on a robot: an async "
         "planner's latency then meets the robot in sim time as it would on hardware "
         "(default: as fast as it runs; --realtime is the old name)",
-    )  # fmt: skip
+    )
     parser.add_argument(
-        "--refine", default=None, metavar="KIND",
+        "--refine",
+        default=None,
+        metavar="KIND",
         help="post-processing of every feasible path: nlp, gradient or none "
         "(default: the executive's, nlp)",
-    )  # fmt: skip
+    )
     parser.add_argument(
-        "--no-warm-up", dest="warm_up", action="store_false",
+        "--no-warm-up",
+        dest="warm_up",
+        action="store_false",
         help="start the planner cold (default: warm it up on the start state first)",
-    )  # fmt: skip
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_robot_argument(parser)
     parser.set_defaults(run=run)

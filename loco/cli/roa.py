@@ -68,33 +68,40 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                 "--out", type=Path, default=None, help="directory (default roa-PRIMITIVE)"
             )
             q.add_argument(
-                "--search", default="grow",
+                "--search",
+                default="grow",
                 help="how S's box is searched: grow (default, the shipped sets) or peel (PRIM "
                 "with the tilt's and speeds' lower faces held at the rest)",
-            )  # fmt: skip
+            )
             q.add_argument(
-                "--leg-fold", action="store_true",
+                "--leg-fold",
+                action="store_true",
                 help="fit S over the leg fold too: the highest foot above its hip "
                 "(control.roa_features)",
-            )  # fmt: skip
+            )
             q.add_argument(
-                "--install", action="store_true",
+                "--install",
+                action="store_true",
                 help="also copy the data file to where the primitives read it",
-            )  # fmt: skip
+            )
             q.set_defaults(run=run_estimate)
         else:
             q.add_argument("--data", type=Path, default=None, help="data file (default: shipped)")
             q.add_argument("--out", type=Path, default=None, help="write the table here")
             q.add_argument(
-                "--tube-out", type=Path, default=None, metavar="FILE",
+                "--tube-out",
+                type=Path,
+                default=None,
+                metavar="FILE",
                 help="write the data file with the exit tube measured here (what the robot's "
                 "features do about x* after Δt_min) to FILE",
-            )  # fmt: skip
+            )
             q.add_argument(
-                "--leg-fold", action="store_true",
+                "--leg-fold",
+                action="store_true",
                 help="record the leg fold too, so that the exit tube covers it (the sets of "
                 "the primitives that follow may read it); S is measured over its own features",
-            )  # fmt: skip
+            )
             q.set_defaults(run=run_validate)
 
 
@@ -127,11 +134,15 @@ def run_estimate(args: argparse.Namespace) -> int:
         params["robot"] = bundle.name
     config = bundle.fit_config(args.primitive, search=args.search, leg_fold=args.leg_fold)
     result, _ = estimate_roa(
-        bundle.identification_system, params, n_samples=args.samples, seed=args.seed,
-        config=config, out_dir=out,
+        bundle.identification_system,
+        params,
+        n_samples=args.samples,
+        seed=args.seed,
+        config=config,
+        out_dir=out,
         resume=True,  # the engine skips what the table or its parts already hold
         **kwargs,
-    )  # fmt: skip
+    )
     if args.install:
         target = roa_data_path(bundle.robot(), args.primitive)
         target.parent.mkdir(parents=True, exist_ok=True)

@@ -25,9 +25,12 @@ from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
 #: The fields that build the fallback policy when ``fallbacks`` is not given.
 FALLBACK_FIELDS = (
-    "step_reflex_m", "fallback_land_tilt_rad", "fallback_lie_speed_mps", "fallback_lie_after_s",
+    "step_reflex_m",
+    "fallback_land_tilt_rad",
+    "fallback_lie_speed_mps",
+    "fallback_lie_after_s",
     "fallback_roll_tilt_rad",
-)  # fmt: skip
+)
 
 
 @dataclass(frozen=True)
@@ -124,8 +127,11 @@ class ExecutiveConfig:
             if not (math.isfinite(value) and value > 0.0):
                 raise OutOfRangeError(name, value, "(0, inf) s")
         for name in (
-            "min_replan_interval_s", "c_debounce_s", "tube_floor", "damping_nms",
-        ):  # fmt: skip
+            "min_replan_interval_s",
+            "c_debounce_s",
+            "tube_floor",
+            "damping_nms",
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise OutOfRangeError(name, value, "[0, inf)")
@@ -158,10 +164,11 @@ class ExecutiveConfig:
             for name in FALLBACK_FIELDS:
                 if getattr(self, name) != defaults[name]:
                     raise OutOfRangeError(
-                        name, getattr(self, name),
+                        name,
+                        getattr(self, name),
                         f"its default {defaults[name]!r} when fallbacks is given (set the "
                         "rule's settings in the policy)",
-                    )  # fmt: skip
+                    )
 
     def follower_settings(self) -> FollowerSettings:
         """The path follower's settings."""

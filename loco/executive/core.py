@@ -51,9 +51,13 @@ class TickPolicy(Protocol):
     def commanded_active(self) -> bool: ...
 
     def tick(
-        self, q: np.ndarray, v: np.ndarray, contacts: np.ndarray, foot_pos_world: np.ndarray,
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        contacts: np.ndarray,
+        foot_pos_world: np.ndarray,
         t_s: float,
-    ) -> np.ndarray: ...  # fmt: skip
+    ) -> np.ndarray: ...
 
     def primitives_at(self, ground_z_m: float) -> dict[str, Primitive]: ...
 
@@ -279,9 +283,14 @@ class Executive:
     # -- what the parts call -------------------------------------------------------------
 
     def switch(
-        self, name: str, xi: tuple[float, ...], x: np.ndarray, t: float, reason: str,
+        self,
+        name: str,
+        xi: tuple[float, ...],
+        x: np.ndarray,
+        t: float,
+        reason: str,
         kind: SwitchKind,
-    ) -> None:  # fmt: skip
+    ) -> None:
         """Start primitive ``name`` (ξ ``xi``) from the measured state x, for ``reason``.
 
         The one way into a primitive (damping: :meth:`enter_damping`). The switch event
@@ -297,9 +306,15 @@ class Executive:
             return
         certified = switches.in_safe_roa(self._primitives(self.ground.z_m), name, xi, x)
         self.log(
-            t, "switch", primitive=name, args=list(xi), previous=self.active, reason=reason,
-            certified=certified, kind=kind.name,
-        )  # fmt: skip
+            t,
+            "switch",
+            primitive=name,
+            args=list(xi),
+            previous=self.active,
+            reason=reason,
+            certified=certified,
+            kind=kind.name,
+        )
         if kind.requires_s and not certified:
             # A path that tests S before it switches started a primitive outside it.
             self.fault(t, "uncertified_switch", f"{kind.name}: {name} started outside its S")
@@ -315,9 +330,15 @@ class Executive:
         if any, is dropped."""
         if self.active != DAMPING:
             self.log(
-                t, "switch", primitive=DAMPING, args=[], previous=self.active, reason=reason,
-                certified=False, kind=kind.name,
-            )  # fmt: skip
+                t,
+                "switch",
+                primitive=DAMPING,
+                args=[],
+                previous=self.active,
+                reason=reason,
+                certified=False,
+                kind=kind.name,
+            )
             self.active = DAMPING
             self.active_xi = ()
             self.active_since_s = t

@@ -345,9 +345,11 @@ class LieWhenDraggedSettings(RuleSettings):
         _check("speed_mps", self.speed_mps, lambda v: v > 0.0, "(0, inf) m/s")
         _check("after_s", self.after_s, lambda v: v >= 0.0, "[0, inf) s")
         _check(
-            "upright_tilt_rad", self.upright_tilt_rad, lambda v: 0.0 <= v <= math.pi,
+            "upright_tilt_rad",
+            self.upright_tilt_rad,
+            lambda v: 0.0 <= v <= math.pi,
             "[0, pi] rad",
-        )  # fmt: skip
+        )
 
 
 class KeepInCRule(FallbackRule):
@@ -466,10 +468,16 @@ class DampingSettings(RuleSettings):
 RULES: dict[str, type[RuleSettings]] = {
     c.name: c
     for c in (
-        StepReflexSettings, RollSettings, LieWhenDraggedSettings, KeepInCSettings,
-        KeepLandSettings, LandInSSettings, LandOutsideSSettings, DampingSettings,
+        StepReflexSettings,
+        RollSettings,
+        LieWhenDraggedSettings,
+        KeepInCSettings,
+        KeepLandSettings,
+        LandInSSettings,
+        LandOutsideSSettings,
+        DampingSettings,
     )
-}  # fmt: skip
+}
 
 
 # -- the policy ------------------------------------------------------------------------------
@@ -642,7 +650,13 @@ class FallbackChain:
 #: The executive's fallbacks as ``ExecutiveConfig()`` builds them.
 DEFAULT_FALLBACKS = FallbackPolicy(
     (
-        StepReflexSettings(), RollSettings(), LieWhenDraggedSettings(), KeepInCSettings(),
-        KeepLandSettings(), LandInSSettings(), LandOutsideSSettings(), DampingSettings(),
+        StepReflexSettings(),
+        RollSettings(),
+        LieWhenDraggedSettings(),
+        KeepInCSettings(),
+        KeepLandSettings(),
+        LandInSSettings(),
+        LandOutsideSSettings(),
+        DampingSettings(),
     )
-)  # fmt: skip
+)

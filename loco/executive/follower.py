@@ -75,9 +75,20 @@ class ActivePath:
     """The path being followed: its steps, the current index and the step's start."""
 
     __slots__ = (
-        "d0", "dead_s", "k", "pred", "pred_prim", "pred_tick0", "request_id", "stage",
-        "start_tick", "step_costs", "step_start_s", "steps", "x_step0",
-    )  # fmt: skip
+        "d0",
+        "dead_s",
+        "k",
+        "pred",
+        "pred_prim",
+        "pred_tick0",
+        "request_id",
+        "stage",
+        "start_tick",
+        "step_costs",
+        "step_start_s",
+        "steps",
+        "x_step0",
+    )
 
     def __init__(
         self,
@@ -182,9 +193,12 @@ class PathFollower:
         # this state's Δt_min if that is longer (Proposition 1 from the new start).
         if not p.safe_roa.contains(x, xi):
             ex.log(
-                t, "result_rejected", request_id=reply.request_id, stage=reply.stage,
+                t,
+                "result_rejected",
+                request_id=reply.request_id,
+                stage=reply.stage,
                 reason="first transfer does not apply from the current state",
-            )  # fmt: skip
+            )
             self._triggers.request(t, "stale_result", urgent=True)
             return
         steps = reply.steps
@@ -248,9 +262,12 @@ class PathFollower:
             ex.log(t, "next_not_in_S", primitive=nxt.primitive, k=path.k + 1)
         if self._forced_handover_due(x, t, nxt):
             ex.log(
-                t, "forced_handover", primitive=ex.active, next=nxt.primitive,
+                t,
+                "forced_handover",
+                primitive=ex.active,
+                next=nxt.primitive,
                 due_s=t - self._due_since_s,
-            )  # fmt: skip
+            )
             reason = f"fallback: hand-over missed, at rest: {nxt.primitive} outside S"
             self._next_step(x, t, prims, reason, switches.FORCED_HANDOVER)
             return
@@ -285,9 +302,12 @@ class PathFollower:
             return False
         self.handover_missed = True
         self._ex.log(
-            t, "missed_handover", primitive=self._ex.active, next=next_primitive,
+            t,
+            "missed_handover",
+            primitive=self._ex.active,
+            next=next_primitive,
             due_s=t - self._due_since_s,
-        )  # fmt: skip
+        )
         self._triggers.request(t, "missed_handover", urgent=True)
         return True
 

@@ -178,9 +178,14 @@ class ExecutiveHost(Protocol):
         ...
 
     def switch(
-        self, name: str, xi: tuple[float, ...], x: np.ndarray, t: float, reason: str,
+        self,
+        name: str,
+        xi: tuple[float, ...],
+        x: np.ndarray,
+        t: float,
+        reason: str,
         kind: SwitchKind,
-    ) -> None: ...  # fmt: skip
+    ) -> None: ...
 
     def enter_damping(self, t: float, reason: str, kind: SwitchKind) -> None: ...
 

@@ -236,7 +236,16 @@ def run_trial(
     prepared = prepare_trial(primitive, seed, bundle)
     run = continue_trial(primitive, prepared, duration_s, record_hz)
     return TrialRun(
-        primitive.name, int(seed), prepared.situation, prepared.x0, prepared.xi,
-        prepared.t0_s, run.t_s, run.x, run.in_c, run.fell, run.qp_failures,
+        primitive.name,
+        int(seed),
+        prepared.situation,
+        prepared.x0,
+        prepared.xi,
+        prepared.t0_s,
+        run.t_s,
+        run.x,
+        run.in_c,
+        run.fell,
+        run.qp_failures,
         time.perf_counter() - wall0,
-    )  # fmt: skip
+    )

@@ -42,8 +42,19 @@ def test_a_small_try_then_the_same_command_without_limits_runs_the_rest(
     capsys, tmp_path, monkeypatch
 ):
     monkeypatch.setattr(campaign_cli, "_trial", lambda: _quick_trial)
-    base = ["campaign", "ledge", "--method", "single", "--trials-per-cell", "2",
-            "--workers", "1", "--out", str(tmp_path), "--json"]  # fmt: skip
+    base = [
+        "campaign",
+        "ledge",
+        "--method",
+        "single",
+        "--trials-per-cell",
+        "2",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path),
+        "--json",
+    ]
     assert main([*base, "--cells", "1,4", "--max-trials", "3"]) == 0
     capsys.readouterr()
     table = pd.read_parquet(tmp_path / "ledge-single.parquet")

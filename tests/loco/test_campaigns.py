@@ -30,8 +30,14 @@ def test_the_grids_are_the_issues():
     assert {c["force_n"] for c in pulls} == {40.0, 60.0, 80.0, 100.0, 120.0, 140.0, 160.0}
     assert {c["pull_s"] for c in pulls} == {0.5, 1.0, 1.5, 2.0}
     assert {c["speed_mps"] for c in CAMPAIGNS["ledge"].cells()} == {
-        0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5,
-    }  # fmt: skip
+        0.0,
+        0.25,
+        0.5,
+        0.75,
+        1.0,
+        1.25,
+        1.5,
+    }
     assert len(campaign("stones").grid(7)) == 7
     with pytest.raises(UnknownNameError, match=r"^campaign='dance' not in \{kick-stand, "):
         campaign("dance")
@@ -43,9 +49,12 @@ def test_the_grids_are_the_issues():
 
 def test_success_per_level_carries_the_wilson_interval():
     table = pd.DataFrame(
-        {"impulse_ns": [2.0] * 10 + [4.0] * 10, "success": [True] * 10 + [True] * 3 + [False] * 7,
-         "error": [None] * 20}
-    )  # fmt: skip
+        {
+            "impulse_ns": [2.0] * 10 + [4.0] * 10,
+            "success": [True] * 10 + [True] * 3 + [False] * 7,
+            "error": [None] * 20,
+        }
+    )
     rates = by_level(table, "impulse_ns")
     assert [r.trials for r in rates] == [10, 10]
     # Newcombe (1998), Table I: 10/10 -> [0.7225, 1]; 3/10 -> [0.1078, 0.6032] (95 %)
@@ -57,12 +66,19 @@ def test_cells_are_compared_by_disjoint_wilson_intervals():
     # (impulse, direction): mpg successes, fsm successes, of 10 each
     cells = {(4.0, 0.0): (10, 2), (4.0, 90.0): (5, 6), (8.0, 0.0): (0, 10), (8.0, 90.0): (9, 4)}
     rows = [
-        {"campaign": "kick-stand", "method": method, "planner": "mpg", "impulse_ns": level,
-         "direction_deg": d, "success": j < k, "error": None}
+        {
+            "campaign": "kick-stand",
+            "method": method,
+            "planner": "mpg",
+            "impulse_ns": level,
+            "direction_deg": d,
+            "success": j < k,
+            "error": None,
+        }
         for (level, d), (k_mpg, k_fsm) in cells.items()
         for method, k in (("mpg", k_mpg), ("fsm", k_fsm))
         for j in range(10)
-    ]  # fmt: skip
+    ]
     table = pd.DataFrame(rows)
     comp = {c.cell: c for c in compare_cells(table, "kick-stand", "mpg/mpg")}
     # 10/10 -> [0.7225, 1] against 2/10 -> [0.0567, 0.5098]: disjoint
@@ -127,10 +143,19 @@ def test_the_report_writes_figures_and_tables(tmp_path):
         rng = np.random.default_rng(0)
         for level in (4.0, 8.0):
             for d in (0.0, 90.0):
-                rows.append({"campaign": "kick-stand", "method": method, "planner": "mpg",
-                             "impulse_ns": level, "direction_deg": d, "fell": False,
-                             "success": bool(rng.random() < rate), "recover_s": 1.0,
-                             "error": None})  # fmt: skip
+                rows.append(
+                    {
+                        "campaign": "kick-stand",
+                        "method": method,
+                        "planner": "mpg",
+                        "impulse_ns": level,
+                        "direction_deg": d,
+                        "fell": False,
+                        "success": bool(rng.random() < rate),
+                        "recover_s": 1.0,
+                        "error": None,
+                    }
+                )
     pd.DataFrame(rows).to_parquet(tmp_path / "kick-stand-mix.parquet")
     paths = write_report(tmp_path)
     names = {p.name for p in paths}
@@ -157,8 +182,18 @@ def test_ctrl_c_is_one_line_and_the_same_command_resumes(capsys, tmp_path, monke
         ran.append(index)
         return real(trial, index, seed, params, timeout_s)
 
-    argv = ["campaign", "ledge", "--method", "single", "--trials-per-cell", "1",
-            "--workers", "1", "--out", str(tmp_path)]  # fmt: skip
+    argv = [
+        "campaign",
+        "ledge",
+        "--method",
+        "single",
+        "--trials-per-cell",
+        "1",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path),
+    ]
     monkeypatch.setattr(engine, "run_trial", interrupted)
     assert main(argv) == 130
     assert capsys.readouterr().err == "mp-ompl campaign: interrupted\n"

@@ -65,9 +65,18 @@ def test_unknown_start_lists_the_starts(capsys):
 @pytest.mark.slow
 def test_json_summary_and_out_files(capsys, tmp_path):
     code = main(
-        ["run-primitive", "stand", "--arg", "h=0.22", "--duration", "1.0", "--json",
-         "--out", str(tmp_path)]
-    )  # fmt: skip
+        [
+            "run-primitive",
+            "stand",
+            "--arg",
+            "h=0.22",
+            "--duration",
+            "1.0",
+            "--json",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     for key in ("fell", "tracking", "controller_ms", "real_time_factor", "qp_failures"):
@@ -85,8 +94,22 @@ def test_json_summary_and_out_files(capsys, tmp_path):
 def test_same_seed_same_run(capsys):
     runs = []
     for _ in range(2):
-        assert main(["run-primitive", "land", "--start", "airborne", "--duration", "0.6",
-                     "--json", "--seed", "3"]) == 0  # fmt: skip
+        assert (
+            main(
+                [
+                    "run-primitive",
+                    "land",
+                    "--start",
+                    "airborne",
+                    "--duration",
+                    "0.6",
+                    "--json",
+                    "--seed",
+                    "3",
+                ]
+            )
+            == 0
+        )
         summary = json.loads(capsys.readouterr().out)
         runs.append((summary["final_base_height_m"], summary["tracking"]["speed"]))
     assert runs[0] == runs[1]

@@ -49,9 +49,17 @@ def test_a_lockstep_search_stops_after_its_planners_share_of_the_budget():
             return False
 
         request = PlanRequest(
-            1, problem.start, 0.0, ("unreachable", ()), 0.0, 3, 10.0, "none",
-            max_iterations=PTC_PERIOD * 440, planner=name,
-        )  # fmt: skip
+            1,
+            problem.start,
+            0.0,
+            ("unreachable", ()),
+            0.0,
+            3,
+            10.0,
+            "none",
+            max_iterations=PTC_PERIOD * 440,
+            planner=name,
+        )
         result = _plan_with_stop(problem.graph, problem.start, request, under_budget)
         assert result.status != "exact", name
         assert polls[0] == math.floor(440 / cost), name
@@ -175,9 +183,8 @@ def test_async_worker_killed_is_restarted():
     assert "worker_died" in _kinds(r)
     assert r.planner_restarts >= 1
     later = [
-        e for e in r.events
-        if e["type"] == "result" and e["t_s"] > 0.5 and e["status"] == "exact"
-    ]  # fmt: skip
+        e for e in r.events if e["type"] == "result" and e["t_s"] > 0.5 and e["status"] == "exact"
+    ]
     assert later, "the restarted worker answered"
     # Walk again, within 3 s (a drop from above Land's S touches down on its belly, fault
     # or not, and gets up).

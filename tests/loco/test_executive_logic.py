@@ -52,8 +52,9 @@ C_HALF_WIDTH = 1.0
 OUT_OF_C = 2.0
 DT_S = 0.001
 #: Foot positions relative to the base (m): a 0.36 m × 0.26 m rectangle on the ground.
-FEET_REL = np.array([[0.18, -0.13, 0.02], [0.18, 0.13, 0.02], [-0.18, -0.13, 0.02],
-                     [-0.18, 0.13, 0.02]])  # fmt: skip
+FEET_REL = np.array(
+    [[0.18, -0.13, 0.02], [0.18, 0.13, 0.02], [-0.18, -0.13, 0.02], [-0.18, 0.13, 0.02]]
+)
 STAND_XI = (0.25, 0.0, 0.0, 0.0)
 WALK_XI = (0.25, 0.2, 0.0, 0.0)
 
@@ -104,9 +105,16 @@ class _Primitive:
     """What the executive reads from a primitive, with known sets and timing."""
 
     def __init__(
-        self, name: str, *, dt_min_s: float = 0.0, d0: float = 0.0, m: float = 1.0,
-        alpha_per_s: float = 0.0, epsilon: float = 0.1, dead_s: float = 0.0,
-    ) -> None:  # fmt: skip
+        self,
+        name: str,
+        *,
+        dt_min_s: float = 0.0,
+        d0: float = 0.0,
+        m: float = 1.0,
+        alpha_per_s: float = 0.0,
+        epsilon: float = 0.1,
+        dead_s: float = 0.0,
+    ) -> None:
         self.name = name
         self.safe_roa = _Interval(S_COORD, *S_ZONES[name])
         self.safe_set = _Interval(C_COORD, -C_HALF_WIDTH, C_HALF_WIDTH)
@@ -165,9 +173,19 @@ class ScriptedPlanner:
         costs = tuple(float(c) for c in step_costs)
         total = float(sum(costs)) if costs else math.nan
         self._queue.append(
-            PlanReply(request.request_id, "feasible", "exact", path, total, 0.0, request.x,
-                      request.t_s, "", costs)
-        )  # fmt: skip
+            PlanReply(
+                request.request_id,
+                "feasible",
+                "exact",
+                path,
+                total,
+                0.0,
+                request.x,
+                request.t_s,
+                "",
+                costs,
+            )
+        )
 
 
 @pytest.fixture(scope="module")
@@ -215,8 +233,7 @@ class Rig:
         for _ in range(n):
             q, v = self.x[:NQ].copy(), self.x[NQ:].copy()
             feet = FEET_REL + np.array([q[0], q[1], 0.0])
-            self.ex.tick(q if q_override is None else q_override, v, np.ones(4, bool), feet,
-                         self.t)  # fmt: skip
+            self.ex.tick(q if q_override is None else q_override, v, np.ones(4, bool), feet, self.t)
             self.k += 1
 
     def run_until(self, t_s: float) -> None:
@@ -261,8 +278,10 @@ def test_the_hand_over_waits_for_the_state_to_enter_the_next_steps_s(robot):
     rig.put(s=0.5)  # Stand's S only
     first = rig.start_path(("stand", STAND_XI, 0.1), ("walk", WALK_XI, 1.0))
     assert (first["primitive"], first["kind"], first["certified"]) == (
-        "stand", "plan_first_step", True,
-    )  # fmt: skip
+        "stand",
+        "plan_first_step",
+        True,
+    )
     step_start = first["t_s"]
     rig.run_until(0.5)  # Δt elapsed 0.4 s ago, Walk's S never held the state
     assert [e["primitive"] for e in rig.switches()] == ["stand"]
@@ -484,8 +503,10 @@ def test_the_step_reflex_and_its_return_are_classified_by_s(robot, s, certified)
     rig.put(v=(0.0, 0.0, 0.0))
     reflex = rig.switches()[-1]
     assert (reflex["primitive"], reflex["kind"], reflex["certified"]) == (
-        "walk", "step_reflex", certified,
-    )  # fmt: skip
+        "walk",
+        "step_reflex",
+        certified,
+    )
     rig.put(s=2.5)  # Walk's S only: no return while the command's S does not hold
     rig.run_until(reflex["t_s"] + 0.6)
     assert rig.switches()[-1] is reflex and rig.ex.active == "walk"
@@ -495,8 +516,10 @@ def test_the_step_reflex_and_its_return_are_classified_by_s(robot, s, certified)
     back = rig.switches()[-1]
     assert back["t_s"] == pytest.approx(t_in, abs=5.5 * DT_S)  # the reflex's 5-tick check
     assert (back["primitive"], back["kind"], back["certified"]) == (
-        "stand", "step_reflex_return", True,
-    )  # fmt: skip
+        "stand",
+        "step_reflex_return",
+        True,
+    )
     _no_broken_certificate(rig)
 
 
@@ -574,8 +597,9 @@ def test_uncertified_moves_are_listed_and_counted_from_the_events(robot):
     rig.tick(5)  # at rest on its side: Roll
     moves = switches.uncertified_moves(rig.ex.events)
     assert [(m["kind"], m["primitive"]) for m in moves] == [
-        ("land_outside_s", "land"), ("roll", RollController.name),
-    ]  # fmt: skip
+        ("land_outside_s", "land"),
+        ("roll", RollController.name),
+    ]
     assert set(moves[0]) == {"t_s", "kind", "primitive"}
     assert uncertified_kinds(moves) == "land_outside_s,roll"
     assert uncertified_kinds([]) == ""
@@ -604,20 +628,38 @@ def test_a_baselines_switches_are_classified_from_the_log():
 def test_the_certified_success_rate_counts_successes_with_no_uncertified_move():
     rows = []
     for j in range(10):  # new table: 8 successes, 3 of them with uncertified moves
-        rows.append({"campaign": "ledge", "method": "mpg", "planner": "mpg", "speed_mps": 0.5,
-                     "success": j < 8, "error": None, "uncertified_moves": 1 if j < 3 else 0,
-                     "uncertified_kinds": "step_reflex" if j < 3 else ""})  # fmt: skip
+        rows.append(
+            {
+                "campaign": "ledge",
+                "method": "mpg",
+                "planner": "mpg",
+                "speed_mps": 0.5,
+                "success": j < 8,
+                "error": None,
+                "uncertified_moves": 1 if j < 3 else 0,
+                "uncertified_kinds": "step_reflex" if j < 3 else "",
+            }
+        )
     for j in range(10):  # old table, without the columns
-        rows.append({"campaign": "ledge", "method": "fsm", "planner": "mpg", "speed_mps": 0.5,
-                     "success": j < 4, "error": None})  # fmt: skip
+        rows.append(
+            {
+                "campaign": "ledge",
+                "method": "fsm",
+                "planner": "mpg",
+                "speed_mps": 0.5,
+                "success": j < 4,
+                "error": None,
+            }
+        )
     table = pd.DataFrame(rows)
     cells = certified_rates(table, "ledge", "cell").set_index("variant")
     mpg, fsm = cells.loc["mpg/mpg"], cells.loc["fsm"]
     assert (mpg["successes"], mpg["certified_successes"]) == (8, 5)
     # Wilson 95 %: 5/10 -> [0.2366, 0.7634]
     assert (round(mpg["certified_lower95"], 4), round(mpg["certified_upper95"], 4)) == (
-        0.2366, 0.7634,
-    )  # fmt: skip
+        0.2366,
+        0.7634,
+    )
     assert mpg["uncertified_kinds"] == "step_reflex"
     assert not fsm["certified_known"] and math.isnan(fsm["certified_rate"])
     md = "\n".join(certified_markdown(table, "ledge"))
@@ -661,9 +703,12 @@ def test_the_config_fields_build_the_policy_and_a_policy_replaces_them():
     no_tilt = ExecutiveConfig(fallback_land_tilt_rad=None).fallback_policy()
     assert no_tilt.names == DEFAULT_FALLBACKS.without("lie_dragged", "land_outside_s").names
     cfg = ExecutiveConfig(
-        step_reflex_m=0.05, fallback_land_tilt_rad=0.3, fallback_lie_speed_mps=2.0,
-        fallback_lie_after_s=0.4, fallback_roll_tilt_rad=1.2,
-    )  # fmt: skip
+        step_reflex_m=0.05,
+        fallback_land_tilt_rad=0.3,
+        fallback_lie_speed_mps=2.0,
+        fallback_lie_after_s=0.4,
+        fallback_roll_tilt_rad=1.2,
+    )
     policy = cfg.fallback_policy()
     assert policy["step_reflex"].margin_m == 0.05
     assert policy["roll"].tilt_rad == 1.2
@@ -727,12 +772,17 @@ def _switch_kinds(rig: Rig) -> list[str]:
     [
         ("step_reflex", _pushed_sideways, (), ["step_reflex"], []),
         ("roll", _on_its_side_at_rest, (), ["roll"], []),
-        ("lie_dragged", _dragged, ("step_reflex",), ["land_outside_s", "lie_dragged"],
-         ["land_outside_s"]),
+        (
+            "lie_dragged",
+            _dragged,
+            ("step_reflex",),
+            ["land_outside_s", "lie_dragged"],
+            ["land_outside_s"],
+        ),
         ("land_outside_s", _out_of_c, (), ["land_outside_s"], ["damping"]),
         ("damping", _out_of_c_tilted, (), ["damping"], []),
     ],
-)  # fmt: skip
+)
 def test_a_rule_dropped_from_the_policy_is_not_used(
     robot, rule, scenario, base, with_rule, without_rule
 ):

@@ -63,9 +63,10 @@ def test_kick_stand_three_kinds_of_response():
         small, moderate, large = r.responses
         ran_s = {}  # (switch time, primitive) -> how long it ran (s)
         reasons = {
-            e["t_s"]: e["reason"] for e in r.events
+            e["t_s"]: e["reason"]
+            for e in r.events
             if e["type"] == "switch" and e["primitive"] != "damping"
-        }  # fmt: skip
+        }
         for e, nxt in zip(r.timeline, [*r.timeline[1:], None], strict=True):
             ran_s[(e["t_s"], e["primitive"])] = (nxt["t_s"] if nxt else math.inf) - e["t_s"]
         for resp, end in ((small, moderate["t_s"]), (moderate, large["t_s"])):
@@ -98,10 +99,14 @@ def _one_kick(impulse_world_ns, start_s: float, duration_s: float):
         return (TrunkKick(impulse_ns=impulse, start_s=start_s, duration_s=KICK_DURATION_S),)
 
     return Experiment(
-        name="kick-stand", arena="flat", command=Command("stand", (0.25, 0.0, 0.0, 0.0)),
-        duration_s=duration_s, start=lambda sim, rng: sim.named_state("standing"),
-        disturbances=kick, description="kick-stand with one kick",
-    )  # fmt: skip
+        name="kick-stand",
+        arena="flat",
+        command=Command("stand", (0.25, 0.0, 0.0, 0.0)),
+        duration_s=duration_s,
+        start=lambda sim, rng: sim.named_state("standing"),
+        disturbances=kick,
+        description="kick-stand with one kick",
+    )
 
 
 def test_kick_stand_without_the_reflex_goes_over_and_only_roll_gets_it_back():
@@ -126,9 +131,13 @@ def test_kick_stand_without_the_reflex_goes_over_and_only_roll_gets_it_back():
     assert [e["primitive"] for e in r.timeline][-3:] == ["roll", "land", "stand"]
     assert r.success and tilt_rad(r.log.q[-1]) < 0.1
     stuck = run_experiment(
-        exp, 0, None, "lockstep", progress=False,
+        exp,
+        0,
+        None,
+        "lockstep",
+        progress=False,
         config=ExecutiveConfig(step_reflex_m=None, fallback_roll_tilt_rad=None),
-    )  # fmt: skip
+    )
     assert not stuck.success and tilt_rad(stuck.log.q[-1]) > 0.9 * math.pi
 
 
@@ -173,10 +182,14 @@ def _pulled_walks(force_n: float, pull_s: float, pulls) -> list:
             return (LegPull(leg=leg, force_n=force, start_s=start_s, duration_s=pull_s),)
 
         return Experiment(
-            name="leg-pull", arena="flat", command=Command("walk", (0.25, 0.2, 0.0, 0.0)),
-            duration_s=8.0, start=lambda sim, rng: sim.named_state("standing"),
-            disturbances=pull, description=f"{force_n} N on {leg} for {pull_s} s",
-        )  # fmt: skip
+            name="leg-pull",
+            arena="flat",
+            command=Command("walk", (0.25, 0.2, 0.0, 0.0)),
+            duration_s=8.0,
+            start=lambda sim, rng: sim.named_state("standing"),
+            disturbances=pull,
+            description=f"{force_n} N on {leg} for {pull_s} s",
+        )
 
     return [experiment(leg, start_s) for leg, start_s in pulls]
 
@@ -235,7 +248,8 @@ def test_a_robot_lying_down_for_a_drag_stays_down_until_the_drag_ends():
     assert max(final_tilt_deg) < 30.0, final_tilt_deg
     for r in runs:  # Lie, laid down for the drag, is never handed back to Land upright
         back_up = [
-            e for e in r.events
+            e
+            for e in r.events
             if e["type"] == "switch" and e["previous"] == "lie" and "upright" in e["reason"]
-        ]  # fmt: skip
+        ]
         assert not back_up, back_up

@@ -88,8 +88,12 @@ def test_the_whole_recovery_sequence_ends_in_the_command(fsm):
     _run(fsm, q, v, FEET, t, STAND_UP_S + 0.01)
     assert fsm.mode is Mode.COMMAND
     assert [tr.target for tr in fsm.transitions] == [
-        Mode.COMMAND, Mode.PASSIVE, Mode.FOLD, Mode.STAND_UP, Mode.COMMAND,
-    ]  # fmt: skip
+        Mode.COMMAND,
+        Mode.PASSIVE,
+        Mode.FOLD,
+        Mode.STAND_UP,
+        Mode.COMMAND,
+    ]
 
 
 def test_a_moving_robot_never_settles(fsm):
@@ -122,5 +126,7 @@ def test_upside_down_at_rest_rolls_over_like_cheetah_then_folds(fsm, feet):
     t = _run(fsm, q, v, FEET, t, 0.02)  # on its belly now
     assert fsm.mode is Mode.FOLD and fsm.active == "lie"
     assert [tr.target for tr in fsm.transitions][-3:] == [
-        Mode.PASSIVE, Mode.ROLL_OVER, Mode.FOLD,
-    ]  # fmt: skip
+        Mode.PASSIVE,
+        Mode.ROLL_OVER,
+        Mode.FOLD,
+    ]

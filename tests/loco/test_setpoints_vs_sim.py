@@ -109,11 +109,20 @@ def _airborne_start(seed: int):
 # -- Stand ---------------------------------------------------------------------------------
 
 STAND_TOL = Tolerance(
-    settle_s=2.5, weighted=0.05, height_m=0.01, velocity_mps=0.06, yaw_rad=0.03,
-    tilt_rad=0.02, joints_rad=0.05, components_from_s=0.3,
-)  # fmt: skip
-STAND_CASES = [({"h": 0.30, "theta_y": 0.1}, 1), ({"h": 0.22, "theta_x": 0.12}, 2),
-               ({"h": 0.26, "theta_z": 0.15}, 3)]  # fmt: skip
+    settle_s=2.5,
+    weighted=0.05,
+    height_m=0.01,
+    velocity_mps=0.06,
+    yaw_rad=0.03,
+    tilt_rad=0.02,
+    joints_rad=0.05,
+    components_from_s=0.3,
+)
+STAND_CASES = [
+    ({"h": 0.30, "theta_y": 0.1}, 1),
+    ({"h": 0.22, "theta_x": 0.12}, 2),
+    ({"h": 0.26, "theta_z": 0.15}, 3),
+]
 
 
 @pytest.mark.parametrize(("args", "seed"), STAND_CASES)
@@ -135,9 +144,15 @@ def test_stand_at_the_wrong_height_fails_the_comparison():
 # -- Walk ----------------------------------------------------------------------------------
 
 WALK_TOL = Tolerance(
-    settle_s=1.0, weighted=0.13, height_m=0.01, velocity_mps=0.15, yaw_rad=0.03,
-    yaw_rate_radps=0.2, tilt_rad=0.03, components_from_s=1.0,
-)  # fmt: skip
+    settle_s=1.0,
+    weighted=0.13,
+    height_m=0.01,
+    velocity_mps=0.15,
+    yaw_rad=0.03,
+    yaw_rate_radps=0.2,
+    tilt_rad=0.03,
+    components_from_s=1.0,
+)
 WALK_CASES = [
     ({"h": 0.25, "vx": 0.2}, 4),
     ({"h": 0.25, "vx": 0.3, "vy": 0.15, "wz": 0.4}, 5),
@@ -196,9 +211,15 @@ def test_walk_setpoint_follows_a_restart_mid_trot(swing_s):
 # -- Lie -----------------------------------------------------------------------------------
 
 LIE_TOL = Tolerance(
-    settle_s=2.5, weighted=0.04, height_m=0.015, velocity_mps=0.1, yaw_rad=0.02,
-    tilt_rad=0.03, joints_rad=0.05, components_from_s=0.3,
-)  # fmt: skip
+    settle_s=2.5,
+    weighted=0.04,
+    height_m=0.015,
+    velocity_mps=0.1,
+    yaw_rad=0.02,
+    tilt_rad=0.03,
+    joints_rad=0.05,
+    components_from_s=0.3,
+)
 
 
 @pytest.mark.parametrize("seed", [7, 8])
@@ -213,8 +234,12 @@ def test_lie_setpoint_follows_the_closed_loop(seed):
 # the second after touchdown x* is a rough account (the height is still within 4 cm and
 # the flight within 5 mm); at rest the legs are within ~0.08 rad of the rest posture.
 LAND_TOL = Tolerance(
-    settle_s=2.0, weighted=0.2, height_m=0.04, velocity_mps=0.8, tilt_rad=0.35,
-)  # fmt: skip
+    settle_s=2.0,
+    weighted=0.2,
+    height_m=0.04,
+    velocity_mps=0.8,
+    tilt_rad=0.35,
+)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

@@ -27,9 +27,13 @@ def _pushed_walk(raibert_gain_s: float | None = None) -> tuple[float, float, boo
         impulse_ns=np.array([0.0, PUSH_N * PUSH_S, 0.0]), start_s=PUSH_START_S, duration_s=PUSH_S
     )
     r = run_primitive(
-        "walk", IN_PLACE, start="standing", duration_s=PUSH_START_S + PUSH_S + AFTER_S,
-        disturbances=(push,), robot=_a1_with_raibert_gain(raibert_gain_s),
-    )  # fmt: skip
+        "walk",
+        IN_PLACE,
+        start="standing",
+        duration_s=PUSH_START_S + PUSH_S + AFTER_S,
+        disturbances=(push,),
+        robot=_a1_with_raibert_gain(raibert_gain_s),
+    )
     t = r.log.t_s - r.log.t_s[0]
     vy = world_velocity_rows(r.log.q, r.log.v)[:, 1]
     end = PUSH_START_S + PUSH_S
