@@ -114,8 +114,8 @@ class Controller(ABC):
             contacts = np.asarray(contacts, dtype=bool)
         if contacts.shape != (4,):
             raise MalformedArrayError("contacts.shape", contacts.shape, "(4,) bool")
-        # One dot product is finite exactly when every entry is (for |x| < 1e150): a few
-        # µs cheaper than np.isfinite(...).all() on this machine.
+        # One dot product is finite exactly when every entry is (for |x| < 1e150), and it
+        # is cheaper than np.isfinite(...).all() on the 1 kHz path.
         if not math.isfinite(float(q @ q) + float(v @ v)):
             self._check(q, v)
         self._ticks += 1

@@ -29,7 +29,7 @@ def _flat_x(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.concatenate([q, v])
 
 
-#: The five-feature Land file installed before the six-feature one (README).
+#: A five-feature Land file (identified without the leg fold).
 FIVE = Path(__file__).parents[2] / "docs" / "roa" / "land-grow-seed1.json"
 
 

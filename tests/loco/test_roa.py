@@ -412,10 +412,9 @@ def test_roa_validate_records_the_leg_fold_for_the_tube_and_measures_s_over_its_
 
 def test_the_tubes_before_land_read_every_feature_of_its_set():
     """A prediction enters the next S through the producer's tube over that S's features
-    (``ExitTube.restricted_to``). Stand's and Lie's tubes once lacked the leg fold that
-    Land's six-feature S reads, so Land's S was ``Nowhere`` from them and no path went
-    Stand → Land or Lie → Land (the planner then chained Stand steps for 0.9–2 s). Walk's
-    tube is over five features: Walk → Land is not planned (README)."""
+    (``ExitTube.restricted_to``). Land's six-feature S reads the leg fold: a tube without
+    it makes Land's S ``Nowhere`` from that producer, and no path goes Stand → Land or
+    Lie → Land. Walk's tube is over five features: Walk → Land is not planned."""
     land = PRIMITIVES["land"]().identification
     for name in ("stand", "lie", "land"):
         tube = PRIMITIVES[name]().identification.exit_tube
