@@ -141,7 +141,7 @@ class ReplanTriggers:
             return
         # C's contact condition is checked against the highest recent foothold, not the
         # highest foot in contact now: on uneven ground a stance foot that slid off a
-        # stone hangs a few cm above the feet still down for up to ~90 ms, and Walk
+        # stone hangs a few cm above the feet still down for tens of ms, and Walk
         # alone copes; on flat ground the two are the same.
         p = ex.primitives_at(ex.ground.foothold_top_m)[ex.active]
         if p.safe_set.contains(x, np.asarray(ex.active_xi)):
