@@ -26,8 +26,8 @@ Speed: everything after pinocchio's M and h — the feet's kinematics (analytic,
 :mod:`control.feet`), the PD, assembling H, g, A and the bounds with their structural
 sparsity, the solve, recovering τ and checking the solution — is one CasADi Function (SX
 assembly, the conic plugin, SX recovery) evaluated through a FunctionBuffer over
-preallocated NumPy arrays. A dict call of the bare plugin costs ~0.5 ms here, and the
-same assembly in NumPy ~0.15 ms of per-call overhead (benchmarks/bench_control.py).
+preallocated NumPy arrays: a dict call of the bare plugin, or the same assembly in NumPy,
+costs far more per-call overhead (benchmarks/bench_control.py prints the figures).
 """
 
 from __future__ import annotations
@@ -37,7 +37,8 @@ import numpy as np
 
 from control.compiled import CompiledFunction
 from control.feet import foot_terms
-from control.model import LegGeometry, QPGains
+from control.kinematics import LegGeometry
+from control.model import QPGains
 from mp_ompl.errors import SolverError, UnknownNameError
 
 #: Plugins accepted for the QP, with the options that silence them.
@@ -147,8 +148,8 @@ def _build_function(
     g_v = ca.vertcat(-w_b * b, SX.zeros(12))
     # Swing feet: the task ||J_b v̇_b + J_l q̈_l + J̇v - a||² with the base acceleration taken
     # at its target b, i.e. ||J_l q̈_l - (a - J̇v - J_b b)||² on the leg's own joints. This
-    # drops the base coupling from H (2400 of the function's 4800 operations, ~25 µs a
-    # tick) at the cost of the swing leg assuming the trunk task is met.
+    # drops the base coupling from H (half of the function's operations) at the cost of
+    # the swing leg assuming the trunk task is met.
     for i in range(4):
         rows = slice(3 * i, 3 * i + 3)
         J_b, J_l = J[rows, 0:6], J[rows, 6 + 3 * i : 9 + 3 * i]

@@ -2,8 +2,8 @@
 
 The bottom layer beside :mod:`mp_ompl`'s core: :mod:`control` builds its pinocchio model
 and :mod:`sim` its MuJoCo model from the same :class:`QuadrupedDescription`, so neither
-needs the other. A second quadruped is a new description (plus the control parameters in
-:mod:`control.robot`), not a copy of either package.
+needs the other. A second quadruped is a new description (plus the control parameters of
+its bundle, :mod:`loco.robots`), not a copy of either package.
 """
 
 from robots.a1 import A1
@@ -12,8 +12,8 @@ from robots.description import (
     QuadrupedDescription,
     describe_urdf,
     robot_description,
-    robots_dir,
 )
+from robots.paths import robots_dir
 
 __all__ = [
     "A1",

@@ -9,8 +9,6 @@ description (descriptions are frozen, hence hashable).
 
 from __future__ import annotations
 
-import sys
-import sysconfig
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import cache
@@ -19,10 +17,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mp_ompl.errors import OutOfRangeError, UnavailableError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
+from robots.paths import urdf_path as _urdf_path
 from robots.urdf import Urdf, mesh_vertices, origin_pose
-
-_ROBOTS_DIR = Path("cmeel.prefix/share/example-robot-data/robots")
 
 
 class JointLimits(NamedTuple):
@@ -192,54 +189,9 @@ def robot_description(name: str) -> QuadrupedDescription:
     return getattr(importlib.import_module(module), attr)
 
 
-def robots_dir() -> Path:
-    """example-robot-data's ``robots`` folder.
-
-    Raises:
-        UnavailableError: example-robot-data is not installed where Python looks.
-    """
-    return _robots_dir()
-
-
-@cache
-def _robots_dir() -> Path:
-    roots = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"], *sys.path]
-    searched = []
-    for root in dict.fromkeys(roots):
-        if not root:
-            continue
-        candidate = Path(root) / _ROBOTS_DIR
-        searched.append(str(candidate))
-        if candidate.is_dir():
-            return candidate.resolve()
-    raise UnavailableError(
-        "example-robot-data",
-        f"not found under {', '.join(searched) or '(no site-packages)'}; "
-        "install it with `pip install example-robot-data`",
-    )
-
-
 @cache
 def _urdf(relative: str) -> Urdf:
     return Urdf.from_file(_urdf_path(relative), relative)
-
-
-@cache
-def _urdf_path(relative: str) -> Path:
-    roots = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"], *sys.path]
-    searched = []
-    for root in dict.fromkeys(roots):
-        if not root:
-            continue
-        candidate = Path(root) / _ROBOTS_DIR / relative
-        searched.append(str(Path(root) / _ROBOTS_DIR))
-        if candidate.is_file():
-            return candidate.resolve()
-    raise UnavailableError(
-        relative,
-        f"not found under {', '.join(searched) or '(no site-packages)'}; "
-        "install it with `pip install example-robot-data`",
-    )
 
 
 def _urdf_root(relative: str) -> ET.Element:

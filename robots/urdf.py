@@ -23,6 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mp_ompl.errors import OutOfRangeError, UnavailableError, UnknownNameError
+from robots.paths import robots_dir
 
 #: Joint types of the URDF specification.
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
@@ -455,8 +456,6 @@ class Urdf:
         Raises:
             UnavailableError: no such file.
         """
-        from robots.description import robots_dir
-
         candidates: list[Path] = []
         if filename.startswith("package://"):
             package, _, rest = filename.removeprefix("package://").partition("/")

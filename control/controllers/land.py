@@ -9,8 +9,8 @@ from control.compiled import CompiledFunction
 from control.controllers.base import Controller
 from control.dynamics import WholeBodyTerms
 from control.feet import foot_terms
-from control.kinematics import leg_forward
-from control.model import GRAVITY_MPS2, LandParams, LegGeometry, Robot
+from control.kinematics import LegGeometry, leg_forward
+from control.model import GRAVITY_MPS2, LandParams, Robot
 from mp_ompl.ops import CASADI
 
 
@@ -139,6 +139,9 @@ def _land_law(
     lim = params.max_offset_m
     offset_air = ca.fmin(ca.fmax(params.placement_s * v_world[0:2], -lim), lim)
     return ca.Function(
-        "land_law", [q, v, contacts, offset, depth, h_j], [h_j + ca.vertcat(*tau), offset_air],
-        ["q", "v", "contacts", "offset", "depth", "h_j"], ["tau", "offset_air"],
-    )  # fmt: skip
+        "land_law",
+        [q, v, contacts, offset, depth, h_j],
+        [h_j + ca.vertcat(*tau), offset_air],
+        ["q", "v", "contacts", "offset", "depth", "h_j"],
+        ["tau", "offset_air"],
+    )

@@ -1,8 +1,10 @@
-"""The executive's facade: :class:`Executive`, the 1 kHz tick over its parts."""
+"""The executive's facade: :class:`Executive`, the 1 kHz tick over its parts, and
+:class:`TickPolicy`, what an experiment loop reads from it (or from a baseline)."""
 
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
@@ -14,10 +16,50 @@ from loco.executive.common import DAMPING, PRIMITIVE_INDEX, ROLL, Command, same_
 from loco.executive.config import ExecutiveConfig
 from loco.executive.fallbacks import FallbackChain, FallbackPolicy
 from loco.executive.follower import ActivePath, PathFollower
-from loco.executive.protocols import PlannerHost, Plant
+from loco.executive.protocols import PlannerHost, Plant, Primitive
 from loco.executive.triggers import ReplanTriggers
 from loco.ground import GroundEstimate
 from loco.switches import SwitchKind
+
+
+class TickPolicy(Protocol):
+    """What an experiment loop reads from the policy it runs (:class:`loco.executive.Executive`,
+    :class:`loco.baselines.policy.BaselinePolicy`)."""
+
+    command: Command
+    ground: GroundEstimate
+    events: list[dict]
+    active_since_s: float
+
+    @property
+    def config(self) -> ExecutiveConfig: ...
+
+    @property
+    def requests(self) -> int:
+        """Plan requests sent so far (0 for a policy that never plans)."""
+        ...
+
+    @property
+    def replan_requested(self) -> bool:
+        """Whether the last tick sent a plan request."""
+        ...
+
+    @property
+    def active_index(self) -> int: ...
+
+    @property
+    def commanded_active(self) -> bool: ...
+
+    def tick(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        contacts: np.ndarray,
+        foot_pos_world: np.ndarray,
+        t_s: float,
+    ) -> np.ndarray: ...
+
+    def primitives_at(self, ground_z_m: float) -> dict[str, Primitive]: ...
 
 
 class Executive:
@@ -102,8 +144,6 @@ class Executive:
     def path(self) -> ActivePath | None:
         """The path being followed (None: none)."""
         return self.follower.path
-
-    _path = path  # the name before the executive had parts
 
     @property
     def in_c(self) -> bool:
@@ -243,9 +283,14 @@ class Executive:
     # -- what the parts call -------------------------------------------------------------
 
     def switch(
-        self, name: str, xi: tuple[float, ...], x: np.ndarray, t: float, reason: str,
+        self,
+        name: str,
+        xi: tuple[float, ...],
+        x: np.ndarray,
+        t: float,
+        reason: str,
         kind: SwitchKind,
-    ) -> None:  # fmt: skip
+    ) -> None:
         """Start primitive ``name`` (ξ ``xi``) from the measured state x, for ``reason``.
 
         The one way into a primitive (damping: :meth:`enter_damping`). The switch event
@@ -261,9 +306,15 @@ class Executive:
             return
         certified = switches.in_safe_roa(self._primitives(self.ground.z_m), name, xi, x)
         self.log(
-            t, "switch", primitive=name, args=list(xi), previous=self.active, reason=reason,
-            certified=certified, kind=kind.name,
-        )  # fmt: skip
+            t,
+            "switch",
+            primitive=name,
+            args=list(xi),
+            previous=self.active,
+            reason=reason,
+            certified=certified,
+            kind=kind.name,
+        )
         if kind.requires_s and not certified:
             # A path that tests S before it switches started a primitive outside it.
             self.fault(t, "uncertified_switch", f"{kind.name}: {name} started outside its S")
@@ -279,9 +330,15 @@ class Executive:
         if any, is dropped."""
         if self.active != DAMPING:
             self.log(
-                t, "switch", primitive=DAMPING, args=[], previous=self.active, reason=reason,
-                certified=False, kind=kind.name,
-            )  # fmt: skip
+                t,
+                "switch",
+                primitive=DAMPING,
+                args=[],
+                previous=self.active,
+                reason=reason,
+                certified=False,
+                kind=kind.name,
+            )
             self.active = DAMPING
             self.active_xi = ()
             self.active_since_s = t

@@ -101,8 +101,8 @@ def test_the_rollout_continues_the_sampled_simulation():
 def test_lifting_a_lying_robot_is_not_a_fall_but_falling_over_is():
     """Lie lifts a robot lying on its belly to its rest height; the trunk scrapes on and
     off the ground for tens of ms on the way, which the fall label must not call a fall
-    (the first touch after the first clear record did: 68 of Lie's 618 grounded starts
-    of seed 21). A robot knocked over from standing still falls."""
+    (counting the first touch after the first clear record would). A robot knocked over
+    from standing still falls."""
     from control.primitives.lie import lie_height_m
 
     lie = PRIMITIVES["lie"](identified=False)
@@ -155,7 +155,7 @@ def test_a_kick_makes_a_start_far_from_rest():
 def test_stand_after_a_kick_and_land_starts_where_land_left_the_robot():
     # Land holds joint targets and leaves the trunk as its feet came down; Stand levels it.
     # Were the relay to Land skipped, Stand would run to the switch and every upright
-    # start would be within 0.5° of level (measured: 21 of 21).
+    # start would be within 0.5° of level.
     stand = PRIMITIVES["stand"](identified=False)
     box, features = stand.args, stand.roa_features()
     seeds = [
@@ -412,10 +412,9 @@ def test_roa_validate_records_the_leg_fold_for_the_tube_and_measures_s_over_its_
 
 def test_the_tubes_before_land_read_every_feature_of_its_set():
     """A prediction enters the next S through the producer's tube over that S's features
-    (``ExitTube.restricted_to``). Stand's and Lie's tubes once lacked the leg fold that
-    Land's six-feature S reads, so Land's S was ``Nowhere`` from them and no path went
-    Stand → Land or Lie → Land (the planner then chained Stand steps for 0.9–2 s). Walk's
-    tube is over five features: Walk → Land is not planned (README)."""
+    (``ExitTube.restricted_to``). Land's six-feature S reads the leg fold: a tube without
+    it makes Land's S ``Nowhere`` from that producer, and no path goes Stand → Land or
+    Lie → Land. Walk's tube is over five features: Walk → Land is not planned."""
     land = PRIMITIVES["land"]().identification
     for name in ("stand", "lie", "land"):
         tube = PRIMITIVES[name]().identification.exit_tube

@@ -8,8 +8,8 @@ negative controls run the same comparison against a deliberately wrong setpoint 
 with vy's sign flipped, Walk with the yaw frozen while wz ≠ 0, Stand 3 cm too high) and
 assert that it rejects them.
 
-Tolerances: about 1.5-2× what the closed loop achieves on these starts (measured when
-the setpoints were written), and far below what the wrong setpoints produce.
+Tolerances: about 1.5-2× what the closed loop achieves on these starts, and far below
+what the wrong setpoints produce.
 """
 
 from __future__ import annotations
@@ -109,11 +109,20 @@ def _airborne_start(seed: int):
 # -- Stand ---------------------------------------------------------------------------------
 
 STAND_TOL = Tolerance(
-    settle_s=2.5, weighted=0.05, height_m=0.01, velocity_mps=0.06, yaw_rad=0.03,
-    tilt_rad=0.02, joints_rad=0.05, components_from_s=0.3,
-)  # fmt: skip
-STAND_CASES = [({"h": 0.30, "theta_y": 0.1}, 1), ({"h": 0.22, "theta_x": 0.12}, 2),
-               ({"h": 0.26, "theta_z": 0.15}, 3)]  # fmt: skip
+    settle_s=2.5,
+    weighted=0.05,
+    height_m=0.01,
+    velocity_mps=0.06,
+    yaw_rad=0.03,
+    tilt_rad=0.02,
+    joints_rad=0.05,
+    components_from_s=0.3,
+)
+STAND_CASES = [
+    ({"h": 0.30, "theta_y": 0.1}, 1),
+    ({"h": 0.22, "theta_x": 0.12}, 2),
+    ({"h": 0.26, "theta_z": 0.15}, 3),
+]
 
 
 @pytest.mark.parametrize(("args", "seed"), STAND_CASES)
@@ -135,9 +144,15 @@ def test_stand_at_the_wrong_height_fails_the_comparison():
 # -- Walk ----------------------------------------------------------------------------------
 
 WALK_TOL = Tolerance(
-    settle_s=1.0, weighted=0.13, height_m=0.01, velocity_mps=0.15, yaw_rad=0.03,
-    yaw_rate_radps=0.2, tilt_rad=0.03, components_from_s=1.0,
-)  # fmt: skip
+    settle_s=1.0,
+    weighted=0.13,
+    height_m=0.01,
+    velocity_mps=0.15,
+    yaw_rad=0.03,
+    yaw_rate_radps=0.2,
+    tilt_rad=0.03,
+    components_from_s=1.0,
+)
 WALK_CASES = [
     ({"h": 0.25, "vx": 0.2}, 4),
     ({"h": 0.25, "vx": 0.3, "vy": 0.15, "wz": 0.4}, 5),
@@ -174,8 +189,7 @@ def test_walk_setpoint_follows_a_restart_mid_trot(swing_s):
     trot), early and late in that pair's swing. The trunk height and the touchdowns must
     come from the pair on the ground: taken from all four feet, the ground sits halfway up
     the swinging pair, the feet land late and the trot turns into a flying trot that
-    bounces at ±0.3 m/s (so it was before the fix: settled weighted error 0.34 and 0.36
-    here, against the bound of 0.13)."""
+    bounces at ±0.3 m/s, well past the weighted-error bound."""
     from control.kinematics import feet_world
     from control.model import A1_CONTROL, default_robot
     from control.plans import diagonal_pair_heights
@@ -197,9 +211,15 @@ def test_walk_setpoint_follows_a_restart_mid_trot(swing_s):
 # -- Lie -----------------------------------------------------------------------------------
 
 LIE_TOL = Tolerance(
-    settle_s=2.5, weighted=0.04, height_m=0.015, velocity_mps=0.1, yaw_rad=0.02,
-    tilt_rad=0.03, joints_rad=0.05, components_from_s=0.3,
-)  # fmt: skip
+    settle_s=2.5,
+    weighted=0.04,
+    height_m=0.015,
+    velocity_mps=0.1,
+    yaw_rad=0.02,
+    tilt_rad=0.03,
+    joints_rad=0.05,
+    components_from_s=0.3,
+)
 
 
 @pytest.mark.parametrize("seed", [7, 8])
@@ -214,8 +234,12 @@ def test_lie_setpoint_follows_the_closed_loop(seed):
 # the second after touchdown x* is a rough account (the height is still within 4 cm and
 # the flight within 5 mm); at rest the legs are within ~0.08 rad of the rest posture.
 LAND_TOL = Tolerance(
-    settle_s=2.0, weighted=0.2, height_m=0.04, velocity_mps=0.8, tilt_rad=0.35,
-)  # fmt: skip
+    settle_s=2.0,
+    weighted=0.2,
+    height_m=0.04,
+    velocity_mps=0.8,
+    tilt_rad=0.35,
+)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -229,8 +253,8 @@ def test_land_setpoint_follows_the_closed_loop(seed):
     flight = trace.t_s < td
     assert np.abs(trace.height_m[flight]).max() < 0.005
     # Land's dead time (Δt_min counts it) is x*'s touchdown: never before the first
-    # contact, and at most 30 ms after it (a tilted body lands on one foot first: 5-22 ms
-    # later on seeds 0-9; a fall to the trunk's own height would be ~0.1 s late).
+    # contact, and at most 30 ms after it (a tilted body lands on one foot first; a fall to
+    # the trunk's own height would be about 0.1 s late).
     dead = p.dead_time_s(np.concatenate([q, v]), np.zeros(0))
     assert 0.0 <= dead - td <= 0.03, (dead, td)
 
