@@ -41,8 +41,10 @@ def summary_json(result) -> str:
     return json.dumps(_jsonable(result.summary()))
 
 
-def write_outputs(result, out_dir: Path) -> list[Path]:
-    """Write log.npz, events.jsonl, summary.json and timeline.png under ``out_dir``."""
+def write_outputs(result, out_dir: Path, *, sim=None, disturbances=(), command=None) -> list[Path]:
+    """Write log.npz, events.jsonl, summary.json and timeline.png under ``out_dir``; with
+    the run's simulator ``sim`` (and its ``disturbances`` and ``command``), also the
+    browser replay replay.json (see :mod:`loco.view.record`)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / "log.npz", out_dir / "events.jsonl", out_dir / "summary.json"]
     np.savez_compressed(paths[0], **result.log._asdict())
@@ -51,6 +53,10 @@ def write_outputs(result, out_dir: Path) -> list[Path]:
             f.write(json.dumps(_jsonable(event)) + "\n")
     paths[2].write_text(json.dumps(_jsonable(result.summary()), indent=2) + "\n")
     paths.append(timeline_figure(result, out_dir / "timeline.png"))
+    if sim is not None:
+        from loco.view.record import write_replay
+
+        paths.append(write_replay(out_dir, sim, disturbances, command))
     return paths
 
 

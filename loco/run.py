@@ -381,7 +381,9 @@ def run_experiment(
     if out_dir is not None:
         from loco.log import write_outputs
 
-        write_outputs(result, Path(out_dir))
+        write_outputs(
+            result, Path(out_dir), sim=sim, disturbances=disturbances, command=exp.command
+        )
     return result
 
 

@@ -299,4 +299,7 @@ def write_report(directory: Path) -> list[Path]:
     md = directory / "report.md"
     md.write_text(summary_markdown(table, names))
     out.append(md)
+    from loco.view.report_html import write_report_html
+
+    out.append(write_report_html(directory, md, [p for p in out if p.suffix == ".png"], table))
     return out
