@@ -28,7 +28,7 @@ table { border-collapse: collapse; margin: 8px 0 12px; font-size: 13px; }
 td, th { border: 1px solid #d8d8d8; padding: 3px 8px; text-align: left; }
 th { background: #f1f3f5; }
 figure { display: inline-block; margin: 6px 12px 6px 0; vertical-align: top; }
-figure img { max-width: 560px; border: 1px solid #ddd; }
+figure img { max-width: 520px; border: 1px solid #ddd; }
 figcaption { font-size: 12px; color: #555; }
 .none { color: #777; font-style: italic; }
 """
@@ -130,16 +130,18 @@ def write_report_html(
     from loco.view.server import write_standalone
 
     directory = Path(directory)
-    body = markdown_to_html(markdown_path.read_text())
     by_campaign: dict[str, list[Path]] = {}
     for fig in figures:
-        by_campaign.setdefault(fig.stem.rsplit("-", 1)[0], []).append(fig)
-    figs = []
-    for campaign, paths in by_campaign.items():
-        figs.append(f"<h2>{html.escape(campaign)}: figures</h2>")
-        for p in paths:
-            rel = html.escape(Path(p).relative_to(directory).as_posix())
-            figs.append(
+        by_campaign.setdefault(Path(fig).stem.rsplit("-", 1)[0], []).append(Path(fig))
+    # report.md is one "## campaign" section per campaign: each gets its figures below.
+    sections = re.split(r"(?m)^(?=## )", markdown_path.read_text())
+    body = []
+    for section in sections:
+        body.append(markdown_to_html(section))
+        m = re.match(r"## (\S+)", section)
+        for p in by_campaign.get(m.group(1), []) if m else []:
+            rel = html.escape(p.relative_to(directory).as_posix())
+            body.append(
                 f'<figure><img src="{rel}" alt="{rel}"><figcaption>{rel}</figcaption></figure>'
             )
     links = []
@@ -158,12 +160,13 @@ def write_report_html(
         else '<p class="none">No replays recorded for failed or uncertified trials (a run '
         f"folder under {REPLAYS_DIR}/ or a replay_dir column adds them).</p>"
     )
+    head, *rest = body
     page = (
         '<!doctype html><html lang="en"><head><meta charset="utf-8">'
         f"<title>Robustness campaigns</title><style>{_STYLE}</style></head><body>\n"
-        f"{body}\n<section id='figures'>{''.join(figs)}</section>\n"
-        f"<section id='replays'><h2>Replays of failed and uncertified trials</h2>{replays}"
-        "</section>\n</body></html>\n"
+        f"{head}\n<section id='replays'><h2>Replays of failed and uncertified trials</h2>"
+        f"{replays}</section>\n<section id='campaigns'>{''.join(rest)}</section>\n"
+        "</body></html>\n"
     )
     path = directory / "report.html"
     path.write_text(page)

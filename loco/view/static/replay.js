@@ -201,7 +201,7 @@ class Scene {
     const gl = this.gl;
     gl.disable(gl.DEPTH_TEST); // drawn over the robot: the point of action is often inside it
     this.draw(this.meshes.cylinder, model(mid, R, [0.012, 0.012, len / 2]), rgba);
-    this.draw(this.meshes.sphere, model(tip, IDENT, [0.025, 0.025, 0.025]), rgba);
+    this.draw(this.meshes.cylinder, model(tip.map((v, i) => v - d[i] * 0.03), R, [0.03, 0.03, 0.03]), rgba);
     const tail = tip.map((v, i) => v - d[i] * len);
     this.draw(this.meshes.sphere, model(tail, IDENT, [0.015, 0.015, 0.015]), rgba);
     gl.enable(gl.DEPTH_TEST);
@@ -378,7 +378,9 @@ function render() {
     const tip = F.disturbance_points_m[f][j], fn = Math.hypot(...d.force_world_n);
     const len = d.kind === "leg_pull" ? 0.15 + 0.35 * fn / 350 : 0.2 + 0.4 * Math.min(1, Math.hypot(...d.impulse_world_ns) / 20);
     const vec = d.force_world_n.map((v) => v / (fn || 1) * len);
-    scene.arrow(tip, vec, d.kind === "leg_pull" ? [1, 0.6, 0, 1] : [0.85, 0.1, 0.1, 1]);
+    // A kick pushes: its arrow ends at the point of action; a pull drags: it starts there.
+    const end = d.kind === "leg_pull" ? tip.map((v, i) => v + vec[i]) : tip;
+    scene.arrow(end, vec, d.kind === "leg_pull" ? [1, 0.6, 0, 1] : [0.85, 0.1, 0.1, 1]);
   });
   drawCursor("timeline", tlBase, t);
   drawCursor("margins", mgBase, t);
