@@ -30,6 +30,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--html", action="store_true",
         help="write DIR/replay.html (one file, opens without a server) instead of serving",
     )  # fmt: skip
+    parser.add_argument(
+        "--mp4", action="store_true",
+        help="write DIR/replay.mp4, rendered by headless Chromium (no OpenGL needed)",
+    )  # fmt: skip
     parser.set_defaults(run=run)
 
 
@@ -40,6 +44,11 @@ def run(args: argparse.Namespace) -> int:
 
     if args.html:
         print(write_standalone(args.dir))
+        return 0
+    if args.mp4:
+        from loco.view.video import write_browser_mp4
+
+        print(write_browser_mp4(args.dir, progress=sys.stderr.isatty()))
         return 0
     server = serve_run(args.dir, args.port)
     print(f"replay of {args.dir}: {server.url}  (Ctrl-C stops)", flush=True)

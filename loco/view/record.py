@@ -92,7 +92,7 @@ def read_run(directory: str | Path) -> RunFolder:
         raise RunFolderError("run folder", path, allowed)
     missing = [name for name in RUN_FILES if not (path / name).is_file()]
     if missing:
-        raise RunFolderError(f"run folder {path}: missing", ", ".join(missing), allowed)
+        raise RunFolderError("run folder", path, f"{allowed}: missing {', '.join(missing)}")
     try:
         with np.load(path / "log.npz", allow_pickle=False) as npz:
             log = {k: np.asarray(npz[k]) for k in npz.files}

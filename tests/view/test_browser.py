@@ -83,3 +83,27 @@ def test_report_html_shows_figures_and_links_failed_replay(browser, recorded_run
     stats = browser.evaluate("replayState.setTime(2.1), replayState.sceneStats()")
     assert stats["distinct"] > 30
     assert np.isclose(browser.evaluate("replayState.t"), 2.1, atol=0.02)
+
+
+def test_mp4_rendered_by_the_browser(browser, recorded_run, tmp_path):
+    """An MP4 with no OpenGL of our own: Chromium's software WebGL draws the frames. One
+    frame per 1/fps of sim time, the replay's size, and the robot moves in it."""
+    import imageio_ffmpeg
+
+    from loco.view.video import write_browser_mp4
+
+    browser.close()  # the writer starts its own browser
+    folder, result = recorded_run
+    path = write_browser_mp4(folder, tmp_path / "replay.mp4", fps=10, size=(320, 192))
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = reader.__next__()
+    assert tuple(meta["size"]) == (320, 192)
+    frames = [np.frombuffer(f, np.uint8).reshape(192, 320, 3) for f in reader]
+    assert abs(len(frames) - (result.log.t_s[-1] * 10 + 1)) <= 1
+    assert all(f.std() > 10 for f in frames)  # none blank
+    # The kick at 2.0 s: the frame after it differs from a standing frame far more than
+    # two standing frames differ from each other.
+    scene = [f[30:].astype(int) for f in frames]  # below the burnt-in text strip
+    still = np.abs(scene[10] - scene[15]).mean()
+    kicked = np.abs(scene[15] - scene[21]).mean()
+    assert kicked > 2 * still + 0.5

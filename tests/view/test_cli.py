@@ -51,7 +51,7 @@ def test_missing_and_partial_folder(main, recorded_run, tmp_path, capsys):
     shutil.copytree(folder, partial)
     (partial / "summary.json").unlink()
     assert main(["view", str(partial)]) == 2
-    _one_error_line(capsys, "missing=summary.json")
+    _one_error_line(capsys, "missing summary.json", str(partial))
 
 
 def test_corrupt_log(main, recorded_run, tmp_path, capsys):

@@ -143,7 +143,7 @@ def test_bad_folders(recorded_run, tmp_path):
     folder, _ = recorded_run
     with pytest.raises(RunFolderError, match="run folder"):
         read_run(tmp_path / "nope")
-    with pytest.raises(RunFolderError, match=r"missing=events\.jsonl"):
+    with pytest.raises(RunFolderError, match=r"missing events\.jsonl"):
         read_run(_partial(folder, tmp_path, "events.jsonl"))
 
 

@@ -473,6 +473,24 @@ state.sceneStats = () => {
   for (let i = 0; i < px.length; i += 4 * 7) { colours.add((px[i] << 16) | (px[i + 1] << 8) | px[i + 2]); sum = (sum * 31 + px[i] + 3 * px[i + 1] + 7 * px[i + 2]) % 1000000007; }
   return { distinct: colours.size, checksum: sum, width: w, height: h };
 };
+// One video frame (PNG data URL): the 3D view at time t, full resolution, at w x h pixels,
+// with the time, the active primitive and the disturbance burnt in.
+let videoCanvas = null;
+state.videoFrame = (t, w, h) => {
+  const c = scene.canvas;
+  if (parseFloat(c.style.width) !== w) { c.style.width = w + "px"; c.style.height = h + "px"; }
+  state.setTime(t);
+  if (!videoCanvas) { videoCanvas = document.createElement("canvas"); }
+  videoCanvas.width = w; videoCanvas.height = h;
+  const ctx = videoCanvas.getContext("2d");
+  ctx.drawImage(c, 0, 0, w, h);
+  const tt = R.frames.t_s[state.frame], act = activeAt(tt);
+  const dist = R.disturbances.filter((d) => tt >= d.start_s - 1e-9 && tt <= Math.max(d.end_s, d.start_s + R.hold_s));
+  ctx.fillStyle = "rgba(255,255,255,0.8)"; ctx.fillRect(0, 0, w, 24);
+  ctx.fillStyle = "#000"; ctx.font = "14px sans-serif";
+  ctx.fillText(`${R.meta.experiment} seed ${R.meta.seed}   t = ${tt.toFixed(2)} s   ${act}` + (dist.length ? `   ${dist[0].kind}` : ""), 8, 17);
+  return videoCanvas.toDataURL("image/png");
+};
 state.timelineText = () => Array.from(document.querySelectorAll("#switches tbody tr")).map((tr) => tr.textContent);
 
 async function main() {
