@@ -31,6 +31,10 @@ def test_run_writes_replay_and_frames_follow_the_log(recorded_run, replay):
     np.testing.assert_allclose(frames["base_pos_m"], log.q[ticks, :3], atol=1e-4)
     # At least 50 frames per second of motion.
     assert len(ticks) >= 50 * result.duration_s
+    # Every switch has a frame at its tick, however short the primitive it ends.
+    for e in result.events:
+        if e["type"] == "switch":
+            assert int(np.searchsorted(log.t_s, e["t_s"] - 1e-9)) in set(ticks.tolist())
 
 
 def test_feet_in_contact_touch_the_ground(recorded_run, replay):
