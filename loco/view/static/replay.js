@@ -387,23 +387,42 @@ function render() {
   updateStatus(f, t);
   state.renders++; state.lastRenderMs = performance.now() - t0;
 }
+// The status tables are built once; each frame sets their cells' text (cheaper to lay out
+// than rebuilding the tables).
+const cells = {};
+function buildStatus() {
+  const now = el("now");
+  for (const [key, label] of [["act", "active"], ["frame", "frame"], ["trunk", "trunk (m)"], ["ground", "ground est. (m)"], ["feet", "feet in contact"], ["dist", "disturbance"], ["fell", "fell"]]) {
+    const tr = now.insertRow(); tr.insertCell().textContent = label; cells[key] = tr.insertCell();
+  }
+  cells.swatch = document.createElement("span"); cells.swatch.className = "swatch";
+  cells.actName = document.createElement("b"); cells.act.append(cells.swatch, cells.actName);
+  const mem = el("membership");
+  for (const name of Object.keys(R.s_margins)) {
+    const tr = mem.insertRow(), c0 = tr.insertCell();
+    c0.innerHTML = `<span class="swatch" style="background:${COLOURS[name]}"></span>${name}`;
+    const c1 = tr.insertCell(), word = document.createElement("span"), value = document.createTextNode("");
+    c1.append(word, value); cells["m_" + name] = { word, value };
+  }
+}
 function updateStatus(f, t) {
   const F = R.frames, act = activeAt(t);
   el("clock").textContent = `t = ${t.toFixed(3)} s`;
   el("slider").value = f;
   const dist = R.disturbances.filter((d) => t >= d.start_s - 1e-9 && t <= Math.max(d.end_s, d.start_s + R.hold_s));
-  el("now").innerHTML = `<tr><td>active</td><td><span class="swatch" style="background:${COLOURS[act] || "#666"}"></span><b>${act}</b></td></tr>`
-    + `<tr><td>frame</td><td>${f + 1} / ${F.t_s.length} (tick ${F.tick[f]})</td></tr>`
-    + `<tr><td>trunk (m)</td><td>${F.base_pos_m[f].map((v) => v.toFixed(3)).join(", ")}</td></tr>`
-    + `<tr><td>ground est. (m)</td><td>${F.ground_z_m[f].toFixed(3)}</td></tr>`
-    + `<tr><td>feet in contact</td><td>${FOOT_ORDER.filter((_, i) => F.contacts[f][i]).join(" ") || "none"}</td></tr>`
-    + `<tr><td>disturbance</td><td>${dist.length ? dist.map((d) => `${d.kind} ${Math.hypot(...d.force_world_n).toFixed(0)} N` + (t < d.end_s ? "" : ` (acted ${d.start_s.toFixed(3)}–${d.end_s.toFixed(3)} s)`)).join(", ") : (F.disturbance_n[f] > 0 ? F.disturbance_n[f].toFixed(0) + " N" : "none")}</td></tr>`
-    + `<tr><td>fell</td><td>${F.fell[f] ? '<span class="out">yes</span>' : "no"}</td></tr>`;
-  el("membership").innerHTML = Object.entries(R.s_margins).map(([name, s]) => {
-    const m = s.margin[f], inside = s.inside[f];
-    const txt = m === null ? '<span class="unknown">no args known</span>' : (inside ? `<span class="in">inside</span> (${m.toPrecision(3)})` : `<span class="out">outside</span> (${m.toPrecision(3)})`);
-    return `<tr><td><span class="swatch" style="background:${COLOURS[name]}"></span>${name}</td><td>${txt}</td></tr>`;
-  }).join("");
+  cells.swatch.style.background = COLOURS[act] || "#666"; cells.actName.textContent = act;
+  cells.frame.textContent = `${f + 1} / ${F.t_s.length} (tick ${F.tick[f]})`;
+  cells.trunk.textContent = F.base_pos_m[f].map((v) => v.toFixed(3)).join(", ");
+  cells.ground.textContent = F.ground_z_m[f].toFixed(3);
+  cells.feet.textContent = FOOT_ORDER.filter((_, i) => F.contacts[f][i]).join(" ") || "none";
+  cells.dist.textContent = dist.length ? dist.map((d) => `${d.kind} ${Math.hypot(...d.force_world_n).toFixed(0)} N` + (t < d.end_s ? "" : ` (acted ${d.start_s.toFixed(3)}–${d.end_s.toFixed(3)} s)`)).join(", ") : (F.disturbance_n[f] > 0 ? F.disturbance_n[f].toFixed(0) + " N" : "none");
+  cells.fell.textContent = F.fell[f] ? "yes" : "no"; cells.fell.className = F.fell[f] ? "out" : "";
+  for (const [name, s] of Object.entries(R.s_margins)) {
+    const m = s.margin[f], c = cells["m_" + name];
+    if (m === null) { c.word.textContent = "no args known"; c.word.className = "unknown"; c.value.textContent = ""; continue; }
+    c.word.textContent = s.inside[f] ? "inside" : "outside"; c.word.className = s.inside[f] ? "in" : "out";
+    c.value.textContent = ` (${m.toPrecision(3)})`;
+  }
   curSw = markRow("sw", lastAtOrBefore(R.switches, t), curSw);
   curRq = markRow("rq", lastAtOrBefore(R.requests, t), curRq);
 }
@@ -535,7 +554,7 @@ async function main() {
     window.addEventListener("keydown", (e) => {
       if (e.key === "ArrowRight") setFrame(state.frame + 1); else if (e.key === "ArrowLeft") setFrame(state.frame - 1); else if (e.key === " ") { e.preventDefault(); togglePlay(); }
     });
-    drawTimelineBase(); drawMarginsBase(); fillTables();
+    drawTimelineBase(); drawMarginsBase(); fillTables(); buildStatus();
     state.nFrames = R.frames.t_s.length; state.primitives = [...new Set(R.timeline.map((s) => s.primitive))];
     render();
     el("loading").textContent = "";
