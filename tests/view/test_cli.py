@@ -75,6 +75,8 @@ def test_busy_port(main, recorded_run, capsys):
         port = s.getsockname()[1]
         assert main(["view", str(folder), "--port", str(port)]) == 2
     _one_error_line(capsys, f"port={port}", "in use")
+    assert main(["view", str(folder), "--port", "70000"]) == 2
+    _one_error_line(capsys, "port=70000", "[0, 65535]")
 
 
 def test_serves_page_and_replay(recorded_run):
