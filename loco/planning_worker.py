@@ -27,7 +27,7 @@ import multiprocessing as mp
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from itertools import pairwise
 from typing import NamedTuple
@@ -130,10 +130,13 @@ class PlannerFaults:
 
 
 class _GraphCache:
-    """A1 graphs by (goal, ground height); building one costs a few ms."""
+    """Graphs of ``robot`` (a :class:`control.model.Robot`; None: the A1) by (goal, ground
+    height); building one costs a few ms."""
 
-    def __init__(self) -> None:
+    def __init__(self, robot=None) -> None:
         self._graphs: dict[tuple, object] = {}
+        self._robot = robot
+        self.builds = 0  # graphs built so far
 
     def get(self, goal: tuple[str, tuple[float, ...]], ground_z_m: float):
         from control.graph import a1_graph
@@ -143,8 +146,9 @@ class _GraphCache:
         if graph is None:
             if len(self._graphs) > 64:
                 self._graphs.clear()
-            graph = a1_graph(goal[0], goal[1], ground_z_m=ground_z_m)
+            graph = a1_graph(goal[0], goal[1], ground_z_m=ground_z_m, robot=self._robot)
             self._graphs[key] = graph
+            self.builds += 1
         return graph
 
 
@@ -194,15 +198,28 @@ def compute_replies(
     cache: _GraphCache,
     faults: PlannerFaults | None = None,
     preempt: Callable[[], bool] | None = None,
+    timing: dict | None = None,
 ) -> Iterator[PlanReply]:
     """Plan (and then post-process) ``request``; yields the feasible reply, then the
     refined one when it is cheaper. ``preempt()`` True (a newer request is waiting) stops
     the search (status "preempted") and skips the refinement. Never raises: a failure
-    yields one "error" reply."""
-    from mp_ompl.refine import postprocess
+    yields one "error" reply.
+
+    ``timing`` (a dict, filled in as the stages end): request_id; graph_s (graph lookup
+    or build), search_s (the search), feasible_s (the feasible reply's compute_s);
+    refine_s (post-processing, pruning included, whether or not it was cheaper; None when
+    it did not run), prune_s, nlp_s (the refiner's share), cost_before, cost_after,
+    refined (a "refined" reply was yielded); graph_built (the graph was built, not found
+    in ``cache``), solver_builds (refiner solvers built for this request). Times in s,
+    wall unless named ``*_cpu_s`` (the thread's CPU time)."""
+    from mp_ompl.refine import get_refiner, postprocess
 
     x = np.asarray(request.x, dtype=float)
     t0 = time.perf_counter()
+    c0 = time.thread_time()
+    if timing is None:
+        timing = {}
+    timing.update(request_id=request.request_id, refine_s=None, refined=False)
     try:
         if faults is not None:
             if request.request_id in faults.raise_on:
@@ -210,10 +227,16 @@ def compute_replies(
             delay = faults.delay_s.get(request.request_id, 0.0)
             if delay > 0.0:
                 time.sleep(delay)
+        builds = cache.builds
         graph = cache.get(request.goal, request.ground_z_m)
+        timing["graph_built"] = cache.builds > builds
         if request.exclude_first:
             graph = graph.excluding_at_start(request.exclude_first)
+        t_graph = time.perf_counter()
+        timing["graph_s"] = t_graph - t0
         result = _plan_with_stop(graph, x, request, preempt)
+        timing["search_s"] = time.perf_counter() - t_graph
+        timing["search_cpu_s"] = time.thread_time() - c0
         exact = result.status == "exact"
         status = result.status
         if not exact and preempt is not None and preempt():
@@ -229,11 +252,25 @@ def compute_replies(
             request.t_s,
             step_costs=_step_costs(graph, result.states) if exact else (),
         )
+        timing["feasible_s"] = time.perf_counter() - t0
         if not exact or (preempt is not None and preempt()):
             return
         t1 = time.perf_counter()
+        c1 = time.thread_time()
+        solvers = getattr(get_refiner(request.refine), "cache", None)
+        solver_builds = 0 if solvers is None else solvers.builds
         out = postprocess(graph, x, result.steps, refine=request.refine, prune=True)
+        timing.update(
+            solver_builds=0 if solvers is None else solvers.builds - solver_builds,
+            refine_s=time.perf_counter() - t1,
+            refine_cpu_s=time.thread_time() - c1,
+            prune_s=out.prune_time_s,
+            nlp_s=out.refine_time_s,
+            cost_before=float(out.cost_before),
+            cost_after=float(out.cost_after),
+        )
         if out.verified and out.cost_after < result.cost - 1e-9:
+            timing["refined"] = True
             yield PlanReply(
                 request.request_id,
                 "refined",
@@ -293,13 +330,64 @@ class PlannerEvent(NamedTuple):
     detail: str
 
 
-def _worker_main(conn, faults: PlannerFaults) -> None:
-    """Worker process: answer requests, newest first (older pending ones are dropped)."""
+def warm_planner(
+    request: PlanRequest, cache: _GraphCache, search: bool = True, sequences: bool = True
+) -> dict:
+    """Build what ``request`` needs before the loop asks: its graph (into ``cache``),
+    the refiner's transfer functions on it, with ``sequences`` the refiner's solvers of
+    the short sequences (the goal alone, and each other primitive then the goal) and,
+    with ``search``, a throwaway search and post-processing from its state (the solver
+    of the path found is then built too). Returns its timing (see
+    :func:`compute_replies`; ``prepare_s``: the refiner's preparation, ``error``: one line
+    if the search failed, which leaves the planner usable)."""
+    from mp_ompl.refine import get_refiner
+
+    t0 = time.perf_counter()
+    graph = cache.get(request.goal, request.ground_z_m)
+    refiner = get_refiner(request.refine)
+    if refiner is not None and hasattr(refiner, "prepare"):
+        goal = request.goal[0]
+        short = [(goal,), *((name, goal) for name in graph.names if name != goal)]
+        refiner.prepare(graph, short if sequences else ())
+    timing: dict = {"prepare_s": time.perf_counter() - t0}
+    if search:
+        for reply in compute_replies(request, cache, timing=timing):
+            if reply.stage == "error":
+                timing["error"] = reply.error
+    timing["warm_up_s"] = time.perf_counter() - t0
+    return timing
+
+
+def _warm_all(requests: tuple[PlanRequest, ...], cache: _GraphCache) -> dict | None:
+    """:func:`warm_planner` on each request; the first's timing, with ``warm_up_s`` the
+    total and ``ground_z_m`` the heights warmed (m)."""
+    if not requests:
+        return None
+    t0 = time.perf_counter()
+    info = [warm_planner(r, cache) for r in requests]
+    out = dict(info[0])
+    out["warm_up_s"] = time.perf_counter() - t0
+    out["ground_z_m"] = [float(r.ground_z_m) for r in requests]
+    return out
+
+
+def _worker_main(
+    conn, faults: PlannerFaults, robot_spec=None, warm: tuple[PlanRequest, ...] = ()
+) -> None:
+    """Worker process: (warm up on ``warm``, then) answer requests, newest first (older
+    pending ones are dropped). ``robot_spec``: the robot's (description, control params),
+    or None for the A1. Messages are (kind, payload, monotonic_ns at send)."""
     import mp_ompl.ompl
     import mp_ompl.refine  # noqa: F401
 
-    cache = _GraphCache()
-    conn.send(("ready", None))
+    robot = None
+    if robot_spec is not None:
+        from control.model import robot_for
+
+        robot = robot_for(*robot_spec)
+    cache = _GraphCache(robot)
+    info = _warm_all(warm, cache)
+    conn.send(("ready", info, time.monotonic_ns()))
     while True:
         try:
             request = conn.recv()
@@ -309,11 +397,13 @@ def _worker_main(conn, faults: PlannerFaults) -> None:
             return
         if request is None:
             return
-        for reply in compute_replies(request, cache, faults, conn.poll):
-            try:
-                conn.send(("reply", reply))
-            except (BrokenPipeError, OSError):
-                return
+        timing: dict = {}
+        try:
+            for reply in compute_replies(request, cache, faults, conn.poll, timing):
+                conn.send(("reply", reply, time.monotonic_ns()))
+            conn.send(("timing", timing, time.monotonic_ns()))
+        except (BrokenPipeError, OSError):
+            return
 
 
 class AsyncPlanner:
@@ -324,8 +414,20 @@ class AsyncPlanner:
         hang_timeout_s: time without any reply while a request is unanswered after which
             the worker counts as hung (s), in sim time and in wall time both (a run
             faster than real time must not call a 1 s NLP refinement a hang).
-        start_timeout_s: wall time :meth:`start` waits for the worker's first "ready".
+        start_timeout_s: wall time :meth:`start` waits for the worker's first "ready"
+            (after its warm-up, if any).
         context: multiprocessing start method ("fork" is fastest to restart).
+        robot: the :class:`control.model.Robot` whose graphs are planned on (None: the
+            A1); the worker rebuilds it from its description and parameters.
+
+    Attributes:
+        timings: per answered request, the worker's timing dict (see
+            :func:`compute_replies`) plus ``handoff_s``: wall time from the worker's
+            send of the request's last reply to the receiver thread's receipt (s).
+        warm_up_info: the first warm-up request's timing (see :func:`warm_planner`),
+            with ``warm_up_s`` the whole warm-up's wall time and ``ground_z_m`` the
+            heights warmed; None without a warm-up.
+        ready: the worker said it is ready (after its warm-up).
 
     Raises:
         OutOfRangeError: a timeout not positive.
@@ -340,7 +442,9 @@ class AsyncPlanner:
         hang_timeout_s: float = 1.5,
         start_timeout_s: float = 60.0,
         context: str = "fork",
+        robot=None,
     ) -> None:
+        self._robot_spec = None if robot is None else (robot.description, robot.params)
         for name, value in (
             ("hang_timeout_s", hang_timeout_s),
             ("start_timeout_s", start_timeout_s),
@@ -364,11 +468,23 @@ class AsyncPlanner:
         self._replies_seen = 0
         self._generation = 0
         self.restarts = 0
+        self.timings: list[dict] = []
+        self.warm_up_info: dict | None = None
+        self.ready = False
+        self._last_handoff_s = math.nan
 
     # -- lifecycle ---------------------------------------------------------------------
 
-    def start(self) -> None:
-        """Start (or restart) the worker; waits for its "ready" only on the first start."""
+    def start(self, warm_up: PlanRequest | Sequence[PlanRequest] | None = None) -> None:
+        """Start (or restart) the worker; waits for its "ready" only on the first start.
+
+        ``warm_up``: requests (one or several, e.g. one per ground height) the worker
+        answers for itself (see :func:`warm_planner`) before it reports ready, so that
+        the loop's first requests meet a warm planner.
+        """
+        if isinstance(warm_up, PlanRequest):
+            warm_up = (warm_up,)
+        warm = tuple(warm_up or ())
         # Import the planner here so that a forked worker inherits it: a restart then
         # costs a fork (~ms), not OMPL's and CasADi's imports (~1 s).
         import mp_ompl.ompl
@@ -377,7 +493,10 @@ class AsyncPlanner:
         parent, child = self._ctx.Pipe(duplex=True)
         self._generation += 1
         process = self._ctx.Process(
-            target=_worker_main, args=(child, self.faults), daemon=True, name="loco-planner"
+            target=_worker_main,
+            args=(child, self.faults, self._robot_spec, warm),
+            daemon=True,
+            name="loco-planner",
         )
         process.start()
         child.close()
@@ -396,18 +515,26 @@ class AsyncPlanner:
     def _receive(self, conn, generation: int, ready: threading.Event) -> None:
         while True:
             try:
-                kind, payload = conn.recv()  # blocking read: releases the GIL
+                kind, payload, sent_ns = conn.recv()  # blocking read: releases the GIL
             except (EOFError, OSError, TypeError, ValueError):
                 return
+            handoff_s = 1e-9 * (time.monotonic_ns() - sent_ns)
             if generation != self._generation:
                 return
             if kind == "ready":
+                if payload is not None:  # a restart's worker is not warmed: keep the first's
+                    self.warm_up_info = payload
+                self.ready = True
                 ready.set()
                 self._replies += 1  # alive: restarts the hang clock
             elif kind == "reply":
                 self._answered_id = max(self._answered_id, payload.request_id)
                 self._replies += 1
+                self._last_handoff_s = handoff_s
                 self._buffer.put(payload)
+            elif kind == "timing":
+                payload["handoff_s"] = self._last_handoff_s
+                self.timings.append(payload)
 
     def close(self) -> None:
         """Stop the worker (joins it briefly, then kills it)."""
@@ -510,6 +637,7 @@ class LockstepPlanner:
             the release instead of sleeping.
         max_iterations: every search stops after this many iterations rather than at its
             time limit, so that the run does not depend on the machine's speed.
+        robot: the :class:`control.model.Robot` whose graphs are planned on (None: the A1).
 
     Raises:
         OutOfRangeError: latency negative or dt not positive.
@@ -523,6 +651,7 @@ class LockstepPlanner:
         dt_s: float = 0.001,
         faults: PlannerFaults | None = None,
         max_iterations: int = LOCKSTEP_MAX_ITERATIONS,
+        robot=None,
     ) -> None:
         if not (math.isfinite(latency_s) and latency_s >= 0.0):
             raise OutOfRangeError("latency_s", latency_s, "[0, inf) s")
@@ -534,14 +663,27 @@ class LockstepPlanner:
         self.latency_ticks = max(1, math.ceil(latency_s / dt_s - 1e-9))
         self.dt_s = float(dt_s)
         self.faults = faults or PlannerFaults()
-        self._cache = _GraphCache()
+        self._cache = _GraphCache(robot)
         self._queue: list[tuple[int, int, PlanReply]] = []  # (release tick, order, reply)
         self._order = 0
         self.restarts = 0
         self.pid = None
+        self.timings: list[dict] = []
+        self.warm_up_info: dict | None = None
+        self.ready = True
 
-    def start(self) -> None:
-        pass
+    def start(self, warm_up: PlanRequest | Sequence[PlanRequest] | None = None) -> None:
+        """With ``warm_up``: build its (their) graphs and the refiner's transfer functions
+        (no search, no solvers: the run stays what it was without them)."""
+        if isinstance(warm_up, PlanRequest):
+            warm_up = (warm_up,)
+        t0 = time.perf_counter()
+        for request in warm_up or ():
+            info = warm_planner(request, self._cache, search=False, sequences=False)
+            if self.warm_up_info is None:
+                self.warm_up_info = info
+        if self.warm_up_info is not None:
+            self.warm_up_info["warm_up_s"] = time.perf_counter() - t0
 
     def close(self) -> None:
         self._queue.clear()
@@ -551,10 +693,12 @@ class LockstepPlanner:
         extra = math.ceil(self.faults.delay_s.get(request.request_id, 0.0) / self.dt_s - 1e-9)
         no_sleep = PlannerFaults(self.faults.raise_on, {})
         release = tick + self.latency_ticks + extra
-        for reply in compute_replies(request, self._cache, no_sleep):
+        timing: dict = {}
+        for reply in compute_replies(request, self._cache, no_sleep, timing=timing):
             self._queue.append((release, self._order, reply))
             self._order += 1
             release += self.latency_ticks
+        self.timings.append(timing)
         self._queue.sort(key=lambda item: (item[0], item[1]))
 
     def poll(self, tick: int) -> PlanReply | None:
@@ -570,9 +714,10 @@ class LockstepPlanner:
 
 
 def make_planner(
-    mode: str, *, dt_s: float = 0.001, latency_s: float = 0.02, faults=None, **kw
+    mode: str, *, dt_s: float = 0.001, latency_s: float = 0.02, faults=None, robot=None, **kw
 ) -> AsyncPlanner | LockstepPlanner:
-    """``"async"`` → :class:`AsyncPlanner`, ``"lockstep"`` → :class:`LockstepPlanner`.
+    """``"async"`` → :class:`AsyncPlanner`, ``"lockstep"`` → :class:`LockstepPlanner`,
+    planning on ``robot``'s graphs (None: the A1).
 
     Raises:
         UnknownNameError: another mode.
@@ -580,9 +725,9 @@ def make_planner(
     from mp_ompl.errors import UnknownNameError
 
     if mode == "async":
-        return AsyncPlanner(faults, **kw)
+        return AsyncPlanner(faults, robot=robot, **kw)
     if mode == "lockstep":
-        return LockstepPlanner(latency_s, dt_s, faults)
+        return LockstepPlanner(latency_s, dt_s, faults, robot=robot)
     raise UnknownNameError("mode", mode, ("async", "lockstep"))
 
 

@@ -183,7 +183,7 @@ class A1Sim:
         self, state: str | InitialState | tuple[np.ndarray, np.ndarray]
     ) -> InitialState:
         if isinstance(state, str):
-            return initial_state(state, ground_z_m=self._arena.spawn_height_m)
+            return initial_state(state, ground_z_m=self._arena.spawn_height_m, robot=self.robot)
         try:
             q, v = state
         except (TypeError, ValueError):
@@ -193,14 +193,14 @@ class A1Sim:
         q, v = _validate_state(q, v, self.robot)
         return InitialState(q.copy(), v.copy())
 
-    @staticmethod
-    def _check_disturbances(disturbances: Sequence[Disturbance]) -> tuple[Disturbance, ...]:
+    def _check_disturbances(self, disturbances: Sequence[Disturbance]) -> tuple[Disturbance, ...]:
         result = tuple(disturbances)
         for index, item in enumerate(result):
             if not isinstance(item, Disturbance):
                 raise OutOfRangeError(
                     f"disturbances[{index}]", item, "sim.disturbances.Disturbance instances"
                 )
+            item.check_robot(self.robot)
         return result
 
     def named_state(self, name: str, **kwargs: object) -> InitialState:
@@ -210,6 +210,7 @@ class A1Sim:
             UnknownNameError: not a name of :data:`sim.initial_states.INITIAL_STATES`.
         """
         kwargs.setdefault("ground_z_m", self._arena.spawn_height_m)
+        kwargs.setdefault("robot", self.robot)
         return initial_state(name, **kwargs)
 
     # ------------------------------------------------------------------ episode
@@ -248,7 +249,7 @@ class A1Sim:
         self._schedule = []
         for disturbance in self._disturbances:
             plan = disturbance.schedule(dt)
-            body = m.body(plan.body).id
+            body = self._trunk_id if plan.body is None else m.body(plan.body).id
             point = d.xipos[body] if plan.site is None else d.site_xpos[m.site(plan.site).id]
             force = np.array(plan.force_world_n, dtype=np.float64)
             self._schedule.append((plan.first_step, plan.end_step, body, point, force))

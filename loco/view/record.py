@@ -197,7 +197,9 @@ def scene_frames(sim, q_frames: np.ndarray, disturbances: Sequence = ()) -> tupl
     for dist in disturbances:
         plan = dist.schedule(float(m.opt.timestep))
         if plan.site is None:
-            targets.append(("body", m.body(plan.body).id))
+            # A schedule without a body acts on the simulated robot's trunk.
+            body = sim.robot.trunk_body if plan.body is None else plan.body
+            targets.append(("body", m.body(body).id))
         else:
             targets.append(("site", m.site(plan.site).id))
     nf = q_frames.shape[0]
@@ -218,7 +220,7 @@ def scene_frames(sim, q_frames: np.ndarray, disturbances: Sequence = ()) -> tupl
     return scene, {"geoms": _r(geoms), "points": _r(points)}
 
 
-def _disturbance_entries(disturbances: Sequence, dt_s: float) -> list[dict]:
+def _disturbance_entries(disturbances: Sequence, dt_s: float, trunk_body: str) -> list[dict]:
     out = []
     for dist in disturbances:
         plan = dist.schedule(dt_s)
@@ -230,7 +232,7 @@ def _disturbance_entries(disturbances: Sequence, dt_s: float) -> list[dict]:
                 "end_s": plan.end_step * dt_s,
                 "force_world_n": _r(plan.force_world_n),
                 "impulse_world_ns": _r(dist.impulse_world_ns(dt_s)),
-                "body": plan.body,
+                "body": trunk_body if plan.body is None else plan.body,
                 "site": plan.site,
                 "describe": json.loads(json.dumps(info, default=float)),
             }
@@ -422,7 +424,7 @@ def build_replay(
     t = log["t_s"]
     dt = float(sim.dt_s)
     sw = switches(events)
-    dist = _disturbance_entries(disturbances, dt)
+    dist = _disturbance_entries(disturbances, dt, sim.robot.trunk_body)
     frames = frame_ticks(log, [s["t_s"] for s in sw] + [d["start_s"] for d in dist])
     scene, poses = scene_frames(sim, log["q"][frames], disturbances)
     requests = plan_requests(events)
@@ -500,7 +502,7 @@ def rebuild_scene(summary: dict, q0: np.ndarray):
             start differs from the logged one (the run was not a plain named experiment).
     """
     from loco.experiments import EXPERIMENTS, get_experiment
-    from sim import A1Sim
+    from loco.robots import resolve_bundle
 
     name, seed = summary.get("experiment"), summary.get("seed")
     if name not in EXPERIMENTS or not isinstance(seed, int):
@@ -511,8 +513,9 @@ def rebuild_scene(summary: dict, q0: np.ndarray):
             f"{REPLAY_FILE} recorded by the run",
         )
     exp = get_experiment(name)
+    bundle = resolve_bundle(None)
     rng = np.random.default_rng(seed)
-    sim = A1Sim(exp.arena, seed)
+    sim = bundle.make_sim(exp.arena, seed)
     start = exp.start(sim, rng)
     disturbances = exp.disturbances(rng)
     sim.reset(initial_state=start, disturbances=disturbances)
@@ -522,7 +525,8 @@ def rebuild_scene(summary: dict, q0: np.ndarray):
             "differs from the rebuilt start",
             f"the start of {name} seed {seed} (record the run's {REPLAY_FILE} instead)",
         )
-    return sim, tuple(disturbances), (exp.command[0], tuple(exp.command[1]))
+    command = exp.command_for(bundle)
+    return sim, tuple(disturbances), (command[0], tuple(command[1]))
 
 
 def load_replay(directory: str | Path) -> bytes:

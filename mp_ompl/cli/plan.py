@@ -34,6 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--start", default=None, help="the problem's start, where it has several (a1: lying, "
         "standing, airborne, kicked)",
     )  # fmt: skip
+    parser.add_argument(
+        "--robot", default=None, metavar="NAME",
+        help="the robot of a robot's problem (a1: an installed robot bundle; default a1)",
+    )  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument(
         "--time-limit",
@@ -73,11 +77,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from mp_ompl.ompl import PLANNERS, plan, seed_ompl
+    from mp_ompl.ompl import PLANNERS, plan
     from mp_ompl.ompl.planner import DEFAULT_P
     from mp_ompl.problems import load_problem
 
     options = {} if args.start is None else {"start": args.start}
+    if args.robot is not None:
+        options["robot"] = args.robot
     problem = load_problem(args.problem, **options)
     if args.planner not in PLANNERS:
         from mp_ompl.errors import UnknownNameError
@@ -96,8 +102,6 @@ def run(args: argparse.Namespace) -> int:
 
         result, post = plan_parallel_result(args, p)
     else:
-        # OMPL honours a seed only before its first RNG exists: seed before building anything.
-        seed_ompl(args.seed)
         result = plan(
             problem.graph,
             problem.start,

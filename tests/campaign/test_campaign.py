@@ -31,6 +31,35 @@ def spin_trial(params, seed):
     return {"n": n > 0}
 
 
+def ompl_trial(params, seed):
+    """Three queries of one of OMPL's planners on ``chain`` with ``params['barred']`` barred
+    from the first step, each seeded from the trial seed and the query's index (as the
+    executive seeds its plan requests)."""
+    from mp_ompl.ompl import plan
+    from mp_ompl.problems import load_problem
+
+    problem = load_problem("chain")
+    graph = problem.graph.excluding_at_start([params["barred"]])
+    results = [
+        plan(graph, (0.0, 0.1), planner=params["planner"], seed=(seed * 1_000_003 + i) % 2**31)
+        for i in range(3)
+    ]
+    return {
+        "exact": sum(r.status == "exact" for r in results),
+        "costs": [r.cost for r in results],
+        "steps": [len(r.steps) for r in results],
+        "path": "|".join("+".join(r.primitives) for r in results),
+    }
+
+
+def _ompl_params():
+    return [
+        {"planner": planner, "barred": barred}
+        for planner in ("rrt", "kpiece", "est")
+        for barred in ("rise", "settle")
+    ]
+
+
 def _params(n):
     return [{"k": i, "scale": 0.5 + 0.1 * i} for i in range(n)]
 
@@ -234,6 +263,9 @@ def test_bad_inputs_raise_named_errors(tmp_path):
         run_campaign(noisy_trial, [{"k": [1, 2]}], seed=0)
     with pytest.raises(OutOfRangeError, match="resume=True"):
         run_campaign(noisy_trial, _params(2), seed=0, resume=True)
+    for bad in (-1.0, float("nan"), float("inf"), True, "5"):
+        with pytest.raises(OutOfRangeError, match=r"^flush_after_s=.* not in \[0, inf\) s$"):
+            run_campaign(noisy_trial, _params(2), seed=0, flush_after_s=bad)
     for cls in (UnknownNameError, OutOfRangeError, DuplicateNameError):
         assert issubclass(cls, MpOmplError)
 
@@ -249,3 +281,72 @@ def test_bad_outputs_are_recorded_not_raised():
     assert "DuplicateNameError" in table.loc[0, "error"]
     table = run_campaign(matrix, [{"k": 0}], seed=0, progress=False)
     assert table.loc[0, "error"].startswith("MalformedArrayError: output 'm'=(2, 2)")
+
+
+def test_ompl_planner_trials_rerun_in_another_order_give_the_same_rows():
+    params = _ompl_params()
+    table = run_campaign(ompl_trial, params, seed=4, progress=False)
+    assert table["error"].isna().all() and (table["exact"] == 3).all()
+    # rerun every trial alone, last first, with other OMPL queries in between
+    for i in reversed(range(len(params))):
+        ompl_trial(params[(i + 1) % len(params)], 12345)
+        again = ompl_trial(params[i], int(table.loc[i, "seed"]))
+        assert again["path"] == table.loc[i, "path"], i
+        np.testing.assert_array_equal(again["costs"], table.loc[i, "costs"])
+    # and on two Dask workers, each running its own share in its own order
+    dask = run_campaign(ompl_trial, params, seed=4, backend="dask", n_workers=2, progress=False)
+    _same(dask, table)
+
+
+_KILLED_RUN = """
+import os, signal, sys, time
+from mp_ompl.campaign import run_campaign
+
+def trial(params, seed):
+    if params["k"] == 6:
+        os.kill(os.getpid(), signal.SIGKILL)  # no finally, no atexit: a killed worker
+    time.sleep(0.06)
+    return {"k2": params["k"] ** 2}
+
+run_campaign(trial, [{"k": k} for k in range(10)], seed=0, out_path=sys.argv[1],
+             flush_every=50, flush_after_s=0.1, progress=False)
+"""
+
+
+def test_a_killed_campaign_keeps_what_finished_before_the_last_flush_interval(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "t.parquet"
+    proc = subprocess.run(
+        [sys.executable, "-c", _KILLED_RUN, str(out)], capture_output=True, timeout=120
+    )
+    assert proc.returncode == -signal.SIGKILL, proc.stderr.decode()[-500:]
+    assert not out.exists()
+    kept = read_campaign(out)
+    # 6 trials of 0.06 s finished; parts are due every 0.1 s, so at most the last 0.1 s
+    # (and the trial that ended it) of them can be lost: far fewer than flush_every.
+    assert kept["trial"].tolist() == list(range(len(kept)))
+    assert 4 <= len(kept) <= 6
+    assert kept["k2"].tolist() == [k * k for k in range(len(kept))]
+
+
+def test_a_small_try_keeps_indices_and_seeds_and_the_full_run_adds_the_rest(
+    serial_reference, tmp_path
+):
+    out = tmp_path / "t.parquet"
+    small = run_campaign(
+        noisy_trial, _params(12), seed=21, out_path=out, trials=[9, 3, 5], progress=False
+    )
+    assert small["trial"].tolist() == [3, 5, 9]
+    _same(small, serial_reference.iloc[[3, 5, 9]].reset_index(drop=True))
+    full = run_campaign(
+        noisy_trial, _params(12), seed=21, out_path=out, resume=True, progress=False
+    )
+    _same(full, serial_reference)
+    for bad, message in (([12], r"trials\[0\]=12 not in integers in \[0, 12\)"),
+                         ([1, 1], r"trials\[1\]=1 not in indices not listed before"),
+                         ([True], r"trials\[0\]=True")):  # fmt: skip
+        with pytest.raises(OutOfRangeError, match=message):
+            run_campaign(noisy_trial, _params(12), seed=21, trials=bad, progress=False)

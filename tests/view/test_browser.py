@@ -46,7 +46,12 @@ def test_replay_draws_the_robot_and_moves_with_time(browser, recorded_run, tmp_p
         assert set(browser.evaluate("replayState.primitives")) == names
         rows = browser.evaluate("replayState.timelineText()")
         assert len(rows) == sum(e["type"] == "switch" for e in result.events)
-        assert all("unknown" in r for r in rows)  # this log carries no certificates
+        # Each row says whether the switch was certified, as the log does ("unknown" for
+        # a log without the field) and its kind.
+        for row, e in zip(rows, [e for e in result.events if e["type"] == "switch"], strict=True):
+            cert = e.get("certified")
+            assert {True: "yes", False: "no", None: "unknown"}[cert] in row
+            assert str(e.get("kind") or "unknown") in row
         assert "stand → land" in rows[-1].replace("  ", " ") or "stand → land" in rows[-1]
         # The status panel follows the time: Land active and the kick drawn at 2.05 s.
         browser.evaluate("replayState.setTime(2.05)")
