@@ -161,7 +161,7 @@ def _geom(m, g: int) -> dict:
 
 
 def scene_frames(sim, q_frames: np.ndarray, disturbances: Sequence = ()) -> tuple[dict, dict]:
-    """The scene of ``sim`` (an :class:`sim.A1Sim` after ``reset``) and the per-frame poses
+    """The scene of ``sim`` (an :class:`sim.QuadrupedSim` after ``reset``) and the per-frame poses
     of its robot's geoms and disturbance points for configurations ``q_frames`` (F, 19)
     (pinocchio convention).
 
@@ -350,7 +350,7 @@ def s_margins(
         name -> ``{"margin": [F] (None: no arguments known), "inside": [F] 0/1/None,
         "args_known": bool}``.
     """
-    from control.primitives import a1_primitives
+    from control.primitives import quadruped_primitives
 
     x = np.concatenate([log["q"][frames], log["v"][frames]], axis=1)
     t = log["t_s"][frames]
@@ -358,7 +358,7 @@ def s_margins(
     out: dict[str, dict] = {}
     cache: dict[float, dict] = {}
     for g in np.unique(ground):
-        cache[float(g)] = {p.name: p for p in a1_primitives(float(g))}
+        cache[float(g)] = {p.name: p for p in quadruped_primitives(float(g))}
     names = next(iter(cache.values())).keys()
     for name in names:
         mine = [s for s in sw if s["primitive"] == name]
@@ -414,7 +414,7 @@ def build_replay(
 
     Args:
         run: the run's log, events and summary.
-        sim: the run's :class:`sim.A1Sim` (its arena, stones placed).
+        sim: the run's :class:`sim.QuadrupedSim` (its arena, stones placed).
         disturbances: the run's disturbances (``sim.disturbances`` objects).
         command: the commanded (primitive, args), for its S margin before any switch.
         scene_at: when ``sim``'s loose bodies (stones) are where they lie: ``"end"`` of
