@@ -1,9 +1,9 @@
 """What made a result: this package's version and commit, and the installed stack's.
 
 Physics and solvers move between releases of their packages: the same seeded campaign
-trial succeeded on one MuJoCo release and failed on another (stones trials 4 and 7,
-2026-12). Results carry the versions they were made with, so a difference between two
-tables can be told from a difference between two stacks.
+trial can succeed on one MuJoCo release and fail on another. Results carry the versions
+they were made with, so a difference between two tables can be told from a difference
+between two stacks.
 """
 
 from __future__ import annotations
@@ -24,8 +24,12 @@ def code_version() -> str:
     try:
         out = subprocess.run(
             ["git", "describe", "--always", "--dirty", "--abbrev=12"],
-            cwd=here, capture_output=True, text=True, timeout=5, check=True,
-        )  # fmt: skip
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
+        )
         return f"mp-ompl {ver} git {out.stdout.strip()}"
     except (OSError, subprocess.SubprocessError):
         return f"mp-ompl {ver}"
@@ -50,11 +54,11 @@ def stack_versions(root: str | None = None) -> dict[str, str]:
     todo = [_normal(root)]
     while todo:
         name = todo.pop()
-        dist = installed.get(name)
-        if dist is None or name in found:
+        entry = installed.get(name)
+        if entry is None or name in found:
             continue
-        found[name] = dist.version
-        for req in dist.requires or ():
+        found[name] = entry.version
+        for req in entry.requires or ():
             if "extra ==" in req.replace('"', "").replace("'", ""):
                 continue
             todo.append(_normal(re.split(r"[\s\[<>=!~;(]", req, maxsplit=1)[0]))
