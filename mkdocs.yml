@@ -91,7 +91,7 @@ nav:
       - Identify and validate an S: tutorials/identify-validate.md
       - Run a campaign, locally and on a cluster: tutorials/campaigns.md
       - Compare planners: tutorials/compare-planners.md
-      - Replay a run in the browser (to be completed): tutorials/replay.md
+      - Replay a run in the browser: tutorials/replay.md
   - Results:
       - results/index.md
       - Campaigns: results/campaigns.md
