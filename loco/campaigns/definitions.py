@@ -63,13 +63,44 @@ class Campaign:
         return [{**base, **cell} for cell in self.grid(trials_per_cell)]
 
 
-def _kick_cells() -> list[dict[str, float | str]]:
-    # 12 horizontal directions × 2–20 N·s in 2 N·s steps
+#: Horizontal kick directions (deg from the trunk's forward axis, counter-clockwise).
+KICK_DIRECTIONS_DEG = tuple(float(d) for d in np.arange(0.0, 360.0, 30.0))
+#: kick-stand's impulses (N·s).
+KICK_STAND_IMPULSES_NS = tuple(float(i) for i in np.arange(2.0, 20.0 + 1e-9, 2.0))
+#: kick-walk's impulses (N·s): kick-stand's, continued in the same steps to 40 N·s.
+KICK_WALK_IMPULSES_NS = tuple(float(i) for i in np.arange(2.0, 40.0 + 1e-9, 2.0))
+
+
+def _kick_grid(impulses_ns: tuple[float, ...]) -> list[dict[str, float | str]]:
+    # impulse-major: a grid continued to higher impulses keeps the cells (and so, for the
+    # same trials per cell, the trial indices and seeds) of the shorter one as its prefix
     return [
-        {"impulse_ns": float(impulse), "direction_deg": float(direction)}
-        for impulse in np.arange(2.0, 20.0 + 1e-9, 2.0)
-        for direction in np.arange(0.0, 360.0, 30.0)
+        {"impulse_ns": impulse, "direction_deg": direction}
+        for impulse in impulses_ns
+        for direction in KICK_DIRECTIONS_DEG
     ]
+
+
+def _kick_cells() -> list[dict[str, float | str]]:
+    """kick-stand: 12 horizontal directions × 2–20 N·s in 2 N·s steps."""
+    return _kick_grid(KICK_STAND_IMPULSES_NS)
+
+
+def _kick_walk_cells() -> list[dict[str, float | str]]:
+    """kick-walk: the 12 directions × 2–40 N·s in 2 N·s steps.
+
+    A trotting robot steps under every kick of kick-stand's range, so up to 20 N·s
+    neither the executive nor the state machine falls and the campaign cannot tell them
+    apart. Above it the kick knocks a walking robot down in most directions, and the
+    methods differ in whether it falls, how it gets back to walking, how long that takes
+    and which of its moves are certified; a method without recovery (``single``) fails
+    outright there. The levels up to 20 N·s come first, unchanged and in the same order,
+    so trial ``i`` of a table of the old grid has the inputs and the seed (a function of
+    ``i``) of trial ``i`` of this one: old and new tables compare trial by trial. Old
+    tables ran 8 s trials, so they are rerun, not resumed into (the duration is not a
+    column the engine can check).
+    """
+    return _kick_grid(KICK_WALK_IMPULSES_NS)
 
 
 def _pull_cells() -> list[dict[str, float | str]]:
@@ -93,11 +124,15 @@ def _ledge_cells() -> list[dict[str, float | str]]:
 CAMPAIGNS: dict[str, Campaign] = {
     c.name: c
     for c in (
-        # 8 s, like kick-walk, leg-pull and ledge: a robot kicked over (kick at 1-2 s) rolls
+        # 8 s, like leg-pull and ledge: a robot kicked over (kick at 1-2 s) rolls
         # back onto its belly and has Stand running 3.5-4.5 s after the kick, so 6 s cut
         # short the recoveries of both methods (MIT's RecoveryStand alone takes 3.2-3.8 s).
         Campaign("kick-stand", "stand", STAND_XI, "flat", "impulse_ns", "N·s", 8.0, _kick_cells),
-        Campaign("kick-walk", "walk", WALK_XI, "flat", "impulse_ns", "N·s", 8.0, _kick_cells),
+        # 12 s: a walking robot kicked over by the upper levels needs the state machine's whole
+        # recovery (settle, fold, stand up) and then the trot's ramp and a converged window
+        # before it counts as walking again; 8 s after a kick at 2-3 s cut that short, so the
+        # state machine's falls were failures whether or not it recovered.
+        Campaign("kick-walk", "walk", WALK_XI, "flat", "impulse_ns", "N·s", 12.0, _kick_walk_cells),
         Campaign("leg-pull", "walk", WALK_XI, "flat", "force_n", "N", 8.0, _pull_cells),
         Campaign("stones", "walk", WALK_XI, "stones", "stones", "layout", 20.0, _stones_cells),
         Campaign("ledge", "walk", WALK_XI, "ledge", "speed_mps", "m/s", 8.0, _ledge_cells),

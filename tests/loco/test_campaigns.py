@@ -3,6 +3,8 @@ and the CLI's one-line errors."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -16,9 +18,11 @@ from loco.campaigns.report import (
     write_report,
 )
 from loco.campaigns.trial import campaign_trial
-from mp_ompl.campaign import run_campaign
+from mp_ompl.campaign import run_campaign, trial_seed
 from mp_ompl.cli import main
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
+
+DOCS_CAMPAIGNS = Path(__file__).resolve().parents[2] / "docs" / "campaigns"
 
 
 def test_the_grids_are_the_issues():
@@ -39,6 +43,37 @@ def test_the_grids_are_the_issues():
         OutOfRangeError, match=r"^trials_per_cell=0 not in integers in \[1, 1000\]$"
     ):
         campaign("stones").grid(0)
+
+
+def test_kick_walk_continues_kick_stands_grid_to_40_ns():
+    walk = CAMPAIGNS["kick-walk"].cells()
+    assert len(walk) == 12 * 20  # 12 directions × 2-40 N·s in 2 N·s steps
+    assert sorted({c["impulse_ns"] for c in walk}) == [float(i) for i in range(2, 41, 2)]
+    assert sorted({c["direction_deg"] for c in walk}) == [30.0 * i for i in range(12)]
+    assert all(sum(c == d for d in walk) == 1 for c in walk)  # each cell once
+    # the old grid (kick-stand's) first and in its order, the new levels after it
+    assert walk[:120] == CAMPAIGNS["kick-stand"].cells()
+    assert min(c["impulse_ns"] for c in walk[120:]) == 22.0
+    # long enough for a kicked-over robot to get back to walking (kick-stand keeps 8 s)
+    assert (CAMPAIGNS["kick-walk"].duration_s, CAMPAIGNS["kick-walk"].command) == (12.0, "walk")
+    assert CAMPAIGNS["kick-stand"].duration_s == 8.0
+
+
+def test_old_kick_walk_tables_are_the_new_grids_first_trials():
+    # the stored tables ran the old grid at 10 trials per cell: the same trial index must
+    # carry the same inputs in the new grid, so their seeds (a function of the index)
+    # match and old and new tables compare trial by trial
+    new = CAMPAIGNS["kick-walk"].trial_params(10, "mpg")
+    assert len(new) == 2400
+    for method in ("mpg", "fsm"):
+        old = pd.read_parquet(
+            DOCS_CAMPAIGNS / f"kick-walk-{method}.parquet",
+            columns=["trial", "seed", "impulse_ns", "direction_deg"],
+        )
+        assert list(old["trial"]) == list(range(1200))
+        assert [int(s) for s in old["seed"][::97]] == [trial_seed(0, i) for i in range(0, 1200, 97)]
+        stored = list(zip(old["impulse_ns"], old["direction_deg"], strict=True))
+        assert stored == [(p["impulse_ns"], p["direction_deg"]) for p in new[:1200]]
 
 
 def test_success_per_level_carries_the_wilson_interval():
