@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from control.graph import a1_graph
+from control.graph import quadruped_graph
 from control.model import default_robot
 from control.primitives import PRIMITIVES
 from control.primitives.base import roa_data_path
@@ -47,7 +47,7 @@ def graph(
             data[name] = IdentifiedRoa.load(path or roa_data_path(default_robot(), name))
         if pointwise:
             data[name] = dataclasses.replace(data[name], exit_tube=None)
-    return a1_graph(goal, GOALS[goal], identified=data)
+    return quadruped_graph(goal, GOALS[goal], identified=data)
 
 
 def main() -> None:
@@ -56,9 +56,11 @@ def main() -> None:
         "--tubes", type=Path, default=None, help="data files with tubes (default: installed)"
     )
     parser.add_argument(
-        "--stand", type=Path, default=None,
+        "--stand",
+        type=Path,
+        default=None,
         help="also plan with this Stand data file (with its tube) and the other tubes",
-    )  # fmt: skip
+    )
     parser.add_argument("--runs", type=int, default=30)
     parser.add_argument("--time-limit", type=float, default=1.0, help="s per plan")
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")

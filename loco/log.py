@@ -41,8 +41,10 @@ def summary_json(result) -> str:
     return json.dumps(_jsonable(result.summary()))
 
 
-def write_outputs(result, out_dir: Path) -> list[Path]:
-    """Write log.npz, events.jsonl, summary.json and timeline.png under ``out_dir``."""
+def write_outputs(result, out_dir: Path, *, sim=None, disturbances=(), command=None) -> list[Path]:
+    """Write log.npz, events.jsonl, summary.json and timeline.png under ``out_dir``; with
+    the run's simulator ``sim`` (and its ``disturbances`` and ``command``), also the
+    browser replay replay.json (see :mod:`loco.view.record`)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / "log.npz", out_dir / "events.jsonl", out_dir / "summary.json"]
     np.savez_compressed(paths[0], **result.log._asdict())
@@ -51,6 +53,10 @@ def write_outputs(result, out_dir: Path) -> list[Path]:
             f.write(json.dumps(_jsonable(event)) + "\n")
     paths[2].write_text(json.dumps(_jsonable(result.summary()), indent=2) + "\n")
     paths.append(timeline_figure(result, out_dir / "timeline.png"))
+    if sim is not None:
+        from loco.view.record import write_replay
+
+        paths.append(write_replay(out_dir, sim, disturbances, command))
     return paths
 
 
@@ -63,7 +69,7 @@ def timeline_figure(result, path: Path) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
-    from loco.run import heading_speed_mps, tilt_rad
+    from control.kinematics import heading_speed_rows, tilt_rows
 
     log = result.log
     t = log.t_s
@@ -71,8 +77,8 @@ def timeline_figure(result, path: Path) -> Path:
     fig, axes = plt.subplots(4, 1, figsize=(10, 7), sharex=True)
     series = [
         (log.q[:, 2] - log.ground_z_m, "base height (m)"),
-        (tilt_rad(log.q), "tilt (rad)"),
-        (heading_speed_mps(log.q, log.v), "forward speed (m/s)"),
+        (tilt_rows(log.q), "tilt (rad)"),
+        (heading_speed_rows(log.q, log.v), "forward speed (m/s)"),
         (log.disturbance_n, "disturbance (N)"),
     ]
     change = np.flatnonzero(np.diff(log.active)) + 1

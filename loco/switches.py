@@ -5,7 +5,7 @@ the primitive it starts (for that switch's arguments ξ): the paper's guarantee 
 what follows. Every other switch is *uncertified*: a primitive started outside its S, Roll
 (no S is identified for it) and joint damping (no primitive at all).
 
-The executive (:meth:`loco.executive.Executive._switch`) decides ``certified`` itself, by
+The executive (:meth:`loco.executive.Executive.switch`) decides ``certified`` itself, by
 testing the state against S of the primitive it starts, whatever path asked for the switch;
 the path only names its :class:`SwitchKind`. A kind with ``requires_s`` switches only after
 testing that S holds, so its switches are certified by construction: an uncertified switch
@@ -76,10 +76,21 @@ BASELINE = SwitchKind("baseline", False, "a baseline's switch")
 
 #: Every kind, by name.
 _ALL = (
-    PLAN_FIRST_STEP, HANDOVER, LAND_IN_S, STEP_REFLEX_RETURN, FORCED_HANDOVER, STEP_REFLEX,
-    LAND_OUTSIDE_S, LIE_DRAGGED, ROLL_OVER, DAMPING, STATE_FAULT, CONTROLLER_FAULT,
-    EXECUTIVE_FAULT, BASELINE,
-)  # fmt: skip
+    PLAN_FIRST_STEP,
+    HANDOVER,
+    LAND_IN_S,
+    STEP_REFLEX_RETURN,
+    FORCED_HANDOVER,
+    STEP_REFLEX,
+    LAND_OUTSIDE_S,
+    LIE_DRAGGED,
+    ROLL_OVER,
+    DAMPING,
+    STATE_FAULT,
+    CONTROLLER_FAULT,
+    EXECUTIVE_FAULT,
+    BASELINE,
+)
 SWITCH_KINDS: dict[str, SwitchKind] = {k.name: k for k in _ALL}
 
 

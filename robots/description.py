@@ -9,8 +9,6 @@ description (descriptions are frozen, hence hashable).
 
 from __future__ import annotations
 
-import sys
-import sysconfig
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import cache
@@ -19,10 +17,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mp_ompl.errors import OutOfRangeError, UnavailableError, UnknownNameError
+from mp_ompl.errors import OutOfRangeError, UnknownNameError
+from robots.paths import urdf_path as _urdf_path
 from robots.urdf import Urdf, mesh_vertices, origin_pose
-
-_ROBOTS_DIR = Path("cmeel.prefix/share/example-robot-data/robots")
 
 
 class JointLimits(NamedTuple):
@@ -192,54 +189,9 @@ def robot_description(name: str) -> QuadrupedDescription:
     return getattr(importlib.import_module(module), attr)
 
 
-def robots_dir() -> Path:
-    """example-robot-data's ``robots`` folder.
-
-    Raises:
-        UnavailableError: example-robot-data is not installed where Python looks.
-    """
-    return _robots_dir()
-
-
-@cache
-def _robots_dir() -> Path:
-    roots = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"], *sys.path]
-    searched = []
-    for root in dict.fromkeys(roots):
-        if not root:
-            continue
-        candidate = Path(root) / _ROBOTS_DIR
-        searched.append(str(candidate))
-        if candidate.is_dir():
-            return candidate.resolve()
-    raise UnavailableError(
-        "example-robot-data",
-        f"not found under {', '.join(searched) or '(no site-packages)'}; "
-        "install it with `pip install example-robot-data`",
-    )
-
-
 @cache
 def _urdf(relative: str) -> Urdf:
     return Urdf.from_file(_urdf_path(relative), relative)
-
-
-@cache
-def _urdf_path(relative: str) -> Path:
-    roots = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"], *sys.path]
-    searched = []
-    for root in dict.fromkeys(roots):
-        if not root:
-            continue
-        candidate = Path(root) / _ROBOTS_DIR / relative
-        searched.append(str(Path(root) / _ROBOTS_DIR))
-        if candidate.is_file():
-            return candidate.resolve()
-    raise UnavailableError(
-        relative,
-        f"not found under {', '.join(searched) or '(no site-packages)'}; "
-        "install it with `pip install example-robot-data`",
-    )
 
 
 def _urdf_root(relative: str) -> ET.Element:
@@ -290,6 +242,7 @@ def _trunk_half_extents_m(robot: QuadrupedDescription) -> tuple[float, float, fl
     box = link.find("collision/geometry/box")
     if box is not None:
         size = box.get("size", "").split()
+        # A <box size="x y z"> has three entries; the tuple's length is not tracked.
         return tuple(0.5 * float(s) for s in size)  # type: ignore[return-value]
     for collision in link.findall("collision"):
         mesh = collision.find("geometry/mesh")
@@ -299,6 +252,7 @@ def _trunk_half_extents_m(robot: QuadrupedDescription) -> tuple[float, float, fl
         scale = np.array([float(s) for s in mesh.get("scale", "1 1 1").split()])
         pose = origin_pose(collision, f"{robot.name}: link {robot.trunk_body!r} collision")
         in_trunk = (points * scale) @ pose[:3, :3].T + pose[:3, 3]
+        # Mesh vertices are 3-D points (shape (n, 3)); the tuple's length is not tracked.
         return tuple(float(h) for h in np.abs(in_trunk).max(axis=0))  # type: ignore[return-value]
     raise OutOfRangeError(
         f"{robot.name}: link {robot.trunk_body!r} collision", None, "a box or a mesh"
@@ -329,7 +283,10 @@ def describe_urdf(name: str, urdf_relative: str) -> QuadrupedDescription:
     shape = tuple(len(leg.joints) if not leg.branches else f"{len(leg.joints)}+" for leg in legs)
     if shape != (3, 3, 3, 3):
         raise OutOfRangeError(f"{field}: joints per chain below the trunk", shape, "(3, 3, 3, 3)")
-    leg_names, parts, feet, link_parts = [], None, set(), None
+    leg_names: list[str] = []
+    feet: set[str] = set()
+    parts: tuple[str, str, str] | None = None
+    link_parts: tuple[str, ...] = ()
     for leg in legs:
         if leg.foot is None:
             raise OutOfRangeError(
@@ -341,13 +298,14 @@ def describe_urdf(name: str, urdf_relative: str) -> QuadrupedDescription:
             raise OutOfRangeError(f"{field}: leg names", names, f"all '{prefix}_*'")
         strip = tuple(n[len(prefix) + 1 :] for n in names)
         if parts is None:
-            parts, link_parts = strip[:3], strip[4:]
+            parts, link_parts = (strip[0], strip[1], strip[2]), strip[4:]
         if strip[:3] != parts or strip[4:] != link_parts:
             raise OutOfRangeError(f"{field}: leg {prefix} parts", strip, f"{parts + link_parts}")
         leg_names.append(prefix)
         feet.add(strip[3])
     if len(feet) != 1:
         raise OutOfRangeError(f"{field}: foot names", tuple(sorted(feet)), "one suffix")
+    assert parts is not None  # the shape check above guarantees four legs
     free, _ = urdf.free_body()
     return QuadrupedDescription(
         name=name,
@@ -355,8 +313,8 @@ def describe_urdf(name: str, urdf_relative: str) -> QuadrupedDescription:
         leg_names=tuple(leg_names),
         trunk_body=free,
         leg_link_parts=(),
-        fall_link_parts=tuple(link_parts),  # type: ignore[arg-type]
-        joint_parts=tuple(parts),  # type: ignore[arg-type]
+        fall_link_parts=link_parts,
+        joint_parts=parts,
         joint_format="{leg}_{part}",
         foot_format="{leg}_" + feet.pop(),
     )

@@ -26,7 +26,7 @@ import numpy as np
 
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 from robots import A1, QuadrupedDescription
-from sim.model import build_a1_spec
+from sim.model import build_spec
 from sim.state import q_to_qpos, validate_state
 
 #: The A1's nominal stance per leg (hip, thigh, calf), rad (its description's; the builders
@@ -34,9 +34,9 @@ from sim.state import q_to_qpos, validate_state
 NOMINAL_STANCE_RAD: tuple[float, float, float] = A1.nominal_stance_rad
 #: The A1's folded legs for lying (left legs; right legs mirror the hip), rad.
 LYING_RAD: tuple[float, float, float] = A1.lying_rad
-#: How far the standing feet start inside the ground, m. MuJoCo's soft contacts hold the
-#: standing A1 at 1.0-1.4 mm penetration (measured under a joint PD hold), so starting at
-#: 1 mm means the foot contacts exist at t = 0 and the robot neither drops nor bounces.
+#: How far the standing feet start inside the ground, m. MuJoCo's soft contacts hold a
+#: standing robot about a millimetre into the ground (under a joint PD hold), so starting
+#: at 1 mm means the foot contacts exist at t = 0 and the robot neither drops nor bounces.
 STANDING_PENETRATION_M = 0.001
 
 
@@ -62,7 +62,7 @@ def leg_joints(per_leg_rad: Sequence[float], robot: QuadrupedDescription = A1) -
 def _kinematics(
     robot: QuadrupedDescription = A1,
 ) -> tuple[mujoco.MjModel, mujoco.MjData, np.ndarray]:
-    model = build_a1_spec(None, robot).compile()
+    model = build_spec(None, robot).compile()
     sites = np.array([model.site(name).id for name in robot.foot_frames])
     return model, mujoco.MjData(model), sites
 

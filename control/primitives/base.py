@@ -68,8 +68,8 @@ def foot_clearances(robot: Robot, x: Vector, ground_z_m: float, ops: Ops) -> lis
 
 
 #: How far past a joint's URDF range C still holds it (rad). The simulator's joint stops
-#: are soft: a robot resting against one sits a few mrad beyond it (4 mrad measured after a
-#: fall, calf and hip), which is a robot at its stop, not one in danger.
+#: are soft: a robot resting against one sits a few mrad beyond it, which is a robot at its
+#: stop, not one in danger.
 JOINT_STOP_TOL_RAD = 0.02
 
 
@@ -184,7 +184,7 @@ def rest_floor(result: IdentifiedRoa) -> IdentifiedRoa:
     return replace(result, region=result.region.floored(dict.fromkeys(REST_FLOOR_FEATURES, 0.0)))
 
 
-class A1Primitive(MotionPrimitive):
+class QuadrupedPrimitive(MotionPrimitive):
     """A motion primitive of a quadruped over x = (q, v) (nx,), with its 1 kHz controller.
 
     Its safe RoA S and convergence (M, α, ε) are data: identified in the simulator

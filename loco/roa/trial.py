@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from control.primitives import PRIMITIVES, A1Primitive
+from control.primitives import PRIMITIVES, QuadrupedPrimitive
 from loco.roa.scenarios import SamplingContext, Situation, draw_situation
 from mp_ompl.errors import OutOfRangeError, UnknownNameError
 
@@ -24,11 +24,9 @@ if TYPE_CHECKING:
 #: How long each primitive runs after the switch in a trial (s of sim time).
 TRIAL_DURATION_S: dict[str, float] = {"stand": 4.0, "walk": 4.0, "lie": 4.0, "land": 3.0}
 #: How long (s) a start on the ground must keep its trunk, hips and thighs clear of it
-#: before a touch counts as a fall. Lifting a lying A1 (Lie, Land) makes the trunk touch
-#: and leave the ground for tens of ms (30 and 63 ms in the two replays the test runs,
-#: counted at 1 kHz). Counting the first touch after the first clear
-#: record called 68 of the 618 grounded starts among Lie's 3000 of seed 21 falls;
-#: replayed with this rule, none of the 68 is (``tests/loco/test_roa.py`` replays two).
+#: before a touch counts as a fall. Lifting a lying robot (Lie, Land) makes the trunk touch
+#: and leave the ground for tens of ms; counting the first touch after the first clear
+#: record as a fall would call such lifts falls (``tests/loco/test_roa.py`` replays two).
 GROUND_CLEAR_S = 0.1
 
 
@@ -121,7 +119,7 @@ def _bundle(bundle: RobotBundle | None) -> RobotBundle:
     return bundle
 
 
-def _primitive(primitive: str | A1Primitive, bundle: RobotBundle) -> A1Primitive:
+def _primitive(primitive: str | QuadrupedPrimitive, bundle: RobotBundle) -> QuadrupedPrimitive:
     if isinstance(primitive, str):
         if primitive not in PRIMITIVES:
             raise UnknownNameError("primitive", primitive, PRIMITIVES)
@@ -130,7 +128,9 @@ def _primitive(primitive: str | A1Primitive, bundle: RobotBundle) -> A1Primitive
     return primitive
 
 
-def prepare_trial(primitive: A1Primitive, seed: int, bundle: RobotBundle | None = None) -> Prepared:
+def prepare_trial(
+    primitive: QuadrupedPrimitive, seed: int, bundle: RobotBundle | None = None
+) -> Prepared:
     """Play trial ``seed``'s situation for ``primitive`` up to the switch, simulating
     ``bundle``'s robot (the A1 by default: it should be the robot of ``primitive``)."""
     bundle = _bundle(bundle)
@@ -163,7 +163,7 @@ def prepare_trial(primitive: A1Primitive, seed: int, bundle: RobotBundle | None 
 
 
 def continue_trial(
-    primitive: A1Primitive, prepared: Prepared, duration_s: float, record_hz: float = 100.0
+    primitive: QuadrupedPrimitive, prepared: Prepared, duration_s: float, record_hz: float = 100.0
 ) -> Continued:
     """Switch ``prepared``'s simulator to ``primitive`` and run it for ``duration_s``."""
     sim, xi, t0 = prepared.sim, prepared.xi, prepared.t0_s
@@ -213,7 +213,7 @@ def _check_run_options(duration_s: float, record_hz: float) -> None:
 
 
 def run_trial(
-    primitive: str | A1Primitive,
+    primitive: str | QuadrupedPrimitive,
     seed: int,
     *,
     duration_s: float | None = None,
@@ -236,7 +236,16 @@ def run_trial(
     prepared = prepare_trial(primitive, seed, bundle)
     run = continue_trial(primitive, prepared, duration_s, record_hz)
     return TrialRun(
-        primitive.name, int(seed), prepared.situation, prepared.x0, prepared.xi,
-        prepared.t0_s, run.t_s, run.x, run.in_c, run.fell, run.qp_failures,
+        primitive.name,
+        int(seed),
+        prepared.situation,
+        prepared.x0,
+        prepared.xi,
+        prepared.t0_s,
+        run.t_s,
+        run.x,
+        run.in_c,
+        run.fell,
+        run.qp_failures,
         time.perf_counter() - wall0,
-    )  # fmt: skip
+    )

@@ -26,7 +26,7 @@ from loco.roa import a1_fit
 from loco.roa.scenarios import SamplerRanges
 from loco.robots.bundle import NominalCommands, RobotBundle
 from robots.go1 import GO1 as GO1_URDF_DESCRIPTION
-from sim.model import A1Params
+from sim.model import SimParams
 
 #: Stand's and Walk's nominal trunk height, m: the A1's 0.25 m scaled by the leg length.
 GO1_STAND_HEIGHT_M = 0.27
@@ -51,7 +51,7 @@ GO1 = RobotBundle(
     name="go1",
     description=GO1_DESCRIPTION,
     control=GO1_CONTROL,
-    sim=A1Params(),
+    sim=SimParams(),
     commands=NominalCommands(
         stand_xi=(GO1_STAND_HEIGHT_M, 0.0, 0.0, 0.0),
         walk_xi=(GO1_STAND_HEIGHT_M, 0.2, 0.0, 0.0),
