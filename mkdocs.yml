@@ -15,6 +15,7 @@ exclude_docs: |
   gen_results.py
   gen_reference.py
   campaigns/report.md
+  campaigns/screening/
 
 # Internal links to pages or anchors that do not exist are warnings, and --strict fails on them.
 validation:
