@@ -212,6 +212,12 @@ class MotionPrimitive(ABC):
     _batch_ok: bool | None = None
     _dead_batch_ok: bool | None = None
 
+    @property
+    def setpoint_batches(self) -> bool:
+        """False once a :meth:`setpoint_batch` call found that ``setpoint`` does not run
+        on columns (its rows are then computed one by one); True before the first call."""
+        return self._batch_ok is not False
+
     # -- Definition 2 -----------------------------------------------------------------------
 
     def try_transfer(

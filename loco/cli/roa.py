@@ -17,13 +17,11 @@ import sys
 from pathlib import Path
 
 from loco.cli import add_robot_argument, robot_of
+from loco.robots import DEFAULT_ROBOT
 from mp_ompl.errors import MpOmplError, OutOfRangeError, UnavailableError
 
 ERRORS: tuple[type[BaseException], ...] = (MpOmplError,)
 NAMES = ("lie", "stand", "walk", "land")
-#: The factory of the A1's identification systems (a bundle names its own:
-#: ``RobotBundle.identification_system``).
-SYSTEM = "loco.roa.system:a1_system"
 
 
 def _campaign_kwargs(args: argparse.Namespace) -> dict[str, object]:
@@ -130,7 +128,7 @@ def run_estimate(args: argparse.Namespace) -> int:
     params: dict[str, object] = {"primitive": args.primitive}
     if args.leg_fold:  # recorded in the file, so validation measures the same features
         params["leg_fold"] = True
-    if bundle.name != "a1":  # recorded too (the A1's files name none: the default)
+    if bundle.name != DEFAULT_ROBOT:  # recorded too (the A1's files name none: the default)
         params["robot"] = bundle.name
     config = bundle.fit_config(args.primitive, search=args.search, leg_fold=args.leg_fold)
     result, _ = estimate_roa(

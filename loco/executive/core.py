@@ -199,7 +199,7 @@ class Executive:
         setpoint does not run on columns (a primitive learns it on its first batched
         call, which also computes rows one by one to check)."""
         return all(
-            getattr(ps[p.name], "_batch_ok", None) is not False
+            getattr(ps[p.name], "setpoint_batches", True)
             for ps in self._prim_cache.values()
             if p.name in ps
         )
